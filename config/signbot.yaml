@@ -1,0 +1,31 @@
+# signbot parameters (ROS 2 parameters-file format). Every value here is also the built-in
+# default, so this file documents them; a test checks the two agree.
+signbot:
+  ros__parameters:
+    sim:
+      physics_hz: 240.0      # the paper's PyBullet rate
+      substeps: 1            # rapier solver substeps per physics step
+      gravity: 9.81          # m/s², along -Z
+      joint_limits: true     # URDF position limits as hard stops
+      # PD gains per actuator class: kp N·m/rad, kd N·m·s/rad, max_torque N·m.
+      # Paper gains; DeepMimic body torque limits; the authors' hand limit of 50 N·m.
+      # Wrist deviation, finger abduction and thumb opposition (not in the paper's model)
+      # move the same light hand segments as the flexions beside them: same actuator.
+      pd:
+        chest: {kp: 1000.0, kd: 100.0, max_torque: 200.0}
+        neck: {kp: 100.0, kd: 10.0, max_torque: 50.0}
+        shoulder: {kp: 400.0, kd: 8.0, max_torque: 100.0}
+        elbow: {kp: 300.0, kd: 6.0, max_torque: 60.0}
+        wrist: {kp: 50.0, kd: 0.5, max_torque: 50.0}
+        finger: {kp: 50.0, kd: 0.5, max_torque: 50.0}
+        finger_abduction: {kp: 50.0, kd: 0.5, max_torque: 50.0}
+        thumb_opposition: {kp: 50.0, kd: 0.5, max_torque: 50.0}
+    # The paper's multiplicative reward: r = Π exp(-k_x e_x); the authors' final scales.
+    reward:
+      k_pb: 2.0       # body pose
+      k_ph: 0.2       # hand pose
+      k_vb: 0.005     # body velocity
+      k_vh: 0.0001    # hand velocity
+      k_ee: 40.0      # end effectors (wrists)
+      k_root: 5.0     # root
+      end_effectors: [right_hand_link, left_hand_link]

@@ -1,0 +1,164 @@
+//! The node's configuration, read from a ROS 2 parameters file:
+//!
+//! ```yaml
+//! signbot:
+//!   ros__parameters:
+//!     sim: { physics_hz: 240.0, ... }
+//!     reward: { k_pb: 2.0, ... }
+//! ```
+//!
+//! Sections for other nodes in the same file are ignored; unknown keys under `signbot` are
+//! errors. Every value has a built-in default (the shipped `config/signbot.yaml` spells them
+//! out), so an empty `ros__parameters` is valid.
+
+use crate::imitation::RewardConfig;
+use crate::sim::SimConfig;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The node name under which parameters are read.
+pub const NODE_NAME: &str = "signbot";
+
+/// Errors reading a configuration file.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The YAML is malformed or has an unknown or mistyped field (with line and column).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// Which field and why.
+        message: String,
+    },
+}
+
+/// Everything the node can be configured with.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Physics and PD control.
+    pub sim: SimConfig,
+    /// Imitation reward scales.
+    pub reward: RewardConfig,
+}
+
+#[derive(Deserialize)]
+struct ParamsFile {
+    signbot: NodeSection,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodeSection {
+    #[serde(rename = "ros__parameters", default)]
+    params: Config,
+}
+
+impl Config {
+    /// Reads a ROS 2 parameters file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_yaml(&text, &path.display().to_string())
+    }
+
+    /// Parses parameters-file YAML; `origin` names it in errors.
+    pub fn from_yaml(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let file: ParamsFile = serde_yaml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
+        let c = file.signbot.params;
+        let invalid = |message: String| ConfigError::Invalid {
+            path: origin.into(),
+            message,
+        };
+        c.sim.validate().map_err(invalid)?;
+        c.reward.validate().map_err(invalid)?;
+        Ok(c)
+    }
+
+    /// The configuration as a parameters file.
+    pub fn to_yaml(&self) -> String {
+        #[derive(Serialize)]
+        struct Out<'a> {
+            signbot: OutNode<'a>,
+        }
+        #[derive(Serialize)]
+        struct OutNode<'a> {
+            #[serde(rename = "ros__parameters")]
+            params: &'a Config,
+        }
+        serde_yaml::to_string(&Out {
+            signbot: OutNode { params: self },
+        })
+        .expect("configs serialise")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_config_parses() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("config");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "yaml") && path.to_string_lossy().contains("signbot") {
+                Config::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                seen += 1;
+            }
+        }
+        assert!(seen >= 1);
+    }
+
+    #[test]
+    fn shipped_default_config_equals_builtin_defaults() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/signbot.yaml");
+        assert_eq!(Config::load(&path).unwrap(), Config::default());
+    }
+
+    #[test]
+    fn round_trips_through_yaml() {
+        let c = Config::default();
+        assert_eq!(Config::from_yaml(&c.to_yaml(), "x").unwrap(), c);
+    }
+
+    #[test]
+    fn errors_name_the_field_and_line() {
+        let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      physics_hz: fast\n", "c.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("c.yaml") && e.contains("physics_hz") && e.contains("line 4"), "{e}");
+        let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      substep: 2\n", "c.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `substep`"), "{e}");
+        let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      pd:\n        elbow: {kp: -3, kd: 1, max_torque: 5}\n", "c.yaml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pd.elbow.kp"), "{e}");
+        let ok = Config::from_yaml("other_node:\n  ros__parameters: {x: 1}\nsignbot:\n  ros__parameters: {}\n", "c.yaml");
+        assert_eq!(ok.unwrap(), Config::default());
+    }
+}

@@ -1,0 +1,193 @@
+//! Imitation: the paper's reward, the controllers that drive the simulator along a reference
+//! clip, and the evaluation that scores them.
+//!
+//! An evaluation starts the body in the clip's first pose and velocity (reference-state
+//! initialisation), then for each physics step asks the controller for PD targets, steps the
+//! physics and scores the new state against the reference at the new time. The score is the
+//! sum of per-step rewards; with the paper's 2000 steps the best possible score is 2000.
+
+pub mod reward;
+
+pub use reward::{BodyState, Reward, RewardConfig, StepReward, Terms};
+
+use crate::model::Model;
+use crate::motion::Clip;
+use crate::sim::{Sim, SimError};
+use serde::Serialize;
+
+/// Errors during an evaluation.
+#[derive(Debug, thiserror::Error)]
+pub enum ImitationError {
+    /// The clip's joints are not the model's.
+    #[error("clip `{clip}` does not have the model's joints in canonical order; conform it first")]
+    ClipMismatch {
+        /// Clip name.
+        clip: String,
+    },
+    /// The physics failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The controller failed.
+    #[error("controller `{controller}`: {message}")]
+    Controller {
+        /// Controller name.
+        controller: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// What a controller asks of the PD servos for the next physics step.
+#[derive(Clone, Debug)]
+pub struct Command {
+    /// Target joint positions (rad).
+    pub positions: Vec<f64>,
+    /// Target joint velocities (rad/s).
+    pub velocities: Vec<f64>,
+}
+
+impl Command {
+    /// A command for `n` joints, all zero.
+    pub fn zeros(n: usize) -> Self {
+        Command {
+            positions: vec![0.0; n],
+            velocities: vec![0.0; n],
+        }
+    }
+}
+
+/// Something that drives the body along a reference clip.
+pub trait Controller {
+    /// Short name for reports.
+    fn name(&self) -> &str;
+
+    /// Called at the start of an episode.
+    fn reset(&mut self) {}
+
+    /// Writes the PD targets for the step that ends at time `t_next` into `out`.
+    fn command(
+        &mut self,
+        sim: &Sim,
+        clip: &Clip,
+        t_next: f64,
+        out: &mut Command,
+    ) -> Result<(), String>;
+}
+
+/// The paper's "ideal retargeting": the PD targets are the reference pose (and velocity) at
+/// the time the step ends.
+#[derive(Clone, Debug, Default)]
+pub struct Retarget;
+
+impl Controller for Retarget {
+    fn name(&self) -> &str {
+        "retarget"
+    }
+
+    fn command(
+        &mut self,
+        _sim: &Sim,
+        clip: &Clip,
+        t_next: f64,
+        out: &mut Command,
+    ) -> Result<(), String> {
+        clip.pose_into(t_next, &mut out.positions);
+        clip.velocity_into(t_next, &mut out.velocities);
+        Ok(())
+    }
+}
+
+/// Result of an evaluation.
+#[derive(Clone, Debug, Serialize)]
+pub struct Evaluation {
+    /// Clip name.
+    pub clip: String,
+    /// Controller name.
+    pub controller: String,
+    /// Sum of per-step rewards.
+    pub score: f64,
+    /// Physics steps scored.
+    pub steps: usize,
+    /// Physics rate (Hz).
+    pub physics_hz: f64,
+    /// Mean of each factor over the steps.
+    pub terms: Terms,
+    /// Mean of each error over the steps.
+    pub errors: Terms,
+    /// Lowest per-step reward.
+    pub min_reward: f64,
+    /// The reward of every step.
+    #[serde(skip)]
+    pub per_step: Vec<f64>,
+}
+
+/// Runs `controller` on `sim` along `clip` (looped as the clip says) for `steps` physics
+/// steps and scores it with `reward`.
+pub fn evaluate(
+    sim: &mut Sim,
+    clip: &Clip,
+    controller: &mut dyn Controller,
+    reward: &Reward,
+    steps: usize,
+) -> Result<Evaluation, ImitationError> {
+    let model: Model = sim.model().clone();
+    if !clip.matches(&model) {
+        return Err(ImitationError::ClipMismatch {
+            clip: clip.name.clone(),
+        });
+    }
+    sim.set_state(&clip.pose(0.0), &clip.velocity(0.0))?;
+    sim.reset_clock();
+    controller.reset();
+    let n = model.ndofs();
+    let dt = sim.dt();
+    let mut cmd = Command::zeros(n);
+    let mut ref_q = vec![0.0; n];
+    let mut ref_qd = vec![0.0; n];
+    let mut per_step = Vec::with_capacity(steps);
+    let mut terms = Terms::default();
+    let mut errors = Terms::default();
+    for k in 0..steps {
+        let t_next = (k + 1) as f64 * dt;
+        controller
+            .command(sim, clip, t_next, &mut cmd)
+            .map_err(|message| ImitationError::Controller {
+                controller: controller.name().into(),
+                message,
+            })?;
+        sim.set_targets(&cmd.positions)?;
+        sim.set_target_velocities(&cmd.velocities)?;
+        sim.step()?;
+        clip.pose_into(t_next, &mut ref_q);
+        clip.velocity_into(t_next, &mut ref_qd);
+        let ref_links = model.link_poses(&ref_q);
+        let sim_links = sim.link_poses();
+        let r = reward.step(
+            &BodyState {
+                q: sim.positions(),
+                qd: sim.velocities(),
+                links: &sim_links,
+            },
+            &BodyState {
+                q: &ref_q,
+                qd: &ref_qd,
+                links: &ref_links,
+            },
+        );
+        terms = terms.add(&r.rewards);
+        errors = errors.add(&r.errors);
+        per_step.push(r.total);
+    }
+    let mean = if steps > 0 { 1.0 / steps as f64 } else { 0.0 };
+    Ok(Evaluation {
+        clip: clip.name.clone(),
+        controller: controller.name().into(),
+        score: per_step.iter().sum(),
+        steps,
+        physics_hz: sim.config().physics_hz,
+        terms: terms.scale(mean),
+        errors: errors.scale(mean),
+        min_reward: per_step.iter().cloned().fold(f64::INFINITY, f64::min),
+        per_step,
+    })
+}

@@ -1,0 +1,328 @@
+//! The paper's multiplicative imitation reward, computed as the authors' code does.
+//!
+//! `r = exp(−k_pb·e_pb) · exp(−k_ph·e_ph) · exp(−k_vb·e_vb) · exp(−k_vh·e_vh) · exp(−k_ee·e_ee)
+//! · exp(−k_root·e_root)`, each factor ≤ 1, so a step earns at most 1:
+//!
+//! - `e_pb`, `e_ph`: sum over the anatomical joints of the body (chest, neck, shoulders,
+//!   elbows) or of the hands (wrists, fingers) of the squared joint error. For a multi-DoF
+//!   joint the error is the angle of the rotation between simulated and reference
+//!   orientation (the geodesic distance); for a 1-DoF joint the angle difference. `e_pb` also
+//!   holds the root's rotation error.
+//! - `e_vb`, `e_vh`: the same sums over squared angular-velocity errors (a 3-vector for
+//!   multi-DoF joints).
+//! - `e_ee`: mean squared world-position error (m²) of the end effectors, the wrists.
+//! - `e_root = |Δp|² + 0.1·Δθ² + 0.01·|Δv|² + 0.001·|Δω|²`; the root is fixed in signbot,
+//!   so its velocities are zero and only pose differences can count.
+
+use crate::model::{geodesic_angle, Model, ModelError, Region};
+use nalgebra::{Isometry3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Scales of the reward's factors; the defaults are the authors' final values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// Body pose.
+    pub k_pb: f64,
+    /// Hand pose.
+    pub k_ph: f64,
+    /// Body velocity.
+    pub k_vb: f64,
+    /// Hand velocity.
+    pub k_vh: f64,
+    /// End-effector position.
+    pub k_ee: f64,
+    /// Root.
+    pub k_root: f64,
+    /// Links whose origins are the end effectors (the paper: the wrists).
+    pub end_effectors: Vec<String>,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        RewardConfig {
+            k_pb: 2.0,
+            k_ph: 0.2,
+            k_vb: 0.005,
+            k_vh: 0.0001,
+            k_ee: 40.0,
+            k_root: 5.0,
+            end_effectors: vec!["right_hand_link".into(), "left_hand_link".into()],
+        }
+    }
+}
+
+impl RewardConfig {
+    /// Checks the scales; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("k_pb", self.k_pb),
+            ("k_ph", self.k_ph),
+            ("k_vb", self.k_vb),
+            ("k_vh", self.k_vh),
+            ("k_ee", self.k_ee),
+            ("k_root", self.k_root),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("reward.{name} must be a number >= 0, got {v}"));
+            }
+        }
+        if self.end_effectors.is_empty() {
+            return Err("reward.end_effectors must name at least one link".into());
+        }
+        Ok(())
+    }
+}
+
+/// One value per factor of the reward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Terms {
+    /// Body pose.
+    pub pose_body: f64,
+    /// Hand pose.
+    pub pose_hand: f64,
+    /// Body velocity.
+    pub vel_body: f64,
+    /// Hand velocity.
+    pub vel_hand: f64,
+    /// End effectors.
+    pub end_effector: f64,
+    /// Root.
+    pub root: f64,
+}
+
+impl Terms {
+    /// The six values with their names, in the paper's order.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [
+            ("pose_body", self.pose_body),
+            ("pose_hand", self.pose_hand),
+            ("vel_body", self.vel_body),
+            ("vel_hand", self.vel_hand),
+            ("end_effector", self.end_effector),
+            ("root", self.root),
+        ]
+    }
+
+    fn zip(&self, o: &Terms, f: impl Fn(f64, f64) -> f64) -> Terms {
+        Terms {
+            pose_body: f(self.pose_body, o.pose_body),
+            pose_hand: f(self.pose_hand, o.pose_hand),
+            vel_body: f(self.vel_body, o.vel_body),
+            vel_hand: f(self.vel_hand, o.vel_hand),
+            end_effector: f(self.end_effector, o.end_effector),
+            root: f(self.root, o.root),
+        }
+    }
+
+    /// Element-wise sum.
+    pub fn add(&self, o: &Terms) -> Terms {
+        self.zip(o, |a, b| a + b)
+    }
+
+    /// Every value multiplied by `s`.
+    pub fn scale(&self, s: f64) -> Terms {
+        self.zip(self, |a, _| a * s)
+    }
+}
+
+/// The reward of one step, with every error and factor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepReward {
+    /// The errors `e_x`.
+    pub errors: Terms,
+    /// The factors `exp(−k_x·e_x)`.
+    pub rewards: Terms,
+    /// Their product.
+    pub total: f64,
+}
+
+/// A body state as the reward sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyState<'a> {
+    /// Joint positions.
+    pub q: &'a [f64],
+    /// Joint velocities.
+    pub qd: &'a [f64],
+    /// World poses of every link.
+    pub links: &'a [Isometry3<f64>],
+}
+
+/// The reward function for one model.
+#[derive(Clone, Debug)]
+pub struct Reward {
+    config: RewardConfig,
+    model: Model,
+    end_effectors: Vec<usize>,
+    root: usize,
+}
+
+impl Reward {
+    /// Prepares the reward for `model`; end-effector links must exist.
+    pub fn new(model: &Model, config: &RewardConfig) -> Result<Self, ModelError> {
+        let end_effectors = config
+            .end_effectors
+            .iter()
+            .map(|n| model.link(n))
+            .collect::<Result<_, _>>()?;
+        // The root of the body is the first link moved by the world joint, or the root link.
+        let root = model
+            .joints()
+            .iter()
+            .find(|j| j.parent == model.root())
+            .map(|j| j.child)
+            .unwrap_or(model.root());
+        Ok(Reward {
+            config: config.clone(),
+            model: model.clone(),
+            end_effectors,
+            root,
+        })
+    }
+
+    /// The scales in use.
+    pub fn config(&self) -> &RewardConfig {
+        &self.config
+    }
+
+    /// Errors of `sim` against `reference`.
+    pub fn errors(&self, sim: &BodyState, reference: &BodyState) -> Terms {
+        let mut e = Terms::default();
+        for (g, kin) in self.model.groups().iter().zip(self.model.group_kinematics()) {
+            let (pose, vel) = if g.dofs.len() == 1 {
+                let d = g.dofs[0];
+                (
+                    (sim.q[d] - reference.q[d]).powi(2),
+                    (sim.qd[d] - reference.qd[d]).powi(2),
+                )
+            } else {
+                let angle = geodesic_angle(&kin.rotation(sim.q), &kin.rotation(reference.q));
+                let dw = kin.angular_velocity(sim.q, sim.qd)
+                    - kin.angular_velocity(reference.q, reference.qd);
+                (angle * angle, dw.norm_squared())
+            };
+            match g.region {
+                Region::Body => {
+                    e.pose_body += pose;
+                    e.vel_body += vel;
+                }
+                Region::Hand => {
+                    e.pose_hand += pose;
+                    e.vel_hand += vel;
+                }
+            }
+        }
+        let (rs, rr) = (sim.links[self.root], reference.links[self.root]);
+        let root_angle = rs.rotation.angle_to(&rr.rotation);
+        e.pose_body += root_angle * root_angle;
+        let dp: Vector3<f64> = rs.translation.vector - rr.translation.vector;
+        e.root = dp.norm_squared() + 0.1 * root_angle * root_angle;
+        e.end_effector = self
+            .end_effectors
+            .iter()
+            .map(|&l| (sim.links[l].translation.vector - reference.links[l].translation.vector).norm_squared())
+            .sum::<f64>()
+            / self.end_effectors.len() as f64;
+        e
+    }
+
+    /// The reward of `sim` against `reference`.
+    pub fn step(&self, sim: &BodyState, reference: &BodyState) -> StepReward {
+        let errors = self.errors(sim, reference);
+        let c = &self.config;
+        let rewards = Terms {
+            pose_body: (-c.k_pb * errors.pose_body).exp(),
+            pose_hand: (-c.k_ph * errors.pose_hand).exp(),
+            vel_body: (-c.k_vb * errors.vel_body).exp(),
+            vel_hand: (-c.k_vh * errors.vel_hand).exp(),
+            end_effector: (-c.k_ee * errors.end_effector).exp(),
+            root: (-c.k_root * errors.root).exp(),
+        };
+        let total = rewards.pose_body
+            * rewards.pose_hand
+            * rewards.vel_body
+            * rewards.vel_hand
+            * rewards.end_effector
+            * rewards.root;
+        StepReward {
+            errors,
+            rewards,
+            total,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn state(m: &Model, q: Vec<f64>, qd: Vec<f64>) -> (Vec<f64>, Vec<f64>, Vec<Isometry3<f64>>) {
+        let links = m.link_poses(&q);
+        (q, qd, links)
+    }
+
+    #[test]
+    fn perfect_match_earns_one() {
+        let m = Model::signbot();
+        let r = Reward::new(&m, &RewardConfig::default()).unwrap();
+        let q: Vec<f64> = m.dofs().iter().map(|d| 0.3 * d.lower + 0.2 * d.upper).collect();
+        let (q, qd, l) = state(&m, q, vec![0.7; m.ndofs()]);
+        let s = BodyState { q: &q, qd: &qd, links: &l };
+        let out = r.step(&s, &s);
+        assert_eq!(out.total, 1.0);
+        for (name, e) in out.errors.named() {
+            assert!(e < 1e-20, "{name} error {e}");
+        }
+    }
+
+    #[test]
+    fn each_error_lands_in_its_term() {
+        let m = Model::signbot();
+        let r = Reward::new(&m, &RewardConfig::default()).unwrap();
+        let zero = vec![0.0; m.ndofs()];
+        let (q0, qd0, l0) = state(&m, zero.clone(), zero.clone());
+        let reference = BodyState { q: &q0, qd: &qd0, links: &l0 };
+        // Elbow off by 0.1 rad: body pose error 0.01 and the wrist moves.
+        let mut q = zero.clone();
+        q[m.dof("right_elbow_joint").unwrap()] = 0.1;
+        let (q1, qd1, l1) = state(&m, q, zero.clone());
+        let e = r.errors(&BodyState { q: &q1, qd: &qd1, links: &l1 }, &reference);
+        assert!((e.pose_body - 0.01).abs() < 1e-12, "{e:?}");
+        assert_eq!(e.pose_hand, 0.0);
+        // The wrist sits 0.24 m down the forearm: chord 2·0.24·sin(0.05), halved by the mean.
+        let chord = 2.0 * 0.24 * (0.05f64).sin();
+        assert!((e.end_effector - chord * chord / 2.0).abs() < 1e-12, "{e:?}");
+        // A 3-DoF joint counts the geodesic angle: shoulder about two axes.
+        let mut q = zero.clone();
+        q[m.dof("left_shoulder_flexion_joint").unwrap()] = 0.3;
+        q[m.dof("left_shoulder_abduction_joint").unwrap()] = 0.4;
+        let (q2, qd2, l2) = state(&m, q, zero.clone());
+        let e = r.errors(&BodyState { q: &q2, qd: &qd2, links: &l2 }, &reference);
+        let expected = m.group_kinematics()[m.groups().iter().position(|g| g.name == "left_shoulder").unwrap()]
+            .rotation(&q2)
+            .angle();
+        assert!((e.pose_body - expected * expected).abs() < 1e-12);
+        assert!(expected < 0.3 + 0.4 && expected > 0.4, "geodesic, not the sum of angles");
+        // A finger velocity error is a hand velocity error.
+        let mut qd = zero.clone();
+        qd[m.dof("right_ring_dist_joint").unwrap()] = 2.0;
+        let e = r.errors(&BodyState { q: &q0, qd: &qd, links: &l0 }, &reference);
+        assert_eq!((e.vel_hand, e.vel_body), (4.0, 0.0));
+    }
+
+    proptest! {
+        /// The reward never exceeds 1 and never goes negative.
+        #[test]
+        fn reward_is_within_zero_and_one(seed in prop::collection::vec(-2.0f64..2.0, 116)) {
+            let m = Model::signbot();
+            let r = Reward::new(&m, &RewardConfig::default()).unwrap();
+            let n = m.ndofs();
+            let (qa, qda, la) = state(&m, seed[..n].iter().map(|v| v * 0.5).collect(), seed[..n].to_vec());
+            let (qb, qdb, lb) = state(&m, seed[n..2 * n].to_vec(), seed[n..2 * n].iter().map(|v| v * 3.0).collect());
+            let out = r.step(&BodyState { q: &qa, qd: &qda, links: &la }, &BodyState { q: &qb, qd: &qdb, links: &lb });
+            prop_assert!(out.total <= 1.0 && out.total >= 0.0);
+            for (_, v) in out.rewards.named() { prop_assert!((0.0..=1.0).contains(&v)); }
+        }
+    }
+}

@@ -1,0 +1,13 @@
+//! signbot: a simulated humanoid that signs American Sign Language by imitation.
+//!
+//! Data flows one way through the stages, each a module that depends only on earlier ones:
+//! [`model`] (the body from its URDF) → [`motion`] (reference clips) → [`sim`] (physics and PD
+//! control) → [`imitation`] (the paper's reward, controllers and evaluation). [`config`]
+//! gathers every stage's settings from one ROS 2 parameters file and [`bench`] measures speed.
+
+pub mod model;
+pub mod motion;
+pub mod sim;
+pub mod imitation;
+pub mod config;
+pub mod bench;
