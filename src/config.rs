@@ -124,7 +124,9 @@ mod tests {
         let mut seen = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
-            if path.extension().is_some_and(|e| e == "yaml") && path.to_string_lossy().contains("signbot") {
+            if path.extension().is_some_and(|e| e == "yaml")
+                && path.to_string_lossy().contains("signbot")
+            {
                 Config::load(&path).unwrap_or_else(|e| panic!("{e}"));
                 seen += 1;
             }
@@ -146,19 +148,31 @@ mod tests {
 
     #[test]
     fn errors_name_the_field_and_line() {
-        let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      physics_hz: fast\n", "c.yaml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("c.yaml") && e.contains("physics_hz") && e.contains("line 4"), "{e}");
-        let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      substep: 2\n", "c.yaml")
-            .unwrap_err()
-            .to_string();
+        let e = Config::from_yaml(
+            "signbot:\n  ros__parameters:\n    sim:\n      physics_hz: fast\n",
+            "c.yaml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("c.yaml") && e.contains("physics_hz") && e.contains("line 4"),
+            "{e}"
+        );
+        let e = Config::from_yaml(
+            "signbot:\n  ros__parameters:\n    sim:\n      substep: 2\n",
+            "c.yaml",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("unknown field `substep`"), "{e}");
         let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      pd:\n        elbow: {kp: -3, kd: 1, max_torque: 5}\n", "c.yaml")
             .unwrap_err()
             .to_string();
         assert!(e.contains("pd.elbow.kp"), "{e}");
-        let ok = Config::from_yaml("other_node:\n  ros__parameters: {x: 1}\nsignbot:\n  ros__parameters: {}\n", "c.yaml");
+        let ok = Config::from_yaml(
+            "other_node:\n  ros__parameters: {x: 1}\nsignbot:\n  ros__parameters: {}\n",
+            "c.yaml",
+        );
         assert_eq!(ok.unwrap(), Config::default());
     }
 }

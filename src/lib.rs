@@ -5,9 +5,9 @@
 //! control) → [`imitation`] (the paper's reward, controllers and evaluation). [`config`]
 //! gathers every stage's settings from one ROS 2 parameters file and [`bench`] measures speed.
 
+pub mod bench;
+pub mod config;
+pub mod imitation;
 pub mod model;
 pub mod motion;
 pub mod sim;
-pub mod imitation;
-pub mod config;
-pub mod bench;

@@ -10,7 +10,11 @@ use signbot::sim::Sim;
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
-#[command(name = "signbot", version, about = "A simulated humanoid that signs ASL by imitation")]
+#[command(
+    name = "signbot",
+    version,
+    about = "A simulated humanoid that signs ASL by imitation"
+)]
 struct Cli {
     /// ROS 2 parameters file (defaults: built in, as in config/signbot.yaml).
     #[arg(long, global = true)]
@@ -85,8 +89,7 @@ fn main() {
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
         )
         .init();
     if let Err(e) = run(Cli::parse()) {
@@ -198,7 +201,10 @@ fn print_model(model: &Model) {
         model.ndofs(),
         model.mass()
     );
-    println!("{:<34} {:<17} {:<20} {:>7} {:>7} {:>6}", "joint", "class", "group", "lower", "upper", "effort");
+    println!(
+        "{:<34} {:<17} {:<20} {:>7} {:>7} {:>6}",
+        "joint", "class", "group", "lower", "upper", "effort"
+    );
     for d in model.dofs() {
         println!(
             "{:<34} {:<17} {:<20} {:>7.2} {:>7.2} {:>6.0}",

@@ -2,7 +2,7 @@
 """Writes urdf/signbot.urdf, the whole-body signer, from the dimensions below.
 
 Run `python3 urdf/generate.py` after changing a number; `tests/urdf.rs` checks that the
-committed URDF is exactly what this script writes.
+committed URDF is exactly what `python3 urdf/generate.py --stdout` prints.
 
 Conventions (REP-103): metres, kilograms, radians; X forward, Y left, Z up. In the zero
 configuration the body stands with the arms hanging, palms facing the thighs, thumbs forward
@@ -33,7 +33,7 @@ UPPER_ARM, FOREARM = 0.28, 0.24
 UPPER_ARM_R, FOREARM_R = 0.045, 0.035
 
 MASS = {
-    "pelvis": 6.4, "torso": 16.0, "head": 3.65,
+    "pelvis": 6.4, "torso": 15.0, "head": 3.65,
     "thigh": 4.5, "shank": 2.1, "foot": 0.65,
     "upper_arm": 1.26, "forearm": 0.72, "palm": 0.19,
     "housing_shoulder": 0.05, "housing_wrist": 0.01, "housing_knuckle": 0.002,
@@ -324,7 +324,11 @@ def chain(u, side, name, parent, xyz, rpy, axis, lengths, radii, kind):
 
 
 if __name__ == "__main__":
-    path = os.path.join(HERE, "signbot.urdf")
-    with open(path, "w") as f:
-        f.write(build())
-    print(f"wrote {path}")
+    import sys
+    if "--stdout" in sys.argv:
+        sys.stdout.write(build())
+    else:
+        path = os.path.join(HERE, "signbot.urdf")
+        with open(path, "w") as f:
+            f.write(build())
+        print(f"wrote {path}")

@@ -194,8 +194,8 @@
   <link name="torso_link">
     <inertial>
       <origin xyz="0 0 0.13" rpy="0 0 0"/>
-      <mass value="16"/>
-      <inertia ixx="0.224533" ixy="0" ixz="0" iyy="0.157867" iyz="0" izz="0.173333"/>
+      <mass value="15"/>
+      <inertia ixx="0.2105" ixy="0" ixz="0" iyy="0.148" iyz="0" izz="0.1625"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.13" rpy="0 0 0"/>

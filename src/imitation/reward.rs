@@ -188,7 +188,12 @@ impl Reward {
     /// Errors of `sim` against `reference`.
     pub fn errors(&self, sim: &BodyState, reference: &BodyState) -> Terms {
         let mut e = Terms::default();
-        for (g, kin) in self.model.groups().iter().zip(self.model.group_kinematics()) {
+        for (g, kin) in self
+            .model
+            .groups()
+            .iter()
+            .zip(self.model.group_kinematics())
+        {
             let (pose, vel) = if g.dofs.len() == 1 {
                 let d = g.dofs[0];
                 (
@@ -220,7 +225,10 @@ impl Reward {
         e.end_effector = self
             .end_effectors
             .iter()
-            .map(|&l| (sim.links[l].translation.vector - reference.links[l].translation.vector).norm_squared())
+            .map(|&l| {
+                (sim.links[l].translation.vector - reference.links[l].translation.vector)
+                    .norm_squared()
+            })
             .sum::<f64>()
             / self.end_effectors.len() as f64;
         e
@@ -266,9 +274,17 @@ mod tests {
     fn perfect_match_earns_one() {
         let m = Model::signbot();
         let r = Reward::new(&m, &RewardConfig::default()).unwrap();
-        let q: Vec<f64> = m.dofs().iter().map(|d| 0.3 * d.lower + 0.2 * d.upper).collect();
+        let q: Vec<f64> = m
+            .dofs()
+            .iter()
+            .map(|d| 0.3 * d.lower + 0.2 * d.upper)
+            .collect();
         let (q, qd, l) = state(&m, q, vec![0.7; m.ndofs()]);
-        let s = BodyState { q: &q, qd: &qd, links: &l };
+        let s = BodyState {
+            q: &q,
+            qd: &qd,
+            links: &l,
+        };
         let out = r.step(&s, &s);
         assert_eq!(out.total, 1.0);
         for (name, e) in out.errors.named() {
@@ -282,32 +298,67 @@ mod tests {
         let r = Reward::new(&m, &RewardConfig::default()).unwrap();
         let zero = vec![0.0; m.ndofs()];
         let (q0, qd0, l0) = state(&m, zero.clone(), zero.clone());
-        let reference = BodyState { q: &q0, qd: &qd0, links: &l0 };
+        let reference = BodyState {
+            q: &q0,
+            qd: &qd0,
+            links: &l0,
+        };
         // Elbow off by 0.1 rad: body pose error 0.01 and the wrist moves.
         let mut q = zero.clone();
         q[m.dof("right_elbow_joint").unwrap()] = 0.1;
         let (q1, qd1, l1) = state(&m, q, zero.clone());
-        let e = r.errors(&BodyState { q: &q1, qd: &qd1, links: &l1 }, &reference);
+        let e = r.errors(
+            &BodyState {
+                q: &q1,
+                qd: &qd1,
+                links: &l1,
+            },
+            &reference,
+        );
         assert!((e.pose_body - 0.01).abs() < 1e-12, "{e:?}");
         assert_eq!(e.pose_hand, 0.0);
         // The wrist sits 0.24 m down the forearm: chord 2·0.24·sin(0.05), halved by the mean.
         let chord = 2.0 * 0.24 * (0.05f64).sin();
-        assert!((e.end_effector - chord * chord / 2.0).abs() < 1e-12, "{e:?}");
+        assert!(
+            (e.end_effector - chord * chord / 2.0).abs() < 1e-12,
+            "{e:?}"
+        );
         // A 3-DoF joint counts the geodesic angle: shoulder about two axes.
         let mut q = zero.clone();
         q[m.dof("left_shoulder_flexion_joint").unwrap()] = 0.3;
         q[m.dof("left_shoulder_abduction_joint").unwrap()] = 0.4;
         let (q2, qd2, l2) = state(&m, q, zero.clone());
-        let e = r.errors(&BodyState { q: &q2, qd: &qd2, links: &l2 }, &reference);
-        let expected = m.group_kinematics()[m.groups().iter().position(|g| g.name == "left_shoulder").unwrap()]
-            .rotation(&q2)
-            .angle();
+        let e = r.errors(
+            &BodyState {
+                q: &q2,
+                qd: &qd2,
+                links: &l2,
+            },
+            &reference,
+        );
+        let expected = m.group_kinematics()[m
+            .groups()
+            .iter()
+            .position(|g| g.name == "left_shoulder")
+            .unwrap()]
+        .rotation(&q2)
+        .angle();
         assert!((e.pose_body - expected * expected).abs() < 1e-12);
-        assert!(expected < 0.3 + 0.4 && expected > 0.4, "geodesic, not the sum of angles");
+        assert!(
+            expected < 0.3 + 0.4 && expected > 0.4,
+            "geodesic, not the sum of angles"
+        );
         // A finger velocity error is a hand velocity error.
         let mut qd = zero.clone();
         qd[m.dof("right_ring_dist_joint").unwrap()] = 2.0;
-        let e = r.errors(&BodyState { q: &q0, qd: &qd, links: &l0 }, &reference);
+        let e = r.errors(
+            &BodyState {
+                q: &q0,
+                qd: &qd,
+                links: &l0,
+            },
+            &reference,
+        );
         assert_eq!((e.vel_hand, e.vel_body), (4.0, 0.0));
     }
 

@@ -77,7 +77,10 @@ impl GroupKinematics {
             }
         }
         let a1 = eff[0];
-        let a2 = eff.get(1).copied().unwrap_or_else(|| any_perpendicular(&a1));
+        let a2 = eff
+            .get(1)
+            .copied()
+            .unwrap_or_else(|| any_perpendicular(&a1));
         let right_handed = a1.cross(&a2);
         let (a3, third_sign) = match eff.get(2) {
             Some(a3) => (right_handed, a3.dot(&right_handed).signum()),

@@ -301,7 +301,10 @@ impl Model {
         for l in &robot.links {
             links.push(read_link(l)?);
             if link_index.insert(l.name.clone(), links.len() - 1).is_some() {
-                return Err(ModelError::NotATree(format!("link `{}` is defined twice", l.name)));
+                return Err(ModelError::NotATree(format!(
+                    "link `{}` is defined twice",
+                    l.name
+                )));
             }
         }
         let find = |joint: &str, link: &str| {
@@ -443,7 +446,10 @@ impl Model {
                 dof,
             });
         }
-        let mut dofs: Vec<Dof> = dofs.into_iter().map(|d| d.expect("every DoF placed")).collect();
+        let mut dofs: Vec<Dof> = dofs
+            .into_iter()
+            .map(|d| d.expect("every DoF placed"))
+            .collect();
         let groups = find_groups(&joints, &links, &mut dofs);
         let kinematics = groups
             .iter()
@@ -640,7 +646,10 @@ fn find_groups(joints: &[Joint], links: &[Link], dofs: &mut [Dof]) -> Vec<JointG
             .collect();
         g.name = common_prefix(&names);
         // Any hand DoF in the group puts it in the hand region (the wrist joints are hand).
-        if g.dofs.iter().any(|&d| dofs[d].class.region() == Region::Hand) {
+        if g.dofs
+            .iter()
+            .any(|&d| dofs[d].class.region() == Region::Hand)
+        {
             g.region = Region::Hand;
         }
     }
@@ -674,7 +683,10 @@ mod tests {
             .iter()
             .filter(|d| d.name.starts_with("right_") && d.class.region() == Region::Hand)
             .count();
-        assert_eq!(hand, 22, "right wrist 2 + 15 flexion + 4 abduction + opposition");
+        assert_eq!(
+            hand, 22,
+            "right wrist 2 + 15 flexion + 4 abduction + opposition"
+        );
         let sizes: HashMap<&str, usize> = m
             .groups()
             .iter()
@@ -686,7 +698,10 @@ mod tests {
         assert_eq!(sizes["left_elbow"], 1);
         assert_eq!(sizes["left_wrist"], 2);
         assert_eq!(sizes["right_index"], 2, "knuckle: abduction + flexion");
-        assert_eq!(sizes["right_thumb"], 2, "base of the thumb: opposition + flexion");
+        assert_eq!(
+            sizes["right_thumb"], 2,
+            "base of the thumb: opposition + flexion"
+        );
         assert_eq!(sizes["right_index_inter"], 1);
         let mass = m.mass();
         assert!((mass - 45.0).abs() < 1.0, "mass {mass}");
@@ -788,22 +803,36 @@ mod tests {
             <inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
             JOINT</robot>"#;
         let with = |joint: &str| Model::from_urdf_str(&base.replace("JOINT", joint), "test");
-        let e = with(r#"<joint name="chest_yaw_joint" type="revolute"><parent link="a"/><child link="c"/>
-            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#)
+        let e = with(
+            r#"<joint name="chest_yaw_joint" type="revolute"><parent link="a"/><child link="c"/>
+            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
+        )
         .unwrap_err();
-        assert!(matches!(e, ModelError::UnknownLink { ref link, .. } if link == "c"), "{e}");
-        let e = with(r#"<joint name="chest_yaw_joint" type="revolute"><parent link="a"/><child link="b"/>
-            <limit lower="1" upper="0" effort="1" velocity="1"/></joint>"#)
+        assert!(
+            matches!(e, ModelError::UnknownLink { ref link, .. } if link == "c"),
+            "{e}"
+        );
+        let e = with(
+            r#"<joint name="chest_yaw_joint" type="revolute"><parent link="a"/><child link="b"/>
+            <limit lower="1" upper="0" effort="1" velocity="1"/></joint>"#,
+        )
         .unwrap_err();
         assert!(e.to_string().contains("chest_yaw_joint"), "{e}");
-        let e = with(r#"<joint name="j" type="prismatic"><parent link="a"/><child link="b"/>
-            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#)
+        let e = with(
+            r#"<joint name="j" type="prismatic"><parent link="a"/><child link="b"/>
+            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
+        )
         .unwrap_err();
         assert!(matches!(e, ModelError::UnsupportedJoint { .. }), "{e}");
-        let e = with(r#"<joint name="knee_joint" type="revolute"><parent link="a"/><child link="b"/>
-            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#)
+        let e = with(
+            r#"<joint name="knee_joint" type="revolute"><parent link="a"/><child link="b"/>
+            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
+        )
         .unwrap_err();
-        assert!(matches!(e, ModelError::UnknownClass(ref j) if j == "knee_joint"), "{e}");
+        assert!(
+            matches!(e, ModelError::UnknownClass(ref j) if j == "knee_joint"),
+            "{e}"
+        );
         let e = Model::from_urdf_str("<robot", "broken.urdf").unwrap_err();
         assert!(e.to_string().contains("broken.urdf"), "{e}");
     }

@@ -182,7 +182,10 @@ pub fn import_str(
     let fields = layout(columns);
     let dt = file.frames[0][0];
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(bad("frame 0, column 0 (dt)".into(), format!("{dt} is not a frame duration")));
+        return Err(bad(
+            "frame 0, column 0 (dt)".into(),
+            format!("{dt} is not a frame duration"),
+        ));
     }
 
     let groups: Vec<usize> = fields
@@ -192,11 +195,17 @@ pub fn import_str(
             _ => None,
         })
         .collect();
-    let n_quat = fields.iter().filter(|f| matches!(f, Field::Quat(..))).count();
+    let n_quat = fields
+        .iter()
+        .filter(|f| matches!(f, Field::Quat(..)))
+        .count();
     if groups.len() != n_quat {
         return Err(bad(
             "model".into(),
-            format!("model `{}` lacks the chest, neck or shoulder joints", model.name),
+            format!(
+                "model `{}` lacks the chest, neck or shoulder joints",
+                model.name
+            ),
         ));
     }
     let mut frames = Vec::with_capacity(file.frames.len());
@@ -239,9 +248,9 @@ pub fn import_str(
                     // DeepMimic (x, y, z) is our (x, −z, y).
                     let r = UnitQuaternion::new_normalize(Quaternion::new(v[0], v[1], -v[3], v[2]));
                     let kin = &model.group_kinematics()[groups[g]];
-                    let angles = kin.decompose(&r).map_err(|e| {
-                        bad(format!("frame {fi} ({label})"), e.to_string())
-                    })?;
+                    let angles = kin
+                        .decompose(&r)
+                        .map_err(|e| bad(format!("frame {fi} ({label})"), e.to_string()))?;
                     let dofs = kin.dofs();
                     let chosen = choose_branch(&angles, dofs, prev.as_deref(), model);
                     for (&d, a) in dofs.iter().zip(chosen) {
@@ -250,7 +259,9 @@ pub fn import_str(
                     g += 1;
                 }
                 Field::Scalar(_, joint, sign) => {
-                    let d = model.dof(joint).map_err(|e| bad(format!("frame {fi}"), e.to_string()))?;
+                    let d = model
+                        .dof(joint)
+                        .map_err(|e| bad(format!("frame {fi}"), e.to_string()))?;
                     q[d] = sign * row[c];
                 }
             }
@@ -364,7 +375,11 @@ mod tests {
         for c in [16, 21] {
             f[c] = 1.0;
         }
-        let (lh, la) = if columns == WHOLE_BODY_COLUMNS { (46, 51) } else { (30, 35) };
+        let (lh, la) = if columns == WHOLE_BODY_COLUMNS {
+            (46, 51)
+        } else {
+            (30, 35)
+        };
         f[lh] = 1.0;
         f[la] = 1.0;
         f
@@ -441,7 +456,12 @@ mod tests {
         let (clip, _) = import_str(&m, &file(&frames), "t", "t").unwrap();
         let d = m.dof("neck_yaw_joint").unwrap();
         for w in clip.frames.windows(2) {
-            assert!((w[1][d] - w[0][d]).abs() < 0.1, "jump {} -> {}", w[0][d], w[1][d]);
+            assert!(
+                (w[1][d] - w[0][d]).abs() < 0.1,
+                "jump {} -> {}",
+                w[0][d],
+                w[1][d]
+            );
         }
     }
 
@@ -456,7 +476,10 @@ mod tests {
         let mut q = good.clone();
         q[8] = 0.5;
         let e = import_str(&m, &file(&[good.clone(), q]), "w.txt", "w").unwrap_err();
-        assert!(e.to_string().contains("frame 1, columns 8..11 (chest)"), "{e}");
+        assert!(
+            e.to_string().contains("frame 1, columns 8..11 (chest)"),
+            "{e}"
+        );
         assert!(e.to_string().contains("norm"), "{e}");
         let e = import_str(&m, &file(&[vec![0.0; 10]]), "w.txt", "w").unwrap_err();
         assert!(e.to_string().contains("44"), "{e}");
@@ -465,7 +488,7 @@ mod tests {
         let e = import_str(&m, "{\"Frames\": [[1, 2,]]}", "w.txt", "w").unwrap_err();
         assert!(e.to_string().contains("line 1"), "{e}");
         // NaN cannot be written in JSON, but a huge number overflows to infinity.
-        let text = file(&[good.clone()]).replacen("0.9", "1e999", 1);
+        let text = file(std::slice::from_ref(&good)).replacen("0.9", "1e999", 1);
         let e = import_str(&m, &text, "w.txt", "w").unwrap_err();
         assert!(e.to_string().contains("w.txt"), "{e}");
     }

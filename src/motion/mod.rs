@@ -151,11 +151,17 @@ impl Clip {
         if self.version != CLIP_VERSION {
             return Err(bad(
                 "version".into(),
-                format!("this build reads version {CLIP_VERSION}, found {}", self.version),
+                format!(
+                    "this build reads version {CLIP_VERSION}, found {}",
+                    self.version
+                ),
             ));
         }
         if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 10_000.0) {
-            return Err(bad("fps".into(), format!("{} is not a frame rate", self.fps)));
+            return Err(bad(
+                "fps".into(),
+                format!("{} is not a frame rate", self.fps),
+            ));
         }
         if self.frames.is_empty() {
             return Err(bad("frames".into(), "the clip has no frames".into()));
@@ -165,7 +171,10 @@ impl Clip {
         }
         for (i, name) in self.joints.iter().enumerate() {
             if self.joints[..i].contains(name) {
-                return Err(bad(format!("joints[{i}]"), format!("`{name}` is listed twice")));
+                return Err(bad(
+                    format!("joints[{i}]"),
+                    format!("`{name}` is listed twice"),
+                ));
             }
         }
         for (f, frame) in self.frames.iter().enumerate() {
@@ -345,8 +354,9 @@ pub fn load_any(
         Err(MotionError::Bad {
             path: origin,
             place: "top level".into(),
-            problem: "neither a signbot clip (no \"format\") nor a DeepMimic motion (no \"Frames\")"
-                .into(),
+            problem:
+                "neither a signbot clip (no \"format\") nor a DeepMimic motion (no \"Frames\")"
+                    .into(),
         })
     }
 }
@@ -380,7 +390,10 @@ mod tests {
         assert_eq!(c.velocity(5.0)[0], 0.0);
         let w = clip(LoopMode::Wrap, vec![vec![0.0], vec![1.0], vec![3.0]]);
         assert!((w.duration() - 0.3).abs() < 1e-12);
-        assert!((w.pose(0.25)[0] - 1.5).abs() < 1e-9, "last blends into first");
+        assert!(
+            (w.pose(0.25)[0] - 1.5).abs() < 1e-9,
+            "last blends into first"
+        );
         assert!((w.velocity(0.25)[0] + 30.0).abs() < 1e-9);
         assert!((w.pose(0.35)[0] - w.pose(0.05)[0]).abs() < 1e-9);
     }
@@ -416,16 +429,19 @@ mod tests {
         let text = serde_json::to_string(&ok).unwrap();
         let e = Clip::from_json(&text.replace("[0.0,1.0]", "[0.0]"), "x.json").unwrap_err();
         assert!(e.to_string().contains("x.json: frame 0"), "{e}");
-        let e = Clip::from_json(&text.replace("\"version\":1", "\"version\":7"), "x.json")
-            .unwrap_err();
+        let e =
+            Clip::from_json(&text.replace("\"version\":1", "\"version\":7"), "x.json").unwrap_err();
         assert!(e.to_string().contains("version"), "{e}");
-        let e = Clip::from_json(&text.replace("\"fps\":10.0", "\"fps\":0.0"), "x.json")
-            .unwrap_err();
+        let e =
+            Clip::from_json(&text.replace("\"fps\":10.0", "\"fps\":0.0"), "x.json").unwrap_err();
         assert!(e.to_string().contains("fps"), "{e}");
         let e = Clip::from_json("{\"format\": 3", "x.json").unwrap_err();
         assert!(e.to_string().contains("line 1"), "{e}");
-        let e = Clip::from_json(&text.replace("\"frames\":[[0.0,1.0]]", "\"frames\":[]"), "x.json")
-            .unwrap_err();
+        let e = Clip::from_json(
+            &text.replace("\"frames\":[[0.0,1.0]]", "\"frames\":[]"),
+            "x.json",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("no frames"), "{e}");
     }
 
@@ -435,13 +451,28 @@ mod tests {
         let mut names = m.dof_names();
         names.reverse();
         let frame: Vec<f64> = (0..names.len()).map(|i| i as f64 * 0.01).collect();
-        let c = Clip::new("r", 30.0, LoopMode::None, names.clone(), vec![frame.clone()], "").unwrap();
+        let c = Clip::new(
+            "r",
+            30.0,
+            LoopMode::None,
+            names.clone(),
+            vec![frame.clone()],
+            "",
+        )
+        .unwrap();
         let conformed = c.conform(&m, "r").unwrap();
         assert!(conformed.matches(&m));
         let last = m.ndofs() - 1;
         assert_eq!(conformed.frames[0][last], frame[0]);
-        let short = Clip::new("r", 30.0, LoopMode::None, names[1..].to_vec(), vec![frame[1..].to_vec()], "")
-            .unwrap();
+        let short = Clip::new(
+            "r",
+            30.0,
+            LoopMode::None,
+            names[1..].to_vec(),
+            vec![frame[1..].to_vec()],
+            "",
+        )
+        .unwrap();
         let e = short.conform(&m, "r.json").unwrap_err();
         assert!(e.to_string().contains(&names[0]), "{e}");
     }

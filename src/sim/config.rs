@@ -125,7 +125,10 @@ impl SimConfig {
         };
         positive("physics_hz", self.physics_hz)?;
         if self.substeps == 0 || self.substeps > 64 {
-            return Err(format!("sim.substeps must be 1..=64, got {}", self.substeps));
+            return Err(format!(
+                "sim.substeps must be 1..=64, got {}",
+                self.substeps
+            ));
         }
         if !(self.gravity.is_finite() && self.gravity >= 0.0) {
             return Err(format!("sim.gravity must be >= 0, got {}", self.gravity));

@@ -115,7 +115,11 @@ impl Sim {
     /// at the zero pose.
     pub fn new(model: &Model, config: &SimConfig) -> Result<Self, SimError> {
         config.validate().map_err(SimError::Config)?;
-        let gains: Vec<Pd> = model.dofs().iter().map(|d| config.pd.get(d.class)).collect();
+        let gains: Vec<Pd> = model
+            .dofs()
+            .iter()
+            .map(|d| config.pd.get(d.class))
+            .collect();
         for (d, pd) in model.dofs().iter().zip(&gains) {
             if pd.max_torque > d.effort + 1e-9 {
                 return Err(SimError::TorqueAboveUrdf {
@@ -215,13 +219,18 @@ impl Sim {
         for (b, joint) in body_joint.iter().enumerate().skip(1) {
             let d = model.joints()[joint.expect("joint")].dof.expect("revolute");
             let link = link_of(b);
-            debug_assert_eq!(link.multibody, multibody, "one multibody for the whole body");
+            debug_assert_eq!(
+                link.multibody, multibody,
+                "one multibody for the whole body"
+            );
             dof_links[d] = link.id;
         }
 
-        let mut params = IntegrationParameters::default();
-        params.dt = (1.0 / config.physics_hz) as f32;
-        params.num_solver_iterations = config.substeps;
+        let params = IntegrationParameters {
+            dt: (1.0 / config.physics_hz) as f32,
+            num_solver_iterations: config.substeps,
+            ..Default::default()
+        };
         let n = model.ndofs();
         let mut sim = Sim {
             model: model.clone(),
@@ -384,13 +393,17 @@ impl Sim {
                 // Rapier drives the velocity toward v* − kp/(dt·kp + kd)·(q − q*); scaling v* by
                 // kd/(dt·kp + kd) makes that exactly τ = kp(q* − q − dt·q̇) + kd(q̇* − q̇).
                 let v = self.target_velocities[d] * pd.kd / (dt * pd.kp + pd.kd);
-                mb.link_mut(link).expect("link exists").joint.data.set_motor(
-                    JointAxis::AngX,
-                    self.targets[d] as f32,
-                    v as f32,
-                    pd.kp as f32,
-                    pd.kd as f32,
-                );
+                mb.link_mut(link)
+                    .expect("link exists")
+                    .joint
+                    .data
+                    .set_motor(
+                        JointAxis::AngX,
+                        self.targets[d] as f32,
+                        v as f32,
+                        pd.kp as f32,
+                        pd.kd as f32,
+                    );
             }
         }
         self.pipeline.step(
@@ -522,7 +535,13 @@ struct MassSum {
 }
 
 impl MassSum {
-    fn add(&mut self, mass: f64, pose: &Isometry3<f64>, com: &Vector3<f64>, inertia: &Matrix3<f64>) {
+    fn add(
+        &mut self,
+        mass: f64,
+        pose: &Isometry3<f64>,
+        com: &Vector3<f64>,
+        inertia: &Matrix3<f64>,
+    ) {
         if mass <= 0.0 {
             return;
         }
@@ -542,16 +561,22 @@ impl MassSum {
             return MassProperties::default();
         }
         let c = self.first_moment / self.mass;
-        let about_com =
-            self.inertia_origin - self.mass * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
+        let about_com = self.inertia_origin
+            - self.mass * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
         let m = about_com.cast::<f32>();
         MassProperties::with_inertia_matrix(
             Vec3::new(c.x as f32, c.y as f32, c.z as f32),
             self.mass as f32,
             Mat3::from_cols_array(&[
-                m[(0, 0)], m[(1, 0)], m[(2, 0)],
-                m[(0, 1)], m[(1, 1)], m[(2, 1)],
-                m[(0, 2)], m[(1, 2)], m[(2, 2)],
+                m[(0, 0)],
+                m[(1, 0)],
+                m[(2, 0)],
+                m[(0, 1)],
+                m[(1, 1)],
+                m[(2, 1)],
+                m[(0, 2)],
+                m[(1, 2)],
+                m[(2, 2)],
             ]),
         )
     }
@@ -601,7 +626,11 @@ mod tests {
         for (l, (a, b)) in fk.iter().zip(sim.link_poses()).enumerate() {
             let dp = (a.translation.vector - b.translation.vector).norm();
             let da = a.rotation.angle_to(&b.rotation);
-            assert!(dp < 1e-5 && da < 1e-4, "{}: {dp} m, {da} rad", m.links()[l].name);
+            assert!(
+                dp < 1e-5 && da < 1e-4,
+                "{}: {dp} m, {da} rad",
+                m.links()[l].name
+            );
         }
     }
 
@@ -649,7 +678,11 @@ mod tests {
         let (q, qd) = (clip.pose(0.3), clip.velocity(0.3));
         sim.set_state(&q, &qd).unwrap();
         for (i, d) in m.dofs().iter().enumerate() {
-            assert!((sim.positions()[i] - d.clamp(q[i])).abs() < 1e-6, "{}", d.name);
+            assert!(
+                (sim.positions()[i] - d.clamp(q[i])).abs() < 1e-6,
+                "{}",
+                d.name
+            );
             assert!((sim.velocities()[i] - qd[i]).abs() < 1e-6, "{}", d.name);
         }
         run(&mut sim, 50);
@@ -659,7 +692,11 @@ mod tests {
         let mut again = Sim::new(&m, &SimConfig::default()).unwrap();
         again.set_state(&q, &qd).unwrap();
         run(&mut again, 50);
-        assert_eq!(after, again.positions(), "state is a pure function of the inputs");
+        assert_eq!(
+            after,
+            again.positions(),
+            "state is a pure function of the inputs"
+        );
     }
 
     #[test]
@@ -676,7 +713,11 @@ mod tests {
         assert!(err.to_string().contains("right_elbow_joint"), "{err}");
         let err = sim.set_targets(&[0.0; 3]).unwrap_err();
         assert!(matches!(err, SimError::Length { got: 3, .. }), "{err}");
-        assert_eq!(sim.targets()[e], m.dofs()[e].upper, "a refused input changes nothing");
+        assert_eq!(
+            sim.targets()[e],
+            m.dofs()[e].upper,
+            "a refused input changes nothing"
+        );
     }
 
     #[test]
@@ -684,12 +725,19 @@ mod tests {
         let m = Model::signbot();
         let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
         // Corrupt the solver's state directly, as a numerical blow-up would.
-        let mb = sim.multibody_joints.get_multibody_mut(sim.multibody).unwrap();
+        let mb = sim
+            .multibody_joints
+            .get_multibody_mut(sim.multibody)
+            .unwrap();
         mb.generalized_velocity_mut()[5] = f32::INFINITY;
         let err = sim.step().unwrap_err();
         assert!(matches!(err, SimError::Diverged { .. }), "{err}");
-        assert!(matches!(sim.step(), Err(SimError::Diverged { .. })), "stays failed until reset");
-        sim.set_state(&m.zero_pose(), &vec![0.0; m.ndofs()]).unwrap();
+        assert!(
+            matches!(sim.step(), Err(SimError::Diverged { .. })),
+            "stays failed until reset"
+        );
+        sim.set_state(&m.zero_pose(), &vec![0.0; m.ndofs()])
+            .unwrap();
         sim.step().unwrap();
     }
 

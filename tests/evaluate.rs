@@ -1,0 +1,198 @@
+//! End to end: DeepMimic files written here are imported with the CLI and evaluated under
+//! ideal retargeting; the authors' tuning motion scores like the paper's retargeting.
+
+mod common;
+
+use common::*;
+use serde_json::{json, Value};
+use std::f64::consts::TAU;
+
+/// Quaternion (w, x, y, z) for `angle` about a unit axis.
+fn quat(axis: [f64; 3], angle: f64) -> [f64; 4] {
+    let (s, c) = (angle / 2.0).sin_cos();
+    [c, axis[0] * s, axis[1] * s, axis[2] * s]
+}
+
+/// A smooth looping DeepMimic clip: 2 s at 30 fps, arms raised and waving, head nodding.
+fn deepmimic_clip(columns: usize) -> Value {
+    let n = 60;
+    let frames: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            let p = TAU * i as f64 / n as f64;
+            let mut f = vec![1.0 / 30.0, 0.0, 0.9, 0.0];
+            f.extend([1.0, 0.0, 0.0, 0.0]); // root
+            f.extend(quat([0.0, 1.0, 0.0], 0.1 * p.sin())); // chest twist
+            f.extend(quat([0.0, 0.0, 1.0], 0.15 * p.cos())); // neck nod
+            f.extend([1.0, 0.0, 0.0, 0.0, -0.1, 1.0, 0.0, 0.0, 0.0]); // right hip, knee, ankle
+                                                                      // Right shoulder: forward raise (about DeepMimic +Z) with a sideways swing (about X).
+            let q = quat([0.0, 0.0, 1.0], 0.9 + 0.3 * p.sin());
+            let r = quat([1.0, 0.0, 0.0], -0.3 * p.cos());
+            f.extend(mul(q, r));
+            f.push(1.2 + 0.4 * p.sin()); // right elbow
+            if columns == 76 {
+                f.push(0.3 * p.cos()); // right wrist
+                for k in 0..15 {
+                    f.push(0.6 + 0.4 * (p + k as f64 * 0.3).sin());
+                }
+            }
+            f.extend([1.0, 0.0, 0.0, 0.0, -0.1, 1.0, 0.0, 0.0, 0.0]); // left leg
+            f.extend(quat([0.0, 0.0, 1.0], 0.5 + 0.2 * p.cos())); // left shoulder
+            f.push(0.8 + 0.3 * p.cos()); // left elbow
+            if columns == 76 {
+                f.push(-0.2 * p.sin());
+                for k in 0..15 {
+                    f.push(0.5 + 0.3 * (p - k as f64 * 0.2).cos());
+                }
+            }
+            assert_eq!(f.len(), columns);
+            f
+        })
+        .collect();
+    json!({"Loop": "wrap", "Frames": frames})
+}
+
+fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+fn import_and_evaluate(columns: usize) -> Value {
+    let dir = scratch(&format!("deepmimic{columns}"));
+    let src = dir.join("wave.txt");
+    std::fs::write(&src, deepmimic_clip(columns).to_string()).unwrap();
+    let clip = dir.join("wave.json");
+    let msg = signbot_ok(&["import", "deepmimic", s(&src), "-o", s(&clip)]);
+    assert!(msg.contains("60 frames"), "{msg}");
+    let saved: Value = serde_json::from_str(&std::fs::read_to_string(&clip).unwrap()).unwrap();
+    assert_eq!(saved["format"], "signbot-clip");
+    assert_eq!(saved["joints"].as_array().unwrap().len(), 58);
+    let out = signbot_ok(&[
+        "evaluate",
+        "--motion",
+        s(&clip),
+        "--controller",
+        "retarget",
+        "--json",
+    ]);
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn body_clip_imports_and_retargets() {
+    let e = import_and_evaluate(44);
+    assert_eq!(e["steps"], 2000);
+    let score = e["score"].as_f64().unwrap();
+    assert!(score > 1900.0 && score <= 2000.0, "{e}");
+    for term in [
+        "pose_body",
+        "pose_hand",
+        "vel_body",
+        "vel_hand",
+        "end_effector",
+        "root",
+    ] {
+        let v = e["terms"][term].as_f64().unwrap();
+        assert!(v > 0.9 && v <= 1.0, "{term}: {v}");
+    }
+}
+
+#[test]
+fn whole_body_clip_imports_and_retargets() {
+    let e = import_and_evaluate(76);
+    let score = e["score"].as_f64().unwrap();
+    assert!(score > 1900.0 && score <= 2000.0, "{e}");
+    // The hands move in this clip, so their errors are not zero.
+    assert!(e["errors"]["pose_hand"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn tuning_motion_scores_like_the_papers_retargeting() {
+    let Some(path) = shared_data("tuning_motion_whole.json") else {
+        return;
+    };
+    let out = signbot_ok(&[
+        "evaluate",
+        "--motion",
+        s(&path),
+        "--controller",
+        "retarget",
+        "--json",
+    ]);
+    let e: Value = serde_json::from_str(&out).unwrap();
+    let score = e["score"].as_f64().unwrap();
+    eprintln!("tuning motion retargeting score: {score:.1}");
+    assert!(score >= 1900.0, "{e}");
+}
+
+/// dora-style golden check: the built-in wave under retargeting reproduces the recorded
+/// result. Set SIGNBOT_BLESS=1 to record a new one after an intended change.
+#[test]
+fn builtin_wave_matches_golden_output() {
+    let out = signbot_ok(&["evaluate", "--json"]);
+    let got: Value = serde_json::from_str(&out).unwrap();
+    let path = root().join("tests/golden/wave_retarget.json");
+    if std::env::var_os("SIGNBOT_BLESS").is_some() {
+        std::fs::write(&path, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
+    }
+    let want: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(got["steps"], want["steps"]);
+    let (g, w) = (
+        got["score"].as_f64().unwrap(),
+        want["score"].as_f64().unwrap(),
+    );
+    assert!(
+        (g - w).abs() < 1e-6 * w,
+        "score {g} differs from the golden {w}"
+    );
+    for (k, v) in want["terms"].as_object().unwrap() {
+        let gv = got["terms"][k].as_f64().unwrap();
+        assert!((gv - v.as_f64().unwrap()).abs() < 1e-9, "{k}: {gv} vs {v}");
+    }
+}
+
+#[test]
+fn bad_motion_files_fail_cleanly() {
+    let dir = scratch("bad_motion");
+    let cases = [
+        (
+            "short.txt",
+            json!({"Loop": "wrap", "Frames": [[0.033, 0, 0.9]]}).to_string(),
+            "expected 44",
+        ),
+        (
+            "empty.txt",
+            json!({"Loop": "wrap", "Frames": []}).to_string(),
+            "no frames",
+        ),
+        ("broken.txt", "{\"Frames\": [[1, 2,".to_string(), "line 1"),
+        (
+            "other.json",
+            json!({"hello": 1}).to_string(),
+            "neither a signbot clip",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = signbot(&["evaluate", "--motion", s(&p)]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(name) && err.contains(expect), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let out = signbot(&["evaluate", "--motion", "/nonexistent/clip.json"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/clip.json"));
+}
+
+#[test]
+fn bench_reports_the_physics_rate() {
+    let out = signbot_ok(&["bench", "--steps", "200", "--json"]);
+    let b: Value = serde_json::from_str(&out).unwrap();
+    assert!(b["physics_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(b["dofs"], 58);
+    assert_eq!(b["steps"], 200);
+}
