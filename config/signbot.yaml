@@ -3,8 +3,9 @@
 signbot:
   ros__parameters:
     sim:
+      engine: articulated    # articulated (signbot's sparse solver) or rapier (rapier3d multibody)
       physics_hz: 240.0      # the paper's PyBullet rate
-      substeps: 1            # rapier solver substeps per physics step
+      substeps: 1            # substeps per physics step
       gravity: 9.81          # m/s², along -Z
       joint_limits: true     # URDF position limits as hard stops
       # PD gains per actuator class: kp N·m/rad, kd N·m·s/rad, max_torque N·m.

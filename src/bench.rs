@@ -14,6 +14,8 @@ use std::time::Instant;
 /// Result of the physics benchmark.
 #[derive(Clone, Debug, Serialize)]
 pub struct PhysicsBench {
+    /// The engine measured.
+    pub engine: String,
     /// Physics steps per second of wall time.
     pub physics_steps_per_s: f64,
     /// Mean wall time of one step (µs).
@@ -62,6 +64,7 @@ pub fn physics(
     let wall = start.elapsed().as_secs_f64();
     let rate = steps as f64 / wall;
     Ok(PhysicsBench {
+        engine: format!("{:?}", config.engine).to_lowercase(),
         physics_steps_per_s: rate,
         step_us: wall * 1e6 / steps as f64,
         steps,

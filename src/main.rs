@@ -6,7 +6,7 @@ use signbot::config::Config;
 use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
 use signbot::model::Model;
 use signbot::motion::{self, deepmimic, Clip};
-use signbot::sim::Sim;
+use signbot::sim::{Engine, Sim};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -22,6 +22,9 @@ struct Cli {
     /// URDF of the signer (default: the built-in urdf/signbot.urdf).
     #[arg(long, global = true)]
     urdf: Option<PathBuf>,
+    /// Physics engine, overriding the config's `sim.engine`.
+    #[arg(long, global = true, value_enum)]
+    engine: Option<EngineArg>,
     #[command(subcommand)]
     command: Command,
 }
@@ -80,6 +83,14 @@ enum ImportFormat {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum EngineArg {
+    /// signbot's own sparse articulated-body solver (default).
+    Articulated,
+    /// rapier3d multibody.
+    Rapier,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum ControllerKind {
     /// PD targets are the reference pose: the paper's "ideal retargeting".
     Retarget,
@@ -99,10 +110,16 @@ fn main() {
 }
 
 fn run(cli: Cli) -> Result<()> {
-    let config = match &cli.config {
+    let mut config = match &cli.config {
         Some(p) => Config::load(p)?,
         None => Config::default(),
     };
+    if let Some(e) = cli.engine {
+        config.sim.engine = match e {
+            EngineArg::Articulated => Engine::Articulated,
+            EngineArg::Rapier => Engine::Rapier,
+        };
+    }
     let model = match &cli.urdf {
         Some(p) => Model::from_urdf_file(p)?,
         None => Model::signbot(),
@@ -161,8 +178,8 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{}", serde_json::to_string(&b)?);
             } else {
                 println!(
-                    "physics: {:.0} steps/s ({:.1} µs/step, {:.1}× real time at {} Hz), {} DoF, {} bodies, {} substep(s), {} steps of `{}`",
-                    b.physics_steps_per_s, b.step_us, b.real_time_factor, b.physics_hz,
+                    "physics ({}): {:.0} steps/s ({:.1} µs/step, {:.1}× real time at {} Hz), {} DoF, {} bodies, {} substep(s), {} steps of `{}`",
+                    b.engine, b.physics_steps_per_s, b.step_us, b.real_time_factor, b.physics_hz,
                     b.dofs, b.bodies, b.substeps, b.steps, b.clip
                 );
             }

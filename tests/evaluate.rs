@@ -101,6 +101,28 @@ fn body_clip_imports_and_retargets() {
 }
 
 #[test]
+fn both_engines_score_the_same_clip_alike() {
+    let dir = scratch("engines");
+    let src = dir.join("wave.txt");
+    std::fs::write(&src, deepmimic_clip(76).to_string()).unwrap();
+    let score = |engine: &str| -> f64 {
+        let out = signbot_ok(&[
+            "evaluate",
+            "--motion",
+            s(&src),
+            "--engine",
+            engine,
+            "--json",
+        ]);
+        let e: Value = serde_json::from_str(&out).unwrap();
+        e["score"].as_f64().unwrap()
+    };
+    let (a, r) = (score("articulated"), score("rapier"));
+    assert!(a > 1900.0 && r > 1900.0, "articulated {a}, rapier {r}");
+    assert!((a - r).abs() < 20.0, "articulated {a} vs rapier {r}");
+}
+
+#[test]
 fn whole_body_clip_imports_and_retargets() {
     let e = import_and_evaluate(76);
     let score = e["score"].as_f64().unwrap();

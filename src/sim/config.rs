@@ -80,13 +80,25 @@ impl PdGains {
     }
 }
 
+/// Which physics engine runs the body (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// signbot's own sparse reduced-coordinate solver.
+    Articulated,
+    /// A rapier3d multibody.
+    Rapier,
+}
+
 /// Physics settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
+    /// Physics engine.
+    pub engine: Engine,
     /// Physics steps per second (the paper: 240).
     pub physics_hz: f64,
-    /// Solver substeps per physics step (rapier's `num_solver_iterations`).
+    /// Substeps per physics step (for rapier: its `num_solver_iterations`).
     pub substeps: usize,
     /// Gravity (m/s², pointing down -Z).
     pub gravity: f64,
@@ -99,6 +111,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         SimConfig {
+            engine: Engine::Articulated,
             physics_hz: 240.0,
             substeps: 1,
             gravity: 9.81,

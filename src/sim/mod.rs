@@ -1,25 +1,33 @@
-//! Physics of the signer: a rapier3d multibody built from the [`Model`], with per-joint PD
-//! position control.
+//! Physics of the signer: the [`Model`]'s tree of revolute joints under per-joint PD position
+//! control, at a fixed step, with its own clock.
 //!
-//! Reduced coordinates (a multibody) keep the joints exact: no drift between links, and joint
-//! angles read straight from the solver. Links joined by fixed joints are merged into one rigid
-//! body, and no colliders are created: signing needs no contacts, and PyBullet also ignores
-//! self-collision by default.
+//! Two engines run the same body with the same servo law and are selected in the config:
 //!
-//! PD control uses rapier's force-based motor, an implicit PD
-//! `τ = kp·(q* − q − dt·q̇) − kd·q̇`, so the paper's gains carry over unchanged; torques are
-//! clamped to each class's limit. The simulator keeps its own clock (step count × dt) and
-//! never sleeps, so a run is a pure function of its inputs.
+//! - `articulated` (default): signbot's own reduced-coordinate solver, which follows the
+//!   tree's sparsity. It is the fast one: about 50× rapier on this 58-DoF body (README,
+//!   "Measurements").
+//! - `rapier`: a rapier3d multibody (reduced coordinates too), with force-based motors. Its
+//!   dense joint-space matrices make it slow for a body this size, but it is an independent
+//!   implementation: tests check the two engines agree.
+//!
+//! Links joined by fixed joints are merged into one body and no colliders are created:
+//! signing needs no contacts, and PyBullet also ignores self-collision by default. The servo is
+//! the implicit PD of rapier's force-based motor, `τ = kp·(q* − q − dt·q̇⁺) + kd·(q̇* − q̇⁺)`,
+//! so the paper's gains carry over; torques are clamped to each class's limit. The simulator
+//! never sleeps and never reads the wall clock, so a run is a pure function of its inputs.
 
+mod articulated;
 mod config;
+mod plan;
+mod rapier;
 
-pub use config::{Pd, PdGains, SimConfig};
+pub use config::{Engine, Pd, PdGains, SimConfig};
 
 use crate::model::Model;
-use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use rapier3d::glamx::{Mat3, Quat, Vec3};
-use rapier3d::math::Pose;
-use rapier3d::prelude::*;
+use articulated::{Articulated, Body, Servo};
+use nalgebra::{Isometry3, Matrix3, Vector3};
+use plan::Placement;
+use rapier::RapierWorld;
 
 /// Errors from the simulator.
 #[derive(Clone, Debug, thiserror::Error)]
@@ -57,25 +65,24 @@ pub enum SimError {
         /// The value.
         value: f64,
     },
-    /// The physics produced NaN or infinity; the state is lost until [`Sim::set_state`].
+    /// The physics produced NaN or infinity, or could not be solved; the state is lost until
+    /// [`Sim::set_state`].
     #[error("physics diverged at step {step}: joint `{joint}` {quantity} is {value}")]
     Diverged {
         /// Step count when detected.
         step: u64,
         /// First joint found bad.
         joint: String,
-        /// "position" or "velocity".
+        /// "position", "velocity" or "dynamics".
         quantity: &'static str,
         /// The value.
         value: f64,
     },
 }
 
-/// Where a model link lives in the physics: its rigid body and its pose within it.
-#[derive(Clone, Copy, Debug)]
-struct Placement {
-    body: usize,
-    offset: Isometry3<f64>,
+enum Physics {
+    Articulated(Box<Articulated>),
+    Rapier(Box<RapierWorld>),
 }
 
 /// The simulated signer.
@@ -83,25 +90,13 @@ pub struct Sim {
     model: Model,
     config: SimConfig,
     gains: Vec<Pd>,
-    params: IntegrationParameters,
-    gravity: Vec3,
-    pipeline: PhysicsPipeline,
-    islands: IslandManager,
-    broad_phase: DefaultBroadPhase,
-    narrow_phase: NarrowPhase,
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
-    impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
-    soft_bodies: SoftBodySet,
-    ccd: CCDSolver,
-    /// Rapier body of each physics body (index 0 is the fixed root).
-    handles: Vec<RigidBodyHandle>,
-    /// Placement of each model link.
+    physics: Physics,
     placements: Vec<Placement>,
-    /// Multibody link id of each DoF.
-    dof_links: Vec<usize>,
-    multibody: MultibodyIndex,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    max_torque: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
     targets: Vec<f64>,
     target_velocities: Vec<f64>,
     q: Vec<f64>,
@@ -129,141 +124,77 @@ impl Sim {
                 });
             }
         }
-
-        // Merge fixed children into their parent's body.
-        let root = model.root();
-        let mut placements = vec![
-            Placement {
-                body: usize::MAX,
-                offset: Isometry3::identity()
-            };
-            model.links().len()
-        ];
-        placements[root] = Placement {
-            body: 0,
-            offset: Isometry3::identity(),
+        let (bodies, placements) = plan::plan(model);
+        let (lower, upper): (Vec<f64>, Vec<f64>) = if config.joint_limits {
+            model.dofs().iter().map(|d| (d.lower, d.upper)).unzip()
+        } else {
+            model
+                .dofs()
+                .iter()
+                .map(|_| (f64::NEG_INFINITY, f64::INFINITY))
+                .unzip()
         };
-        let mut body_joint: Vec<Option<usize>> = vec![None];
-        for (ji, j) in model.joints().iter().enumerate() {
-            let parent = placements[j.parent];
-            placements[j.child] = if j.dof.is_some() {
-                body_joint.push(Some(ji));
-                Placement {
-                    body: body_joint.len() - 1,
-                    offset: Isometry3::identity(),
-                }
-            } else {
-                Placement {
-                    body: parent.body,
-                    offset: parent.offset * j.origin,
-                }
-            };
-        }
-        let mut mass = vec![MassSum::default(); body_joint.len()];
-        for (link, p) in model.links().iter().zip(&placements) {
-            mass[p.body].add(link.mass, &p.offset, &link.com, &link.inertia);
-        }
-
-        let mut bodies = RigidBodySet::new();
-        let mut handles = Vec::with_capacity(body_joint.len());
-        let zero_poses = model.link_poses(&model.zero_pose());
-        for (b, joint) in body_joint.iter().enumerate() {
-            let builder = match joint {
-                None => RigidBodyBuilder::fixed(),
-                Some(_) => RigidBodyBuilder::dynamic()
-                    .can_sleep(false)
-                    .additional_mass_properties(mass[b].to_rapier()),
-            };
-            let pose = match joint {
-                None => Isometry3::identity(),
-                Some(ji) => zero_poses[model.joints()[*ji].child],
-            };
-            handles.push(bodies.insert(builder.pose(to_pose(&pose)).build()));
-        }
-
-        let mut multibody_joints = MultibodyJointSet::new();
-        for (b, joint) in body_joint.iter().enumerate().skip(1) {
-            let ji = joint.expect("non-root bodies have a joint");
-            let j = &model.joints()[ji];
-            let d = j.dof.expect("bodies start at revolute joints");
-            let dof = &model.dofs()[d];
-            let parent = placements[j.parent];
-            // The free axis of a rapier revolute joint is the joint frame's X.
-            let x_to_axis = UnitQuaternion::rotation_between(&Vector3::x(), &j.axis)
-                .unwrap_or_else(|| {
-                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
-                });
-            let frame1 = parent.offset * j.origin * x_to_axis;
-            let frame2 = Isometry3::from_parts(Translation3::identity(), x_to_axis);
-            let pd = gains[d];
-            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                .local_frame1(to_pose(&frame1))
-                .local_frame2(to_pose(&frame2))
-                .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                .motor_position(JointAxis::AngX, 0.0, pd.kp as f32, pd.kd as f32)
-                .motor_max_force(JointAxis::AngX, pd.max_torque as f32)
-                .contacts_enabled(false);
-            if config.joint_limits {
-                builder = builder.limits(JointAxis::AngX, [dof.lower as f32, dof.upper as f32]);
+        let physics = match config.engine {
+            Engine::Articulated => {
+                let bodies = bodies
+                    .iter()
+                    .map(|b| {
+                        let (mass, com, inertia) =
+                            b.mass
+                                .about_com()
+                                .unwrap_or((0.0, Vector3::zeros(), Matrix3::zeros()));
+                        Body {
+                            parent: b.parent,
+                            dof: b.dof.unwrap_or(usize::MAX),
+                            origin: b.origin,
+                            axis: b.axis,
+                            mass,
+                            com,
+                            inertia,
+                        }
+                    })
+                    .collect();
+                Physics::Articulated(Box::new(Articulated::new(bodies, config.gravity)))
             }
-            multibody_joints.insert(handles[parent.body], handles[b], builder.build(), true);
-        }
-        let link_of = |b: usize| {
-            multibody_joints
-                .rigid_body_link(handles[b])
-                .copied()
-                .expect("every body is in the multibody")
-        };
-        let multibody = link_of(1).multibody;
-        let mut dof_links = vec![0; model.ndofs()];
-        for (b, joint) in body_joint.iter().enumerate().skip(1) {
-            let d = model.joints()[joint.expect("joint")].dof.expect("revolute");
-            let link = link_of(b);
-            debug_assert_eq!(
-                link.multibody, multibody,
-                "one multibody for the whole body"
-            );
-            dof_links[d] = link.id;
-        }
-
-        let params = IntegrationParameters {
-            dt: (1.0 / config.physics_hz) as f32,
-            num_solver_iterations: config.substeps,
-            ..Default::default()
+            Engine::Rapier => {
+                let limits: Vec<(f64, f64)> =
+                    lower.iter().copied().zip(upper.iter().copied()).collect();
+                let mut world = RapierWorld::new(
+                    &bodies,
+                    &gains,
+                    config.joint_limits.then_some(limits.as_slice()),
+                    config.dt(),
+                    config.substeps,
+                    config.gravity,
+                );
+                // A fixed-root multibody must be stepped once before its state can be set.
+                let n = model.ndofs();
+                let zero = model.zero_pose();
+                let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+                world.step(&zero, &vec![0.0; n], &gains, &mut q, &mut qd);
+                Physics::Rapier(Box::new(world))
+            }
         };
         let n = model.ndofs();
         let mut sim = Sim {
             model: model.clone(),
             config: config.clone(),
+            kp: gains.iter().map(|g| g.kp).collect(),
+            kd: gains.iter().map(|g| g.kd).collect(),
+            max_torque: gains.iter().map(|g| g.max_torque).collect(),
             gains,
-            params,
-            gravity: Vec3::new(0.0, 0.0, -config.gravity as f32),
-            pipeline: PhysicsPipeline::new(),
-            islands: IslandManager::new(),
-            broad_phase: DefaultBroadPhase::new(),
-            narrow_phase: NarrowPhase::new(),
-            bodies,
-            colliders: ColliderSet::new(),
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints,
-            soft_bodies: SoftBodySet::new(),
-            ccd: CCDSolver::new(),
-            handles,
+            physics,
             placements,
-            dof_links,
-            multibody,
-            targets: vec![0.0; n],
+            lower,
+            upper,
+            targets: model.zero_pose(),
             target_velocities: vec![0.0; n],
             q: vec![0.0; n],
             qd: vec![0.0; n],
             steps: 0,
             diverged: None,
         };
-        // A fixed-root multibody must be stepped once before its state can be set.
-        sim.targets = model.zero_pose();
-        sim.raw_step();
         sim.set_state(&model.zero_pose(), &vec![0.0; n])?;
-        sim.steps = 0;
         Ok(sim)
     }
 
@@ -323,7 +254,7 @@ impl Sim {
     }
 
     /// The PD torque of each joint over the last step, `kp·(q* − q) + kd·(q̇* − q̇)` at the end
-    /// of the step, clamped to the torque limit: with the implicit motor this is the torque
+    /// of the step, clamped to the torque limit: with the implicit servo this is the torque
     /// that was applied.
     pub fn torques(&self) -> Vec<f64> {
         (0..self.q.len())
@@ -362,12 +293,40 @@ impl Sim {
         if let Some(e) = &self.diverged {
             return Err(e.clone());
         }
-        self.raw_step();
+        let solved = match &mut self.physics {
+            Physics::Rapier(w) => {
+                w.step(
+                    &self.targets,
+                    &self.target_velocities,
+                    &self.gains,
+                    &mut self.q,
+                    &mut self.qd,
+                );
+                true
+            }
+            Physics::Articulated(a) => {
+                let servo = Servo {
+                    target: &self.targets,
+                    target_velocity: &self.target_velocities,
+                    kp: &self.kp,
+                    kd: &self.kd,
+                    max_torque: &self.max_torque,
+                    lower: &self.lower,
+                    upper: &self.upper,
+                };
+                let h = self.config.dt() / self.config.substeps as f64;
+                (0..self.config.substeps).all(|_| a.step(&mut self.q, &mut self.qd, &servo, h))
+            }
+        };
         self.steps += 1;
         let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
-        let found = bad(&self.q)
-            .map(|i| (i, "position", self.q[i]))
-            .or_else(|| bad(&self.qd).map(|i| (i, "velocity", self.qd[i])));
+        let found = if solved {
+            bad(&self.q)
+                .map(|i| (i, "position", self.q[i]))
+                .or_else(|| bad(&self.qd).map(|i| (i, "velocity", self.qd[i])))
+        } else {
+            Some((0, "dynamics", f64::NAN))
+        };
         if let Some((i, quantity, value)) = found {
             let e = SimError::Diverged {
                 step: self.steps,
@@ -379,62 +338,6 @@ impl Sim {
             return Err(e);
         }
         Ok(())
-    }
-
-    fn raw_step(&mut self) {
-        {
-            let mb = self
-                .multibody_joints
-                .get_multibody_mut(self.multibody)
-                .expect("multibody exists");
-            let dt = self.config.dt();
-            for (d, &link) in self.dof_links.iter().enumerate() {
-                let pd = self.gains[d];
-                // Rapier drives the velocity toward v* − kp/(dt·kp + kd)·(q − q*); scaling v* by
-                // kd/(dt·kp + kd) makes that exactly τ = kp(q* − q − dt·q̇) + kd(q̇* − q̇).
-                let v = self.target_velocities[d] * pd.kd / (dt * pd.kp + pd.kd);
-                mb.link_mut(link)
-                    .expect("link exists")
-                    .joint
-                    .data
-                    .set_motor(
-                        JointAxis::AngX,
-                        self.targets[d] as f32,
-                        v as f32,
-                        pd.kp as f32,
-                        pd.kd as f32,
-                    );
-            }
-        }
-        self.pipeline.step(
-            self.gravity,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        );
-        self.read_state();
-    }
-
-    fn read_state(&mut self) {
-        let mb = self
-            .multibody_joints
-            .get_multibody(self.multibody)
-            .expect("multibody exists");
-        let vel = mb.generalized_velocity();
-        for (d, &link) in self.dof_links.iter().enumerate() {
-            let l = mb.link(link).expect("link exists");
-            self.q[d] = l.joint().coords()[3] as f64;
-            self.qd[d] = vel[l.assembly_id()] as f64;
-        }
     }
 
     /// Sets joint positions and velocities (reference-state initialisation). Positions are
@@ -454,56 +357,47 @@ impl Sim {
             self.targets = targets;
             self.target_velocities = velocities;
         }
-        let mb = self
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("multibody exists");
-        let mut disp = vec![0.0f32; mb.ndofs()];
-        let mut vel = vec![0.0f32; mb.ndofs()];
-        for (d, &link) in self.dof_links.iter().enumerate() {
-            let l = mb.link(link).expect("link exists");
-            let want = self.model.dofs()[d].clamp(q[d]);
-            disp[l.assembly_id()] = want as f32 - l.joint().coords()[3];
-            vel[l.assembly_id()] = qd[d] as f32;
+        let q: Vec<f64> = q
+            .iter()
+            .zip(self.model.dofs())
+            .map(|(v, d)| d.clamp(*v))
+            .collect();
+        match &mut self.physics {
+            Physics::Rapier(w) => {
+                w.set_state(&q, qd);
+                w.read_state(&mut self.q, &mut self.qd);
+            }
+            Physics::Articulated(a) => {
+                self.q.copy_from_slice(&q);
+                self.qd.copy_from_slice(qd);
+                a.forward_kinematics(&self.q);
+            }
         }
-        mb.apply_displacements(&disp);
-        mb.generalized_velocity_mut().copy_from_slice(&vel);
-        mb.forward_kinematics(&self.bodies, false);
-        mb.update_rigid_bodies(&mut self.bodies, true);
-        // Rigid-body velocities follow from the joint velocities through each link's Jacobian
-        // (linear velocity of the centre of mass, then angular velocity).
-        let v = nalgebra::DVector::from_vec(vel);
-        for link in mb.links() {
-            let bv = mb.body_jacobian(link.link_id()) * &v;
-            let rb = &mut self.bodies[link.rigid_body_handle()];
-            rb.set_linvel(Vec3::new(bv[0], bv[1], bv[2]), false);
-            rb.set_angvel(Vec3::new(bv[3], bv[4], bv[5]), false);
-        }
-        self.read_state();
         Ok(())
     }
 
     /// World pose of every model link (indexed like [`Model::links`]).
     pub fn link_poses(&self) -> Vec<Isometry3<f64>> {
-        self.placements
-            .iter()
-            .map(|p| self.body_pose(p.body) * p.offset)
+        (0..self.placements.len())
+            .map(|l| self.link_pose(l))
             .collect()
     }
 
     /// World pose of one model link.
     pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
         let p = self.placements[link];
-        self.body_pose(p.body) * p.offset
+        let body = match &self.physics {
+            Physics::Rapier(w) => w.body_pose(p.body),
+            Physics::Articulated(a) => a.poses()[p.body],
+        };
+        body * p.offset
     }
 
-    fn body_pose(&self, body: usize) -> Isometry3<f64> {
-        from_pose(self.bodies[self.handles[body]].position())
-    }
-
-    /// Number of rigid bodies in the physics (fixed links merged).
+    /// Number of physics bodies (fixed links merged).
     pub fn body_count(&self) -> usize {
-        self.handles.len()
+        match &self.physics {
+            Physics::Rapier(_) | Physics::Articulated(_) => 1 + self.model.ndofs(),
+        }
     }
 
     fn check(&self, what: &'static str, v: &[f64]) -> Result<(), SimError> {
@@ -525,87 +419,30 @@ impl Sim {
     }
 }
 
-/// Mass properties of merged links, accumulated in f64 about the body origin.
-#[derive(Clone, Copy, Debug, Default)]
-struct MassSum {
-    mass: f64,
-    first_moment: Vector3<f64>,
-    /// Inertia about the body origin.
-    inertia_origin: Matrix3<f64>,
-}
-
-impl MassSum {
-    fn add(
-        &mut self,
-        mass: f64,
-        pose: &Isometry3<f64>,
-        com: &Vector3<f64>,
-        inertia: &Matrix3<f64>,
-    ) {
-        if mass <= 0.0 {
-            return;
+impl Sim {
+    /// Corrupts the state as a numerical blow-up would (tests only).
+    #[cfg(test)]
+    fn corrupt_for_test(&mut self) {
+        match &mut self.physics {
+            Physics::Rapier(w) => w.corrupt(),
+            Physics::Articulated(_) => self.qd[5] = f64::INFINITY,
         }
-        let r = pose.rotation.to_rotation_matrix();
-        let c = pose * nalgebra::Point3::from(*com);
-        let c = c.coords;
-        let rotated = r.matrix() * inertia * r.matrix().transpose();
-        // Parallel axis: I_o = I_c + m (|c|² I − c cᵀ).
-        let shift = mass * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
-        self.mass += mass;
-        self.first_moment += mass * c;
-        self.inertia_origin += rotated + shift;
     }
-
-    fn to_rapier(self) -> MassProperties {
-        if self.mass <= 0.0 {
-            return MassProperties::default();
-        }
-        let c = self.first_moment / self.mass;
-        let about_com = self.inertia_origin
-            - self.mass * (Matrix3::identity() * c.norm_squared() - c * c.transpose());
-        let m = about_com.cast::<f32>();
-        MassProperties::with_inertia_matrix(
-            Vec3::new(c.x as f32, c.y as f32, c.z as f32),
-            self.mass as f32,
-            Mat3::from_cols_array(&[
-                m[(0, 0)],
-                m[(1, 0)],
-                m[(2, 0)],
-                m[(0, 1)],
-                m[(1, 1)],
-                m[(2, 1)],
-                m[(0, 2)],
-                m[(1, 2)],
-                m[(2, 2)],
-            ]),
-        )
-    }
-}
-
-fn to_pose(p: &Isometry3<f64>) -> Pose {
-    let t = p.translation.vector;
-    let q = p.rotation.quaternion();
-    Pose::from_parts(
-        Vec3::new(t.x as f32, t.y as f32, t.z as f32),
-        Quat::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
-    )
-}
-
-fn from_pose(p: &Pose) -> Isometry3<f64> {
-    let t = p.translation;
-    let r = p.rotation;
-    Isometry3::from_parts(
-        Translation3::new(t.x as f64, t.y as f64, t.z as f64),
-        UnitQuaternion::new_normalize(Quaternion::new(
-            r.w as f64, r.x as f64, r.y as f64, r.z as f64,
-        )),
-    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::motion::demo;
+
+    const ENGINES: [Engine; 2] = [Engine::Articulated, Engine::Rapier];
+
+    fn config(engine: Engine) -> SimConfig {
+        SimConfig {
+            engine,
+            ..SimConfig::default()
+        }
+    }
 
     fn run(sim: &mut Sim, steps: usize) {
         let clip = demo::wave(sim.model());
@@ -620,83 +457,157 @@ mod tests {
     #[test]
     fn link_poses_agree_with_forward_kinematics() {
         let m = Model::signbot();
-        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
-        run(&mut sim, 120);
-        let fk = m.link_poses(sim.positions());
-        for (l, (a, b)) in fk.iter().zip(sim.link_poses()).enumerate() {
-            let dp = (a.translation.vector - b.translation.vector).norm();
-            let da = a.rotation.angle_to(&b.rotation);
-            assert!(
-                dp < 1e-5 && da < 1e-4,
-                "{}: {dp} m, {da} rad",
-                m.links()[l].name
-            );
+        for engine in ENGINES {
+            let mut sim = Sim::new(&m, &config(engine)).unwrap();
+            run(&mut sim, 120);
+            let fk = m.link_poses(sim.positions());
+            for (l, (a, b)) in fk.iter().zip(sim.link_poses()).enumerate() {
+                let dp = (a.translation.vector - b.translation.vector).norm();
+                let da = a.rotation.angle_to(&b.rotation);
+                assert!(
+                    dp < 1e-5 && da < 1e-4,
+                    "{engine:?} {}: {dp} m, {da} rad",
+                    m.links()[l].name
+                );
+            }
         }
+    }
+
+    #[test]
+    fn the_two_engines_agree() {
+        let m = Model::signbot();
+        let mut a = Sim::new(&m, &config(Engine::Articulated)).unwrap();
+        let mut r = Sim::new(&m, &config(Engine::Rapier)).unwrap();
+        let clip = demo::wave(&m);
+        for sim in [&mut a, &mut r] {
+            sim.set_state(&clip.pose(0.0), &clip.velocity(0.0)).unwrap();
+        }
+        let (mut worst, mut travel): (f64, f64) = (0.0, 0.0);
+        let start = clip.pose(0.0);
+        for _ in 0..240 {
+            run(&mut a, 1);
+            run(&mut r, 1);
+            for ((x, y), s) in a.positions().iter().zip(r.positions()).zip(&start) {
+                worst = worst.max((x - y).abs());
+                travel = travel.max((x - s).abs());
+            }
+        }
+        // Same law, same body; f32 in rapier and a different integrator of the Coriolis terms.
+        assert!(travel > 0.3, "the wave moves the body ({travel} rad)");
+        assert!(worst < 0.01, "engines differ by {worst} rad");
     }
 
     #[test]
     fn pd_holds_a_pose_against_gravity() {
         let m = Model::signbot();
-        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
+        for engine in ENGINES {
+            let mut sim = Sim::new(&m, &config(engine)).unwrap();
+            let mut target = m.zero_pose();
+            target[m.dof("right_shoulder_flexion_joint").unwrap()] = 1.2;
+            target[m.dof("right_elbow_joint").unwrap()] = 1.0;
+            target[m.dof("left_index_prox_joint").unwrap()] = 1.0;
+            sim.set_targets(&target).unwrap();
+            for _ in 0..480 {
+                sim.step().unwrap();
+            }
+            for (i, d) in m.dofs().iter().enumerate() {
+                // Static error: gravity torque / kp, below 0.03 rad even for the raised arm.
+                let err = (sim.positions()[i] - target[i]).abs();
+                assert!(err < 0.03, "{engine:?} {}: {err}", d.name);
+                assert!(
+                    sim.velocities()[i].abs() < 0.05,
+                    "{engine:?} {} still moving",
+                    d.name
+                );
+            }
+            let tau = sim.torques();
+            let s = m.dof("right_shoulder_flexion_joint").unwrap();
+            // Holding a 2.2 kg arm out: a few N·m of gravity torque, under the 100 N·m limit.
+            assert!(
+                tau[s].abs() > 1.0 && tau[s].abs() < 100.0,
+                "{engine:?} {}",
+                tau[s]
+            );
+        }
+    }
+
+    #[test]
+    fn static_error_is_gravity_torque_over_kp() {
+        // Arm straight out in front: gravity torque about the shoulder is m·g·r of the arm.
+        let m = Model::signbot();
+        let mut sim = Sim::new(&m, &config(Engine::Articulated)).unwrap();
         let mut target = m.zero_pose();
-        target[m.dof("right_shoulder_flexion_joint").unwrap()] = 1.2;
-        target[m.dof("right_elbow_joint").unwrap()] = 1.0;
-        target[m.dof("left_index_prox_joint").unwrap()] = 1.0;
+        let s = m.dof("right_shoulder_flexion_joint").unwrap();
+        target[s] = std::f64::consts::FRAC_PI_2;
         sim.set_targets(&target).unwrap();
-        for _ in 0..480 {
+        for _ in 0..960 {
             sim.step().unwrap();
         }
-        for (i, d) in m.dofs().iter().enumerate() {
-            // Static error: gravity torque / kp, below 0.03 rad even for the raised arm.
-            let err = (sim.positions()[i] - target[i]).abs();
-            assert!(err < 0.03, "{}: {err}", d.name);
-            assert!(sim.velocities()[i].abs() < 0.05, "{} still moving", d.name);
+        let poses = m.link_poses(sim.positions());
+        let shoulder = poses[m.link("right_shoulder_flexion_link").unwrap()]
+            .translation
+            .vector;
+        let (mut mass, mut moment) = (0.0, 0.0);
+        for (l, link) in m.links().iter().enumerate() {
+            if link.name.starts_with("right_")
+                && !link.name.contains("thigh")
+                && !link.name.contains("shank")
+                && !link.name.contains("foot")
+            {
+                let c = poses[l] * nalgebra::Point3::from(link.com);
+                mass += link.mass;
+                moment += link.mass * (c.x - shoulder.x);
+            }
         }
-        let tau = sim.torques();
-        let s = m.dof("right_shoulder_flexion_joint").unwrap();
-        // Holding a 2.2 kg arm out: a few N·m of gravity torque, under the 100 N·m limit.
-        assert!(tau[s].abs() > 1.0 && tau[s].abs() < 100.0, "{}", tau[s]);
+        let expected = 9.81 * moment / sim.gains()[s].kp;
+        let err = target[s] - sim.positions()[s];
+        assert!(
+            mass > 2.0 && (err - expected).abs() < 0.1 * expected,
+            "sag {err} vs {expected}"
+        );
     }
 
     #[test]
     fn same_inputs_give_bitwise_identical_runs() {
         let m = Model::signbot();
-        let mut a = Sim::new(&m, &SimConfig::default()).unwrap();
-        let mut b = Sim::new(&m, &SimConfig::default()).unwrap();
-        run(&mut a, 200);
-        run(&mut b, 200);
-        assert_eq!(a.positions(), b.positions());
-        assert_eq!(a.velocities(), b.velocities());
-        assert!(a.positions().iter().any(|&q| q != 0.0));
+        for engine in ENGINES {
+            let mut a = Sim::new(&m, &config(engine)).unwrap();
+            let mut b = Sim::new(&m, &config(engine)).unwrap();
+            run(&mut a, 200);
+            run(&mut b, 200);
+            assert_eq!(a.positions(), b.positions());
+            assert_eq!(a.velocities(), b.velocities());
+            assert!(a.positions().iter().any(|&q| q != 0.0));
+        }
     }
 
     #[test]
     fn set_state_is_exact_and_replays() {
         let m = Model::signbot();
-        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
-        let clip = demo::wave(&m);
-        let (q, qd) = (clip.pose(0.3), clip.velocity(0.3));
-        sim.set_state(&q, &qd).unwrap();
-        for (i, d) in m.dofs().iter().enumerate() {
-            assert!(
-                (sim.positions()[i] - d.clamp(q[i])).abs() < 1e-6,
-                "{}",
-                d.name
+        for engine in ENGINES {
+            let mut sim = Sim::new(&m, &config(engine)).unwrap();
+            let clip = demo::wave(&m);
+            let (q, qd) = (clip.pose(0.3), clip.velocity(0.3));
+            sim.set_state(&q, &qd).unwrap();
+            for (i, d) in m.dofs().iter().enumerate() {
+                assert!(
+                    (sim.positions()[i] - d.clamp(q[i])).abs() < 1e-6,
+                    "{}",
+                    d.name
+                );
+                assert!((sim.velocities()[i] - qd[i]).abs() < 1e-6, "{}", d.name);
+            }
+            run(&mut sim, 50);
+            let after = sim.positions().to_vec();
+            let mut again = Sim::new(&m, &config(engine)).unwrap();
+            again.set_state(&q, &qd).unwrap();
+            run(&mut again, 50);
+            assert_eq!(
+                after,
+                again.positions(),
+                "{engine:?}: state is a pure function of the inputs"
             );
-            assert!((sim.velocities()[i] - qd[i]).abs() < 1e-6, "{}", d.name);
         }
-        run(&mut sim, 50);
-        let after = sim.positions().to_vec();
-        sim.set_state(&q, &qd).unwrap();
-        sim.reset_clock();
-        let mut again = Sim::new(&m, &SimConfig::default()).unwrap();
-        again.set_state(&q, &qd).unwrap();
-        run(&mut again, 50);
-        assert_eq!(
-            after,
-            again.positions(),
-            "state is a pure function of the inputs"
-        );
     }
 
     #[test]
@@ -721,24 +632,44 @@ mod tests {
     }
 
     #[test]
+    fn joint_limits_stop_the_joint() {
+        let m = Model::signbot();
+        for engine in ENGINES {
+            let mut sim = Sim::new(&m, &config(engine)).unwrap();
+            let e = m.dof("left_elbow_joint").unwrap();
+            let mut qd = vec![0.0; m.ndofs()];
+            qd[e] = 30.0;
+            let mut q = m.zero_pose();
+            q[e] = 2.5;
+            sim.set_state(&q, &qd).unwrap();
+            sim.set_targets(&q).unwrap();
+            for _ in 0..10 {
+                sim.step().unwrap();
+                assert!(
+                    sim.positions()[e] <= m.dofs()[e].upper + 0.02,
+                    "{engine:?} {}",
+                    sim.positions()[e]
+                );
+            }
+        }
+    }
+
+    #[test]
     fn divergence_is_detected_and_reported() {
         let m = Model::signbot();
-        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
-        // Corrupt the solver's state directly, as a numerical blow-up would.
-        let mb = sim
-            .multibody_joints
-            .get_multibody_mut(sim.multibody)
-            .unwrap();
-        mb.generalized_velocity_mut()[5] = f32::INFINITY;
-        let err = sim.step().unwrap_err();
-        assert!(matches!(err, SimError::Diverged { .. }), "{err}");
-        assert!(
-            matches!(sim.step(), Err(SimError::Diverged { .. })),
-            "stays failed until reset"
-        );
-        sim.set_state(&m.zero_pose(), &vec![0.0; m.ndofs()])
-            .unwrap();
-        sim.step().unwrap();
+        for engine in ENGINES {
+            let mut sim = Sim::new(&m, &config(engine)).unwrap();
+            sim.corrupt_for_test();
+            let err = sim.step().unwrap_err();
+            assert!(matches!(err, SimError::Diverged { .. }), "{err}");
+            assert!(
+                matches!(sim.step(), Err(SimError::Diverged { .. })),
+                "stays failed until reset"
+            );
+            sim.set_state(&m.zero_pose(), &vec![0.0; m.ndofs()])
+                .unwrap();
+            sim.step().unwrap();
+        }
     }
 
     #[test]
