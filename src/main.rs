@@ -202,12 +202,20 @@ fn load_motion(model: &Model, path: Option<&Path>) -> Result<Clip> {
 }
 
 fn warn_clamped(report: &deepmimic::ImportReport) {
-    for (joint, count, worst) in &report.clamped {
-        tracing::warn!(
-            "{joint}: {count} of {} frames outside the joint limits, clamped (worst by {worst:.3} rad)",
-            report.frames
-        );
+    if report.clamped.is_empty() {
+        return;
     }
+    let list: Vec<String> = report
+        .clamped
+        .iter()
+        .map(|(joint, count, worst)| format!("{joint} ({count} frames, up to {worst:.3} rad)"))
+        .collect();
+    tracing::warn!(
+        "{} joint(s) had values outside their limits and were clamped (frames of {}): {}",
+        list.len(),
+        report.frames,
+        list.join(", ")
+    );
 }
 
 fn print_model(model: &Model) {

@@ -24,6 +24,9 @@ pub enum ImitationError {
         /// Clip name.
         clip: String,
     },
+    /// An evaluation needs at least one step.
+    #[error("an evaluation needs at least one physics step")]
+    NoSteps,
     /// The physics failed.
     #[error(transparent)]
     Sim(#[from] SimError),
@@ -116,13 +119,10 @@ pub struct Evaluation {
     pub errors: Terms,
     /// Lowest per-step reward.
     pub min_reward: f64,
-    /// The reward of every step.
-    #[serde(skip)]
-    pub per_step: Vec<f64>,
 }
 
 /// Runs `controller` on `sim` along `clip` (looped as the clip says) for `steps` physics
-/// steps and scores it with `reward`.
+/// steps (at least one) and scores it with `reward`.
 pub fn evaluate(
     sim: &mut Sim,
     clip: &Clip,
@@ -131,6 +131,9 @@ pub fn evaluate(
     steps: usize,
 ) -> Result<Evaluation, ImitationError> {
     let model: Model = sim.model().clone();
+    if steps == 0 {
+        return Err(ImitationError::NoSteps);
+    }
     if !clip.matches(&model) {
         return Err(ImitationError::ClipMismatch {
             clip: clip.name.clone(),
@@ -144,7 +147,7 @@ pub fn evaluate(
     let mut cmd = Command::zeros(n);
     let mut ref_q = vec![0.0; n];
     let mut ref_qd = vec![0.0; n];
-    let mut per_step = Vec::with_capacity(steps);
+    let (mut score, mut min_reward) = (0.0, f64::INFINITY);
     let mut terms = Terms::default();
     let mut errors = Terms::default();
     for k in 0..steps {
@@ -176,18 +179,18 @@ pub fn evaluate(
         );
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
-        per_step.push(r.total);
+        score += r.total;
+        min_reward = min_reward.min(r.total);
     }
-    let mean = if steps > 0 { 1.0 / steps as f64 } else { 0.0 };
+    let mean = 1.0 / steps as f64;
     Ok(Evaluation {
         clip: clip.name.clone(),
         controller: controller.name().into(),
-        score: per_step.iter().sum(),
+        score,
         steps,
         physics_hz: sim.config().physics_hz,
         terms: terms.scale(mean),
         errors: errors.scale(mean),
-        min_reward: per_step.iter().cloned().fold(f64::INFINITY, f64::min),
-        per_step,
+        min_reward,
     })
 }

@@ -166,6 +166,7 @@ pub fn geodesic_angle(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use crate::model::Model;
+    use nalgebra::UnitQuaternion;
     use proptest::prelude::*;
 
     fn groups_of(m: &Model, n: usize) -> Vec<usize> {
@@ -187,6 +188,24 @@ mod tests {
             for (x, y) in back.iter().zip([a, b, c]) {
                 prop_assert!((x - y).abs() < 1e-9, "{:?} vs {:?}", back, (a, b, c));
             }
+        }
+
+        /// Any orientation splits into a 3-DoF group's angles exactly (the importer's direction:
+        /// quaternion → revolutes → quaternion).
+        #[test]
+        fn quaternion_round_trip(g_pick in 0usize..6, w in -1.0f64..1.0, x in -1.0f64..1.0, y in -1.0f64..1.0, z in -1.0f64..1.0) {
+            let norm = (w * w + x * x + y * y + z * z).sqrt();
+            prop_assume!(norm > 0.1);
+            let target = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(w, x, y, z));
+            let m = Model::signbot();
+            let gs = groups_of(&m, 3);
+            let g = &m.group_kinematics()[gs[g_pick % gs.len()]];
+            let angles = g.decompose(&target).unwrap();
+            // Away from the middle-axis singularity only.
+            prop_assume!(angles[1].abs() < 1.5);
+            let mut q = vec![0.0; m.ndofs()];
+            for (&d, v) in g.dofs().iter().zip(&angles) { q[d] = *v; }
+            prop_assert!(g.rotation(&q).angle_to(&target) < 1e-9);
         }
 
         /// Two-DoF groups (wrists, knuckles, thumb base) also round-trip.

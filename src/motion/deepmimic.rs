@@ -120,7 +120,51 @@ pub struct ImportReport {
 struct DeepMimicFile {
     #[serde(rename = "Loop", default = "default_loop")]
     loop_mode: String,
-    frames: Vec<Vec<f64>>,
+    /// `None` where the file has null, or NaN/Infinity (which Python's json writes).
+    frames: Vec<Vec<Option<f64>>>,
+}
+
+/// Replaces the bare tokens `NaN`, `Infinity` and `-Infinity` (not valid JSON, but written by
+/// Python's json module) outside strings with `null`, so they can be reported by frame and
+/// column instead of failing the whole parse.
+fn nonfinite_to_null(text: &str) -> std::borrow::Cow<'_, str> {
+    if !(text.contains("NaN") || text.contains("Infinity")) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut in_string = false;
+    let mut escaped = false;
+    let mut rest = text;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            out.push(c);
+            match c {
+                _ if escaped => escaped = false,
+                '\\' => escaped = true,
+                '"' => in_string = false,
+                _ => {}
+            }
+            rest = &rest[c.len_utf8()..];
+            continue;
+        }
+        if c == '"' {
+            in_string = true;
+        }
+        let token = ["-Infinity", "Infinity", "NaN"]
+            .into_iter()
+            .find(|t| rest.starts_with(t));
+        match token {
+            Some(t) => {
+                out.push_str("null");
+                rest = &rest[t.len()..];
+            }
+            None => {
+                out.push(c);
+                rest = &rest[c.len_utf8()..];
+            }
+        }
+    }
+    std::borrow::Cow::Owned(out)
 }
 
 fn default_loop() -> String {
@@ -147,10 +191,11 @@ pub fn import_str(
     origin: &str,
     name: &str,
 ) -> Result<(Clip, ImportReport), MotionError> {
-    let file: DeepMimicFile = serde_json::from_str(text).map_err(|e| MotionError::Json {
-        path: origin.into(),
-        message: e.to_string(),
-    })?;
+    let file: DeepMimicFile =
+        serde_json::from_str(&nonfinite_to_null(text)).map_err(|e| MotionError::Json {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
     let bad = |place: String, problem: String| MotionError::Bad {
         path: origin.into(),
         place,
@@ -170,6 +215,28 @@ pub fn import_str(
         return Err(bad("Frames".into(), "the file has no frames".into()));
     }
     let columns = file.frames[0].len();
+    // Every value must be a number: report the first gap by frame and column.
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(file.frames.len());
+    for (fi, row) in file.frames.iter().enumerate() {
+        let mut out = Vec::with_capacity(row.len());
+        for (c, v) in row.iter().enumerate() {
+            match v {
+                Some(x) => out.push(*x),
+                None => {
+                    let place = if columns == BODY_COLUMNS || columns == WHOLE_BODY_COLUMNS {
+                        format!(
+                            "frame {fi}, column {c} ({})",
+                            column_name(&layout(columns), c)
+                        )
+                    } else {
+                        format!("frame {fi}, column {c}")
+                    };
+                    return Err(bad(place, "NaN, infinity or null is not a value".into()));
+                }
+            }
+        }
+        rows.push(out);
+    }
     if columns != BODY_COLUMNS && columns != WHOLE_BODY_COLUMNS {
         return Err(bad(
             "frame 0".into(),
@@ -180,7 +247,7 @@ pub fn import_str(
         ));
     }
     let fields = layout(columns);
-    let dt = file.frames[0][0];
+    let dt = rows[0][0];
     if !(dt.is_finite() && dt > 0.0) {
         return Err(bad(
             "frame 0, column 0 (dt)".into(),
@@ -208,9 +275,10 @@ pub fn import_str(
             ),
         ));
     }
-    let mut frames = Vec::with_capacity(file.frames.len());
+    let mut frames = Vec::with_capacity(rows.len());
     let mut prev: Option<Vec<f64>> = None;
-    for (fi, row) in file.frames.iter().enumerate() {
+    let n_rows = rows.len();
+    for (fi, row) in rows.iter().enumerate() {
         if row.len() != columns {
             return Err(bad(
                 format!("frame {fi}"),
@@ -224,7 +292,7 @@ pub fn import_str(
             ));
         }
         // The last frame's duration is unused (DeepMimic often writes 0 there).
-        if fi + 1 < file.frames.len() && (row[0] - dt).abs() > 1e-3 * dt {
+        if fi + 1 < n_rows && (row[0] - dt).abs() > 1e-3 * dt {
             return Err(bad(
                 format!("frame {fi}, column 0 (dt)"),
                 format!("frame duration {} differs from the first frame's {dt}; only constant frame rates are supported", row[0]),

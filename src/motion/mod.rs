@@ -126,12 +126,23 @@ impl Clip {
         Ok(clip)
     }
 
-    /// Writes the clip as JSON.
+    /// Writes the clip as JSON. The file is written beside the target and renamed over it,
+    /// so a failed write never destroys an existing clip.
     pub fn save(&self, path: &Path) -> Result<(), MotionError> {
         let text = serde_json::to_string(self).expect("clips serialise");
-        std::fs::write(path, text + "\n").map_err(|source| MotionError::Io {
+        let io = |source| MotionError::Io {
             path: path.to_owned(),
             source,
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = path.with_file_name(format!(".{name}.partial"));
+        std::fs::write(&tmp, text + "\n").map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(e)
         })
     }
 
