@@ -3,11 +3,13 @@
 //! Data flows one way through the stages, each a module that depends only on earlier ones:
 //! [`model`] (the body from its URDF) → [`motion`] (reference clips) → [`sim`] (physics and PD
 //! control) → [`imitation`] (the paper's reward, controllers and evaluation). [`config`]
-//! gathers every stage's settings from one ROS 2 parameters file and [`bench`] measures speed.
+//! gathers every stage's settings from one ROS 2 parameters file, [`bench`] measures speed and
+//! [`render`] draws clips as pictures.
 
 pub mod bench;
 pub mod config;
 pub mod imitation;
 pub mod model;
 pub mod motion;
+pub mod render;
 pub mod sim;

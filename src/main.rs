@@ -5,7 +5,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 use signbot::config::Config;
 use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
 use signbot::model::Model;
+use signbot::motion::sign::Sign;
 use signbot::motion::{self, deepmimic, Clip};
+use signbot::render::Renderer;
 use signbot::sim::{Engine, Sim};
 use std::path::{Path, PathBuf};
 
@@ -41,8 +43,14 @@ enum Command {
     /// Drive the simulated signer along a motion and score it with the paper's reward.
     Evaluate {
         /// Motion: a signbot clip or a DeepMimic file (default: the built-in wave).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "sign")]
         motion: Option<PathBuf>,
+        /// A sign by name, from --signs (default: policies/) or the built-in set.
+        #[arg(long)]
+        sign: Option<String>,
+        /// Folder of signs, one sub-folder per sign holding sign.toml.
+        #[arg(long, default_value = "policies")]
+        signs: PathBuf,
         /// Controller that produces the PD targets.
         #[arg(long, value_enum, default_value_t = ControllerKind::Retarget)]
         controller: ControllerKind,
@@ -52,6 +60,34 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Work with sign files.
+    Sign {
+        #[command(subcommand)]
+        action: SignAction,
+    },
+    /// Draw a motion from the front and the side: an animated GIF and/or a PNG contact sheet.
+    Render {
+        /// Motion: a signbot clip or DeepMimic file (or use --sign).
+        clip: Option<PathBuf>,
+        /// A sign by name, from --signs (default: policies/) or the built-in set.
+        #[arg(long, conflicts_with = "clip")]
+        sign: Option<String>,
+        /// Folder of signs, one sub-folder per sign holding sign.toml.
+        #[arg(long, default_value = "policies")]
+        signs: PathBuf,
+        /// Animated GIF to write.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// PNG contact sheet to write.
+        #[arg(long)]
+        sheet: Option<PathBuf>,
+        /// GIF frames per second.
+        #[arg(long, default_value_t = 15.0)]
+        fps: f64,
+        /// Pictures on the contact sheet.
+        #[arg(long, default_value_t = 8)]
+        frames: usize,
     },
     /// Measure physics speed.
     Bench {
@@ -64,6 +100,24 @@ enum Command {
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum SignAction {
+    /// Compile a sign file into a clip.
+    Compile {
+        /// The sign file (TOML).
+        file: PathBuf,
+        /// Output clip.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// List the signs found in --signs and the built-in set.
+    List {
+        /// Folder of signs.
+        #[arg(long, default_value = "policies")]
+        signs: PathBuf,
     },
 }
 
@@ -146,11 +200,16 @@ fn run(cli: Cli) -> Result<()> {
         },
         Command::Evaluate {
             motion,
+            sign,
+            signs,
             controller,
             steps,
             json,
         } => {
-            let clip = load_motion(&model, motion.as_deref())?;
+            let clip = match sign {
+                Some(name) => sign_clip(&model, &signs, &name)?,
+                None => load_motion(&model, motion.as_deref())?,
+            };
             let mut ctl: Box<dyn Controller> = match controller {
                 ControllerKind::Retarget => Box::new(Retarget),
             };
@@ -162,6 +221,63 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{}", serde_json::to_string(&eval)?);
             } else {
                 print_evaluation(&eval);
+            }
+        }
+        Command::Sign { action } => match action {
+            SignAction::Compile { file, output } => {
+                let sign = Sign::load(&file)?;
+                let origin = file.display().to_string();
+                let (clip, report) = sign.compile(&model, &origin)?;
+                report_residuals(&report);
+                clip.save(&output)?;
+                println!(
+                    "{}: {} ({:.2} s, {} frames at {} fps) -> {}",
+                    origin,
+                    sign.gloss,
+                    report.duration,
+                    clip.len(),
+                    clip.fps,
+                    output.display()
+                );
+            }
+            SignAction::List { signs } => {
+                for (name, source) in signbot::motion::library::list(&signs) {
+                    println!("{name:<12} {source}");
+                }
+            }
+        },
+        Command::Render {
+            clip,
+            sign,
+            signs,
+            out,
+            sheet,
+            fps,
+            frames,
+        } => {
+            if out.is_none() && sheet.is_none() {
+                bail!("give --out FILE.gif and/or --sheet FILE.png");
+            }
+            if !(fps.is_finite() && fps > 0.0 && fps <= 100.0) {
+                bail!("--fps must be in (0, 100]");
+            }
+            let clip = match (sign, clip) {
+                (Some(name), _) => sign_clip(&model, &signs, &name)?,
+                (None, Some(path)) => load_motion(&model, Some(&path))?,
+                (None, None) => bail!("give a clip file or --sign NAME"),
+            };
+            let r = Renderer::new(&model);
+            if let Some(path) = out {
+                let n = r.write_gif(&clip, &path, fps)?;
+                println!("{}: {n} frames -> {}", clip.name, path.display());
+            }
+            if let Some(path) = sheet {
+                r.write_sheet(&clip, &path, frames, 4)?;
+                println!(
+                    "{}: contact sheet of {frames} -> {}",
+                    clip.name,
+                    path.display()
+                );
             }
         }
         Command::Bench {
@@ -197,6 +313,27 @@ fn load_motion(model: &Model, path: Option<&Path>) -> Result<Clip> {
                 warn_clamped(&r);
             }
             Ok(clip)
+        }
+    }
+}
+
+fn sign_clip(model: &Model, dir: &Path, name: &str) -> Result<Clip> {
+    let (sign, origin) = signbot::motion::library::find(dir, name)?;
+    let (clip, report) = sign
+        .compile(model, &origin)
+        .with_context(|| format!("compiling sign `{name}`"))?;
+    report_residuals(&report);
+    Ok(clip)
+}
+
+fn report_residuals(report: &signbot::motion::sign::CompileReport) {
+    for (key, side, pos, rot) in &report.residuals {
+        if *rot > 0.35 {
+            tracing::info!(
+                "{key}, {side} hand: palm orientation reached within {:.0}° (position within {:.1} mm)",
+                rot.to_degrees(),
+                pos * 1000.0
+            );
         }
     }
 }

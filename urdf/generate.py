@@ -49,9 +49,9 @@ FINGERS = [
     ("ring", -0.011, -0.089, (0.041, 0.026, 0.018), (0.0085, 0.0080, 0.0075)),
     ("little", -0.029, -0.081, (0.032, 0.019, 0.016), (0.0075, 0.0070, 0.0065)),
 ]
-THUMB_CMC = (0.022, 0.010, -0.022)  # right hand; the palm faces +Y on the right
-THUMB_TILT = 0.5  # rest angle of the thumb away from the index, in the palm plane
-THUMB = ((0.040, 0.030, 0.024), (0.0100, 0.0090, 0.0085))
+THUMB_CMC = (0.022, 0.010, -0.028)  # right hand; the palm faces +Y on the right
+THUMB_TILT = 0.9  # rest angle of the thumb away from the index, in the palm plane
+THUMB = ((0.045, 0.032, 0.026), (0.0100, 0.0090, 0.0085))
 BONE_DENSITY = 1100.0  # kg/m^3, for phalanx masses
 
 # Joint limits [lower, upper] (rad), velocity limit (rad/s), effort (N m).
@@ -63,8 +63,8 @@ LIMITS = {
     "wrist_flexion": (-1.2, 1.3), "wrist_deviation": (-0.6, 0.35),
     "finger_abduction": (-0.2, 0.4), "finger_prox": (-0.3, 1.7),
     "finger_inter": (0.0, 1.9), "finger_dist": (0.0, 1.6),
-    "thumb_opposition": (-0.2, 1.6), "thumb_prox": (-0.3, 1.0),
-    "thumb_inter": (-0.2, 1.2), "thumb_dist": (-0.3, 1.5),
+    "thumb_opposition": (-0.2, 2.2), "thumb_prox": (-0.5, 1.2),
+    "thumb_inter": (-0.2, 1.3), "thumb_dist": (-0.3, 1.5),
 }
 # Effort follows DeepMimic's torque limits (body) and the authors' hand limit of 50.
 EFFORT = {"chest": 200.0, "neck": 50.0, "shoulder": 100.0, "elbow": 60.0, "hand": 50.0}
@@ -119,8 +119,9 @@ class Urdf:
                 f'      <inertia ixx="{fmt(ixx)}" ixy="0" ixz="0" iyy="{fmt(iyy)}" iyz="0" izz="{fmt(izz)}"/>',
                 "    </inertial>",
             ]
-        if visual is not None:
-            xyz, geometry = visual
+        # One (origin, geometry) pair, or a list of them.
+        visuals = [] if visual is None else (visual if isinstance(visual, list) else [visual])
+        for xyz, geometry in visuals:
             self.out += [
                 "    <visual>",
                 f'      <origin xyz="{vec(xyz)}" rpy="0 0 0"/>',
@@ -197,9 +198,9 @@ def build():
     u.out.append('  <material name="skin"><color rgba="0.87 0.72 0.60 1"/></material>')
     u.link("world", comment="The body stands on the floor; the root is fixed.")
     u.fixed("world_joint", "world", "base_link", (0, 0, PELVIS_HEIGHT))
-    pelvis = (0.20, 0.30, 0.18)
-    u.link("base_link", MASS["pelvis"], (0, 0, 0.02), box(MASS["pelvis"], *pelvis),
-           ((0, 0, 0.02), geo_box(*pelvis)), comment="Pelvis")
+    pelvis = (0.20, 0.30, 0.24)
+    u.link("base_link", MASS["pelvis"], (0, 0, 0.05), box(MASS["pelvis"], *pelvis),
+           ((0, 0, 0.05), geo_box(*pelvis)), comment="Pelvis")
 
     for side in ("right", "left"):
         s = -1 if side == "right" else 1
@@ -227,7 +228,8 @@ def build():
 
     spine(u, "neck", "torso_link", (-0.01, 0, NECK_Z), "head_link", EFFORT["neck"], VELOCITY["neck"], 0.03)
     u.link("head_link", MASS["head"], (0.01, 0, 0.15), sphere(MASS["head"], 0.10),
-           ((0.01, 0, 0.16), geo_sphere(0.10)), comment="Head and neck")
+           [((0.01, 0, 0.16), geo_sphere(0.10)), ((0, 0, 0.04), geo_cyl(0.045, 0.09))],
+           comment="Head and neck")
     for name, xyz in (("forehead", (0.10, 0, 0.195)), ("nose", (0.12, 0, 0.105)),
                       ("mouth", (0.10, 0, 0.08)), ("chin", (0.09, 0, 0.05))):
         u.link(name)

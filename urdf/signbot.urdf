@@ -12,18 +12,18 @@
   <!-- Pelvis -->
   <link name="base_link">
     <inertial>
-      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
       <mass value="6.4"/>
-      <inertia ixx="0.06528" ixy="0" ixz="0" iyy="0.0386133" iyz="0" izz="0.0693333"/>
+      <inertia ixx="0.07872" ixy="0" ixz="0" iyy="0.0520533" iyz="0" izz="0.0693333"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0.02" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.3 0.18"/></geometry>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.3 0.24"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.02" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.3 0.18"/></geometry>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.3 0.24"/></geometry>
     </collision>
   </link>
   <!-- right leg (fixed) -->
@@ -272,6 +272,15 @@
     <collision>
       <origin xyz="0.01 0 0.16" rpy="0 0 0"/>
       <geometry><sphere radius="0.1"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.09"/></geometry>
+      <material name="skin"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.09"/></geometry>
     </collision>
   </link>
   <link name="forehead"/>
@@ -784,84 +793,84 @@
   <joint name="right_thumb_opposition_joint" type="revolute">
     <parent link="right_hand_link"/>
     <child link="right_thumb_base_link"/>
-    <origin xyz="0.022 0.01 -0.022" rpy="0 0 0"/>
+    <origin xyz="0.022 0.01 -0.028" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.2" upper="1.6" effort="50" velocity="20"/>
+    <limit lower="-0.2" upper="2.2" effort="50" velocity="20"/>
   </joint>
   <joint name="right_thumb_prox_joint" type="revolute">
     <parent link="right_thumb_base_link"/>
     <child link="right_thumb_metacarpal_link"/>
-    <origin xyz="0 0 0" rpy="0 -0.5 0"/>
+    <origin xyz="0 0 0" rpy="0 -0.9 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.3" upper="1" effort="50" velocity="20"/>
+    <limit lower="-0.5" upper="1.2" effort="50" velocity="20"/>
   </joint>
   <link name="right_thumb_metacarpal_link">
     <inertial>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <mass value="0.013823"/>
-      <inertia ixx="2.18864e-06" ixy="0" ixz="0" iyy="2.18864e-06" iyz="0" izz="6.9115e-07"/>
+      <origin xyz="0 0 -0.0225" rpy="0 0 0"/>
+      <mass value="0.0155509"/>
+      <inertia ixx="3.01298e-06" ixy="0" ixz="0" iyy="3.01298e-06" iyz="0" izz="7.77544e-07"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.01" length="0.04"/></geometry>
+      <origin xyz="0 0 -0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.045"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.01" length="0.04"/></geometry>
+      <origin xyz="0 0 -0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.045"/></geometry>
     </collision>
   </link>
   <joint name="right_thumb_inter_joint" type="revolute">
     <parent link="right_thumb_metacarpal_link"/>
     <child link="right_thumb_proximal_link"/>
-    <origin xyz="0 0 -0.04" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.045" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.2" upper="1.2" effort="50" velocity="20"/>
+    <limit lower="-0.2" upper="1.3" effort="50" velocity="20"/>
   </joint>
   <link name="right_thumb_proximal_link">
     <inertial>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <mass value="0.00839748"/>
-      <inertia ixx="7.9986e-07" ixy="0" ixz="0" iyy="7.9986e-07" iyz="0" izz="3.40098e-07"/>
+      <origin xyz="0 0 -0.016" rpy="0 0 0"/>
+      <mass value="0.00895731"/>
+      <inertia ixx="9.45743e-07" ixy="0" ixz="0" iyy="9.45743e-07" iyz="0" izz="3.62771e-07"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.009" length="0.03"/></geometry>
+      <origin xyz="0 0 -0.016" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.032"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.009" length="0.03"/></geometry>
+      <origin xyz="0 0 -0.016" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.032"/></geometry>
     </collision>
   </link>
   <joint name="right_thumb_dist_joint" type="revolute">
     <parent link="right_thumb_proximal_link"/>
     <child link="right_thumb_distal_link"/>
-    <origin xyz="0 0 -0.03" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.032" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.3" upper="1.5" effort="50" velocity="20"/>
   </joint>
   <link name="right_thumb_distal_link">
     <inertial>
-      <origin xyz="0 0 -0.012" rpy="0 0 0"/>
-      <mass value="0.00599227"/>
-      <inertia ixx="3.95865e-07" ixy="0" ixz="0" iyy="3.95865e-07" iyz="0" izz="2.16471e-07"/>
+      <origin xyz="0 0 -0.013" rpy="0 0 0"/>
+      <mass value="0.00649163"/>
+      <inertia ixx="4.8295e-07" ixy="0" ixz="0" iyy="4.8295e-07" iyz="0" izz="2.3451e-07"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.012" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.024"/></geometry>
+      <origin xyz="0 0 -0.013" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.0085" length="0.026"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.012" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.024"/></geometry>
+      <origin xyz="0 0 -0.013" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.0085" length="0.026"/></geometry>
     </collision>
   </link>
   <link name="right_thumb_tip"/>
   <joint name="right_thumb_tip_joint" type="fixed">
     <parent link="right_thumb_distal_link"/>
     <child link="right_thumb_tip"/>
-    <origin xyz="0 0 -0.024" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.026" rpy="0 0 0"/>
   </joint>
   <!-- left arm -->
   <link name="left_shoulder_flexion_link">
@@ -1349,83 +1358,83 @@
   <joint name="left_thumb_opposition_joint" type="revolute">
     <parent link="left_hand_link"/>
     <child link="left_thumb_base_link"/>
-    <origin xyz="0.022 -0.01 -0.022" rpy="0 0 0"/>
+    <origin xyz="0.022 -0.01 -0.028" rpy="0 0 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-0.2" upper="1.6" effort="50" velocity="20"/>
+    <limit lower="-0.2" upper="2.2" effort="50" velocity="20"/>
   </joint>
   <joint name="left_thumb_prox_joint" type="revolute">
     <parent link="left_thumb_base_link"/>
     <child link="left_thumb_metacarpal_link"/>
-    <origin xyz="0 0 0" rpy="0 -0.5 0"/>
+    <origin xyz="0 0 0" rpy="0 -0.9 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.3" upper="1" effort="50" velocity="20"/>
+    <limit lower="-0.5" upper="1.2" effort="50" velocity="20"/>
   </joint>
   <link name="left_thumb_metacarpal_link">
     <inertial>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <mass value="0.013823"/>
-      <inertia ixx="2.18864e-06" ixy="0" ixz="0" iyy="2.18864e-06" iyz="0" izz="6.9115e-07"/>
+      <origin xyz="0 0 -0.0225" rpy="0 0 0"/>
+      <mass value="0.0155509"/>
+      <inertia ixx="3.01298e-06" ixy="0" ixz="0" iyy="3.01298e-06" iyz="0" izz="7.77544e-07"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.01" length="0.04"/></geometry>
+      <origin xyz="0 0 -0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.045"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.01" length="0.04"/></geometry>
+      <origin xyz="0 0 -0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.045"/></geometry>
     </collision>
   </link>
   <joint name="left_thumb_inter_joint" type="revolute">
     <parent link="left_thumb_metacarpal_link"/>
     <child link="left_thumb_proximal_link"/>
-    <origin xyz="0 0 -0.04" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.045" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.2" upper="1.2" effort="50" velocity="20"/>
+    <limit lower="-0.2" upper="1.3" effort="50" velocity="20"/>
   </joint>
   <link name="left_thumb_proximal_link">
     <inertial>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <mass value="0.00839748"/>
-      <inertia ixx="7.9986e-07" ixy="0" ixz="0" iyy="7.9986e-07" iyz="0" izz="3.40098e-07"/>
+      <origin xyz="0 0 -0.016" rpy="0 0 0"/>
+      <mass value="0.00895731"/>
+      <inertia ixx="9.45743e-07" ixy="0" ixz="0" iyy="9.45743e-07" iyz="0" izz="3.62771e-07"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.009" length="0.03"/></geometry>
+      <origin xyz="0 0 -0.016" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.032"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.009" length="0.03"/></geometry>
+      <origin xyz="0 0 -0.016" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.032"/></geometry>
     </collision>
   </link>
   <joint name="left_thumb_dist_joint" type="revolute">
     <parent link="left_thumb_proximal_link"/>
     <child link="left_thumb_distal_link"/>
-    <origin xyz="0 0 -0.03" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.032" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.3" upper="1.5" effort="50" velocity="20"/>
   </joint>
   <link name="left_thumb_distal_link">
     <inertial>
-      <origin xyz="0 0 -0.012" rpy="0 0 0"/>
-      <mass value="0.00599227"/>
-      <inertia ixx="3.95865e-07" ixy="0" ixz="0" iyy="3.95865e-07" iyz="0" izz="2.16471e-07"/>
+      <origin xyz="0 0 -0.013" rpy="0 0 0"/>
+      <mass value="0.00649163"/>
+      <inertia ixx="4.8295e-07" ixy="0" ixz="0" iyy="4.8295e-07" iyz="0" izz="2.3451e-07"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.012" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.024"/></geometry>
+      <origin xyz="0 0 -0.013" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.0085" length="0.026"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.012" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0085" length="0.024"/></geometry>
+      <origin xyz="0 0 -0.013" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.0085" length="0.026"/></geometry>
     </collision>
   </link>
   <link name="left_thumb_tip"/>
   <joint name="left_thumb_tip_joint" type="fixed">
     <parent link="left_thumb_distal_link"/>
     <child link="left_thumb_tip"/>
-    <origin xyz="0 0 -0.024" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.026" rpy="0 0 0"/>
   </joint>
 </robot>

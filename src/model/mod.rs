@@ -8,6 +8,7 @@
 //! The canonical order of degrees of freedom is the order of the revolute joints in the URDF
 //! file; clips, PD targets and policy actions all use it.
 
+pub mod ik;
 mod kinematics;
 
 pub use kinematics::{geodesic_angle, DecomposeError, GroupKinematics};
@@ -184,6 +185,31 @@ impl JointClass {
     }
 }
 
+/// A shape drawn for a link (meshes are not read).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// Box with full side lengths.
+    Box([f64; 3]),
+    /// Cylinder along its local Z.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// Sphere.
+    Sphere(f64),
+}
+
+/// A visual shape placed in its link's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Visual {
+    /// Pose of the shape in the link frame.
+    pub origin: Isometry3<f64>,
+    /// The shape.
+    pub shape: Shape,
+}
+
 /// A rigid link with its mass properties in the link frame.
 #[derive(Clone, Debug)]
 pub struct Link {
@@ -197,6 +223,8 @@ pub struct Link {
     pub com: Vector3<f64>,
     /// Inertia about the centre of mass, in link-frame axes (kg·m²).
     pub inertia: Matrix3<f64>,
+    /// Shapes to draw (box, cylinder, sphere; capsules as cylinders).
+    pub visuals: Vec<Visual>,
 }
 
 /// A URDF joint: fixed, or revolute with one degree of freedom.
@@ -598,12 +626,33 @@ fn read_link(l: &urdf_rs::Link) -> Result<Link, ModelError> {
     }
     let origin = pose(&i.origin);
     let rot = origin.rotation.to_rotation_matrix();
+    let visuals = l
+        .visual
+        .iter()
+        .filter_map(|v| {
+            let shape = match &v.geometry {
+                urdf_rs::Geometry::Box { size } => Shape::Box(size.0),
+                urdf_rs::Geometry::Cylinder { radius, length }
+                | urdf_rs::Geometry::Capsule { radius, length } => Shape::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                },
+                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere(*radius),
+                urdf_rs::Geometry::Mesh { .. } => return None,
+            };
+            Some(Visual {
+                origin: pose(&v.origin),
+                shape,
+            })
+        })
+        .collect();
     Ok(Link {
         name: l.name.clone(),
         parent_joint: None,
         mass,
         com: origin.translation.vector,
         inertia: rot.matrix() * local * rot.matrix().transpose(),
+        visuals,
     })
 }
 

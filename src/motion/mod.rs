@@ -8,6 +8,9 @@
 
 pub mod deepmimic;
 pub mod demo;
+pub mod handshape;
+pub mod library;
+pub mod sign;
 
 use crate::model::Model;
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,857 @@
+//! Signs written from their phonology, compiled into reference clips.
+//!
+//! A sign file (TOML, one per sign) lists timed keyframes. In each key a hand can take a
+//! handshape, put one of its points (thumb tip, a fingertip, the palm, the wrist) at a named
+//! body location plus an offset, and face its palm and fingers in given directions; it can
+//! also set joints explicitly, or wiggle its fingers. A hand not mentioned in a key keeps its
+//! previous target, and fields not given in a hand's entry keep their previous values.
+//!
+//! ```toml
+//! gloss = "FATHER"
+//! wlasl = "69318"
+//! description = "open 5-hand, thumb taps the forehead twice"
+//!
+//! [[key]]
+//! name = "near"
+//! after = 0.6            # seconds since the previous key (the first: since the rest pose)
+//! right = { handshape = "5", site = "thumb_tip", location = "forehead",
+//!           offset = [0.04, 0.0, 0.0], palm = "left", fingers = "up" }
+//!
+//! [[key]]
+//! name = "touch"
+//! after = 0.25
+//! hold = 0.15            # stay this long
+//! right = { offset = [0.0, 0.0, 0.0] }
+//!
+//! [[repeat]]             # play keys near..touch twice in all
+//! from = "near"
+//! to = "touch"
+//! times = 2
+//! ```
+//!
+//! Compiling starts and ends in the rest pose, moves between key poses with minimum-jerk
+//! timing (`10τ³ − 15τ⁴ + 6τ⁵`), solves each key's arm pose by [`crate::model::ik`] from the
+//! previous one, and samples the result into a looping [`Clip`]. Offsets are metres in body
+//! axes (x forward, y to the signer's left, z up); directions are `up`, `down`, `left`,
+//! `right`, `forward`, `back` (the signer's) or a vector.
+
+use super::handshape::{self, Handshape};
+use super::{Clip, LoopMode, MotionError};
+use crate::model::ik::{self, IkGoal, IkOptions};
+use crate::model::Model;
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+
+/// Errors reading or compiling a sign.
+#[derive(Debug, thiserror::Error)]
+pub enum SignError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed or has an unknown or mistyped field.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// A value is wrong; `place` names the key and field.
+    #[error("{path}: {place}: {problem}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// Key and field, e.g. `key 2 ("touch"), right.handshape`.
+        place: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The sign's clip failed its own checks.
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+}
+
+/// A direction in body axes.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Direction {
+    /// `up`, `down`, `left`, `right`, `forward`, `back`.
+    Named(String),
+    /// A vector (need not be unit).
+    Vector([f64; 3]),
+}
+
+impl Direction {
+    fn vector(&self) -> Result<Vector3<f64>, String> {
+        let v = match self {
+            Direction::Named(n) => match n.as_str() {
+                "up" => Vector3::z(),
+                "down" => -Vector3::z(),
+                "left" => Vector3::y(),
+                "right" => -Vector3::y(),
+                "forward" => Vector3::x(),
+                "back" => -Vector3::x(),
+                other => {
+                    return Err(format!(
+                        "unknown direction `{other}`; use up, down, left, right, forward, back or [x, y, z]"
+                    ))
+                }
+            },
+            Direction::Vector(v) => Vector3::from(*v),
+        };
+        if !(v.iter().all(|x| x.is_finite()) && v.norm() > 1e-6) {
+            return Err(format!("{v:?} is not a direction"));
+        }
+        Ok(v.normalize())
+    }
+}
+
+/// Finger wiggle: the four fingers flex and extend out of phase, as in SNOW.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Wiggle {
+    /// Peak flexion change (rad).
+    pub amplitude: f64,
+    /// Cycles per second.
+    pub hz: f64,
+}
+
+/// What one hand does in a key. Absent fields keep the hand's previous value.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HandKey {
+    /// Handshape name.
+    pub handshape: Option<String>,
+    /// The hand point placed at the location: `palm`, `wrist`, `thumb_tip`, `index_tip`, ...
+    pub site: Option<String>,
+    /// Body location: `forehead`, `nose`, `mouth`, `chin`, `chest`, `neutral`, `shoulder`, or
+    /// `rest` (arm down, hand relaxed).
+    pub location: Option<String>,
+    /// Offset from the location (m, body axes).
+    pub offset: Option<[f64; 3]>,
+    /// Direction the palm faces.
+    pub palm: Option<Direction>,
+    /// Direction the fingers point.
+    pub fingers: Option<Direction>,
+    /// Joint values set after the pose is solved (names without the side prefix are taken
+    /// on this hand's side, e.g. `wrist_flexion_joint`).
+    #[serde(default)]
+    pub joints: BTreeMap<String, f64>,
+    /// Finger wiggle during this key's movement and hold.
+    pub wiggle: Option<Wiggle>,
+}
+
+/// One keyframe.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Key {
+    /// Name, for repeats and error messages.
+    pub name: Option<String>,
+    /// Seconds from the previous key (the first key: from the rest pose).
+    pub after: f64,
+    /// Seconds to stay in this pose.
+    #[serde(default)]
+    pub hold: f64,
+    /// Dominant (right) hand.
+    pub right: Option<HandKey>,
+    /// Left hand.
+    pub left: Option<HandKey>,
+}
+
+/// A span of keys played `times` times in all.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Repeat {
+    /// First key's name.
+    pub from: String,
+    /// Last key's name.
+    pub to: String,
+    /// Total number of times the span is played (≥ 1).
+    pub times: usize,
+}
+
+/// A sign file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Sign {
+    /// English gloss, e.g. `FATHER`.
+    pub gloss: String,
+    /// WLASL video id of a reference performance, if any.
+    pub wlasl: Option<String>,
+    /// How the sign is made, in words.
+    #[serde(default)]
+    pub description: String,
+    /// Samples per second of the compiled clip.
+    #[serde(default = "default_fps")]
+    pub fps: f64,
+    /// Seconds from the last key back to rest.
+    #[serde(default = "default_return")]
+    pub return_after: f64,
+    /// Keyframes, in order.
+    #[serde(rename = "key")]
+    pub keys: Vec<Key>,
+    /// Repeated spans.
+    #[serde(rename = "repeat", default)]
+    pub repeats: Vec<Repeat>,
+}
+
+fn default_fps() -> f64 {
+    60.0
+}
+
+fn default_return() -> f64 {
+    0.6
+}
+
+/// How well each key was reached.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CompileReport {
+    /// Per key (after repeats are expanded) and hand: (key label, side, position error m,
+    /// orientation error rad).
+    pub residuals: Vec<(String, String, f64, f64)>,
+    /// Every key in playing order: (key label, time the pose is reached, time it is left).
+    pub keys: Vec<(String, f64, f64)>,
+    /// Clip length (s).
+    pub duration: f64,
+}
+
+/// Largest distance (m) between a key's target and where the hand gets before compiling
+/// refuses the sign.
+pub const MAX_POSITION_ERROR: f64 = 0.01;
+
+/// The relaxed standing pose signs start and end in.
+pub fn rest_pose(model: &Model) -> Vec<f64> {
+    let mut q = model.zero_pose();
+    for side in ["right", "left"] {
+        for (joint, v) in [
+            ("shoulder_flexion_joint", 0.08),
+            ("shoulder_abduction_joint", 0.06),
+            ("elbow_joint", 0.3),
+            ("wrist_flexion_joint", 0.1),
+        ] {
+            if let Ok(d) = model.dof(&format!("{side}_{joint}")) {
+                q[d] = model.dofs()[d].clamp(v);
+            }
+        }
+        relaxed_hand().apply(model, side, &mut q);
+    }
+    q
+}
+
+/// A relaxed, slightly curled hand.
+fn relaxed_hand() -> Handshape {
+    let f = |spread, prox, inter, dist| handshape::Finger {
+        spread,
+        prox,
+        inter,
+        dist,
+    };
+    Handshape {
+        name: "rest",
+        description: "relaxed",
+        fingers: [
+            f(0.4, 0.1, 0.2, 0.2),
+            f(0.05, 0.25, 0.35, 0.2),
+            f(0.0, 0.3, 0.4, 0.2),
+            f(0.05, 0.35, 0.45, 0.2),
+            f(0.1, 0.4, 0.45, 0.2),
+        ],
+    }
+}
+
+/// A hand's accumulated target.
+#[derive(Clone, Debug, Default)]
+struct HandState {
+    handshape: Option<String>,
+    site: String,
+    location: String,
+    offset: [f64; 3],
+    palm: Option<Direction>,
+    fingers: Option<Direction>,
+    joints: BTreeMap<String, f64>,
+}
+
+impl Sign {
+    /// Reads a sign file.
+    pub fn load(path: &Path) -> Result<Self, SignError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SignError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses sign TOML; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, SignError> {
+        let sign: Sign = toml::from_str(text).map_err(|e| SignError::Parse {
+            path: origin.into(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let bad = |place: &str, problem: String| SignError::Invalid {
+            path: origin.into(),
+            place: place.into(),
+            problem,
+        };
+        if sign.keys.is_empty() {
+            return Err(bad("key", "a sign needs at least one [[key]]".into()));
+        }
+        if !(sign.fps.is_finite() && sign.fps >= 10.0 && sign.fps <= 1000.0) {
+            return Err(bad(
+                "fps",
+                format!("{} is not between 10 and 1000", sign.fps),
+            ));
+        }
+        if !(sign.return_after.is_finite() && sign.return_after > 0.0) {
+            return Err(bad(
+                "return_after",
+                format!("{} must be positive", sign.return_after),
+            ));
+        }
+        for (i, k) in sign.keys.iter().enumerate() {
+            let label = key_label(i, k);
+            if !(k.after.is_finite() && k.after > 0.0 && k.after <= 60.0) {
+                return Err(bad(
+                    &format!("{label}, after"),
+                    format!("{} must be in (0, 60] s", k.after),
+                ));
+            }
+            if !(k.hold.is_finite() && k.hold >= 0.0 && k.hold <= 60.0) {
+                return Err(bad(
+                    &format!("{label}, hold"),
+                    format!("{} must be in [0, 60] s", k.hold),
+                ));
+            }
+        }
+        for r in &sign.repeats {
+            let find = |n: &str| sign.keys.iter().position(|k| k.name.as_deref() == Some(n));
+            let (Some(a), Some(b)) = (find(&r.from), find(&r.to)) else {
+                return Err(bad(
+                    "repeat",
+                    format!("`{}`..`{}`: both must name keys", r.from, r.to),
+                ));
+            };
+            if a > b || r.times == 0 || r.times > 20 {
+                return Err(bad(
+                    "repeat",
+                    format!(
+                        "`{}`..`{}` × {}: from must come first, times 1..=20",
+                        r.from, r.to, r.times
+                    ),
+                ));
+            }
+        }
+        Ok(sign)
+    }
+
+    /// Keys in playing order, repeats expanded: (index into `keys`, label).
+    fn timeline(&self, origin: &str) -> Result<Vec<(usize, String)>, SignError> {
+        let index = |n: &str| {
+            self.keys
+                .iter()
+                .position(|k| k.name.as_deref() == Some(n))
+                .expect("checked on load")
+        };
+        let mut spans: Vec<(usize, usize, usize)> = self
+            .repeats
+            .iter()
+            .map(|r| (index(&r.from), index(&r.to), r.times))
+            .collect();
+        spans.sort();
+        for w in spans.windows(2) {
+            if w[1].0 <= w[0].1 {
+                return Err(SignError::Invalid {
+                    path: origin.into(),
+                    place: "repeat".into(),
+                    problem: "repeated spans overlap".into(),
+                });
+            }
+        }
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < self.keys.len() {
+            match spans.iter().find(|s| s.0 == i) {
+                Some(&(a, b, times)) => {
+                    for rep in 0..times {
+                        for k in a..=b {
+                            out.push((
+                                k,
+                                format!("{} (pass {})", key_label(k, &self.keys[k]), rep + 1),
+                            ));
+                        }
+                    }
+                    i = b + 1;
+                }
+                None => {
+                    out.push((i, key_label(i, &self.keys[i])));
+                    i += 1;
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Compiles the sign into a looping clip for `model`.
+    pub fn compile(&self, model: &Model, origin: &str) -> Result<(Clip, CompileReport), SignError> {
+        let timeline = self.timeline(origin)?;
+        let rest = rest_pose(model);
+        let mut hands = [HandState::default(), HandState::default()];
+        for h in &mut hands {
+            h.site = "palm".into();
+            h.location = "rest".into();
+        }
+        // Key poses with their times, starting and ending at rest.
+        struct Waypoint {
+            arrive: f64,
+            leave: f64,
+            pose: Vec<f64>,
+            wiggle: [Option<Wiggle>; 2],
+        }
+        let mut waypoints = vec![Waypoint {
+            arrive: 0.0,
+            leave: 0.0,
+            pose: rest.clone(),
+            wiggle: [None, None],
+        }];
+        let mut report = CompileReport::default();
+        let mut t = 0.0;
+        for (k, label) in &timeline {
+            let key = &self.keys[*k];
+            let mut pose = waypoints.last().expect("rest first").pose.clone();
+            let mut wiggle = [None, None];
+            for (s, side) in ["right", "left"].iter().enumerate() {
+                let entry = if s == 0 { &key.right } else { &key.left };
+                let place = |field: &str| format!("{label}, {side}.{field}");
+                if let Some(e) = entry {
+                    merge(&mut hands[s], e);
+                    wiggle[s] = e.wiggle;
+                    if let Some(w) = e.wiggle {
+                        if !(w.amplitude.is_finite()
+                            && w.amplitude.abs() <= 1.0
+                            && w.hz.is_finite()
+                            && w.hz > 0.0
+                            && w.hz <= 20.0)
+                        {
+                            return Err(self.invalid(
+                                origin,
+                                &place("wiggle"),
+                                "amplitude must be within ±1 rad and hz in (0, 20]".into(),
+                            ));
+                        }
+                    }
+                }
+                let (pos_err, rot_err) = pose_hand(model, side, &hands[s], &rest, &mut pose)
+                    .map_err(|(field, problem)| self.invalid(origin, &place(field), problem))?;
+                if pos_err > MAX_POSITION_ERROR {
+                    return Err(self.invalid(
+                        origin,
+                        &place("location"),
+                        format!(
+                            "the {} cannot reach {} + offset: it stays {:.1} cm away",
+                            hands[s].site,
+                            hands[s].location,
+                            pos_err * 100.0
+                        ),
+                    ));
+                }
+                report
+                    .residuals
+                    .push((label.clone(), side.to_string(), pos_err, rot_err));
+            }
+            t += key.after;
+            let arrive = t;
+            t += key.hold;
+            report.keys.push((label.clone(), arrive, t));
+            waypoints.push(Waypoint {
+                arrive,
+                leave: t,
+                pose,
+                wiggle,
+            });
+        }
+        t += self.return_after;
+        waypoints.push(Waypoint {
+            arrive: t,
+            leave: t,
+            pose: rest,
+            wiggle: [None, None],
+        });
+        let duration = t;
+        report.duration = duration;
+
+        let wiggle_dofs: [Vec<(usize, f64)>; 2] = ["right", "left"].map(|side| {
+            let mut v = Vec::new();
+            for (i, f) in ["index", "middle", "ring", "little"].iter().enumerate() {
+                for p in ["prox", "inter"] {
+                    if let Ok(d) = model.dof(&format!("{side}_{f}_{p}_joint")) {
+                        v.push((d, i as f64 * TAU / 4.0));
+                    }
+                }
+            }
+            v
+        });
+        let n_frames = (duration * self.fps).round().max(2.0) as usize;
+        let mut frames = Vec::with_capacity(n_frames);
+        for i in 0..n_frames {
+            let time = i as f64 / self.fps;
+            // The waypoint whose move or hold contains `time`.
+            let w = waypoints
+                .iter()
+                .position(|w| time <= w.leave)
+                .unwrap_or(waypoints.len() - 1)
+                .max(1);
+            let (prev, next) = (&waypoints[w - 1], &waypoints[w]);
+            let s = if time >= next.arrive {
+                1.0
+            } else {
+                minimum_jerk((time - prev.leave) / (next.arrive - prev.leave))
+            };
+            let mut q: Vec<f64> = prev
+                .pose
+                .iter()
+                .zip(&next.pose)
+                .map(|(a, b)| a + (b - a) * s)
+                .collect();
+            for (dofs, wiggle) in wiggle_dofs.iter().zip(&next.wiggle) {
+                if let Some(wg) = wiggle {
+                    // Fade in and out over the key's span so the clip stays smooth.
+                    let span = (next.leave - prev.leave).max(1e-9);
+                    let u = ((time - prev.leave) / span).clamp(0.0, 1.0);
+                    let envelope = (std::f64::consts::PI * u).sin().powi(2);
+                    for &(d, phase) in dofs {
+                        let osc = wg.amplitude
+                            * envelope
+                            * (TAU * wg.hz * (time - prev.leave) + phase).sin();
+                        q[d] = model.dofs()[d].clamp(q[d] + osc);
+                    }
+                }
+            }
+            frames.push(q);
+        }
+        let clip = Clip::new(
+            &self.gloss.to_lowercase(),
+            self.fps,
+            LoopMode::Wrap,
+            model.dof_names(),
+            frames,
+            &format!("sign file {origin}"),
+        )?;
+        Ok((clip, report))
+    }
+
+    fn invalid(&self, origin: &str, place: &str, problem: String) -> SignError {
+        SignError::Invalid {
+            path: origin.into(),
+            place: place.into(),
+            problem,
+        }
+    }
+}
+
+fn key_label(i: usize, k: &Key) -> String {
+    match &k.name {
+        Some(n) => format!("key {} (\"{n}\")", i + 1),
+        None => format!("key {}", i + 1),
+    }
+}
+
+fn merge(state: &mut HandState, e: &HandKey) {
+    if let Some(h) = &e.handshape {
+        state.handshape = Some(h.clone());
+    }
+    if let Some(s) = &e.site {
+        state.site = s.clone();
+    }
+    if let Some(l) = &e.location {
+        state.location = l.clone();
+    }
+    if let Some(o) = e.offset {
+        state.offset = o;
+    }
+    if e.palm.is_some() {
+        state.palm = e.palm.clone();
+    }
+    if e.fingers.is_some() {
+        state.fingers = e.fingers.clone();
+    }
+    if !e.joints.is_empty() {
+        state.joints = e.joints.clone();
+    }
+}
+
+/// `10τ³ − 15τ⁴ + 6τ⁵`: position of a minimum-jerk move at fraction τ of its time.
+pub fn minimum_jerk(tau: f64) -> f64 {
+    let t = tau.clamp(0.0, 1.0);
+    t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+}
+
+/// Poses one arm and hand into `pose`; returns (position error, orientation error) or the
+/// failing field and why.
+fn pose_hand(
+    model: &Model,
+    side: &str,
+    hand: &HandState,
+    rest: &[f64],
+    pose: &mut [f64],
+) -> Result<(f64, f64), (&'static str, String)> {
+    let chain = ik::arm_chain(model, side);
+    let shape = match &hand.handshape {
+        Some(name) => Some(handshape::find(name).ok_or_else(|| {
+            (
+                "handshape",
+                format!(
+                    "unknown handshape `{name}`; known: {}",
+                    handshape::names().join(", ")
+                ),
+            )
+        })?),
+        None => None,
+    };
+    let (mut pos_err, mut rot_err) = (0.0, 0.0);
+    if hand.location == "rest" {
+        for &d in &chain {
+            pose[d] = rest[d];
+        }
+        match shape {
+            Some(h) => h.apply(model, side, pose),
+            None => relaxed_hand().apply(model, side, pose),
+        }
+    } else {
+        match shape {
+            Some(h) => h.apply(model, side, pose),
+            None => relaxed_hand().apply(model, side, pose),
+        }
+        let frame = match hand.location.as_str() {
+            "forehead" | "nose" | "mouth" | "chin" => hand.location.clone(),
+            "chest" => "sternum".into(),
+            "neutral" => "neutral_space".into(),
+            "shoulder" => format!("{side}_shoulder_flexion_link"),
+            other => {
+                return Err((
+                    "location",
+                    format!("unknown location `{other}`; use forehead, nose, mouth, chin, chest, neutral, shoulder or rest"),
+                ))
+            }
+        };
+        let site = match hand.site.as_str() {
+            "palm" => format!("{side}_palm"),
+            "wrist" => format!("{side}_hand_link"),
+            tip if tip.ends_with("_tip") => format!("{side}_{tip}"),
+            other => {
+                return Err((
+                    "site",
+                    format!("unknown site `{other}`; use palm, wrist or <finger>_tip"),
+                ))
+            }
+        };
+        let site = model
+            .link(&site)
+            .map_err(|_| ("site", format!("unknown site `{}`", hand.site)))?;
+        let anchor = model
+            .link(&frame)
+            .map_err(|e| ("location", e.to_string()))?;
+        let position =
+            model.link_poses(pose)[anchor].translation.vector + Vector3::from(hand.offset);
+        if !position.iter().all(|v| v.is_finite()) {
+            return Err(("offset", "must be finite".into()));
+        }
+        let orientation = match (&hand.palm, &hand.fingers) {
+            (Some(p), Some(f)) => {
+                let p = p.vector().map_err(|e| ("palm", e))?;
+                let f = f.vector().map_err(|e| ("fingers", e))?;
+                Some((
+                    model.link(&format!("{side}_hand_link")).expect("hand link"),
+                    hand_rotation(side, &p, &f).map_err(|e| ("palm", e))?,
+                ))
+            }
+            (None, None) => None,
+            (Some(_), None) => return Err(("fingers", "give fingers along with palm".into())),
+            (None, Some(_)) => return Err(("palm", "give palm along with fingers".into())),
+        };
+        let goal = IkGoal {
+            site,
+            position,
+            orientation,
+        };
+        // Position first: if the orientation cannot be met exactly (the arm has no forearm
+        // rotation), give it less weight until the point lands.
+        for weight in [0.1, 0.03, 0.01, 0.003] {
+            let opts = IkOptions {
+                orientation_weight: weight,
+                ..IkOptions::default()
+            };
+            let r = ik::solve(model, pose, &chain, &goal, &opts);
+            pos_err = r.position_error;
+            rot_err = r.orientation_error;
+            if pos_err < 0.002 {
+                break;
+            }
+        }
+    }
+    for (name, v) in &hand.joints {
+        let full =
+            if name.starts_with("right_") || name.starts_with("left_") || model.dof(name).is_ok() {
+                name.clone()
+            } else {
+                format!("{side}_{name}")
+            };
+        let d = model
+            .dof(&full)
+            .map_err(|_| ("joints", format!("no joint `{full}`")))?;
+        if !v.is_finite() {
+            return Err(("joints", format!("`{full}` = {v} is not a number")));
+        }
+        pose[d] = model.dofs()[d].clamp(*v);
+    }
+    Ok((pos_err, rot_err))
+}
+
+/// World rotation of a hand link whose palm faces `palm` and fingers point along `fingers`.
+/// In the hand's own frame the fingers point −Z, the thumb +X, and the palm faces +Y on the
+/// right hand, −Y on the left.
+fn hand_rotation(
+    side: &str,
+    palm: &Vector3<f64>,
+    fingers: &Vector3<f64>,
+) -> Result<UnitQuaternion<f64>, String> {
+    let f = fingers.normalize();
+    let n = palm - f * palm.dot(&f);
+    if n.norm() < 0.1 {
+        return Err("palm and fingers point (nearly) the same way".into());
+    }
+    let n = n.normalize();
+    let y = if side == "right" { n } else { -n };
+    let z = -f;
+    let x = y.cross(&z);
+    let m = Matrix3::from_columns(&[x, y, z]);
+    Ok(UnitQuaternion::from_rotation_matrix(
+        &Rotation3::from_matrix_unchecked(m),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const WAVE_TO_CHIN: &str = r#"
+gloss = "TEST"
+[[key]]
+name = "up"
+after = 0.5
+right = { handshape = "5", site = "thumb_tip", location = "chin", offset = [0.03, 0.0, 0.0], palm = "left", fingers = "up" }
+[[key]]
+name = "touch"
+after = 0.3
+hold = 0.2
+right = { offset = [0.0, 0.0, 0.0] }
+[[repeat]]
+from = "up"
+to = "touch"
+times = 2
+"#;
+
+    #[test]
+    fn compiles_rest_to_rest_with_repeats() {
+        let m = Model::signbot();
+        let sign = Sign::from_toml(WAVE_TO_CHIN, "t.toml").unwrap();
+        let (clip, report) = sign.compile(&m, "t.toml").unwrap();
+        // 2 × (0.5 + 0.3 + 0.2) + 0.6 return.
+        assert!((report.duration - 2.6).abs() < 1e-9, "{}", report.duration);
+        assert_eq!(report.residuals.len(), 8, "4 keys × 2 hands");
+        assert!(clip.matches(&m));
+        let rest = rest_pose(&m);
+        for (a, b) in clip.frames[0].iter().zip(&rest) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        // At the first touch the thumb tip is on the chin.
+        let q = clip.pose(0.5 + 0.3 + 0.1);
+        let poses = m.link_poses(&q);
+        let gap = (poses[m.link("right_thumb_tip").unwrap()].translation.vector
+            - poses[m.link("chin").unwrap()].translation.vector)
+            .norm();
+        assert!(gap < 0.01, "thumb {gap} m from the chin");
+    }
+
+    #[test]
+    fn minimum_jerk_is_smooth_at_both_ends() {
+        assert_eq!(minimum_jerk(0.0), 0.0);
+        assert_eq!(minimum_jerk(1.0), 1.0);
+        assert!((minimum_jerk(0.5) - 0.5).abs() < 1e-12);
+        let h = 1e-6;
+        assert!(minimum_jerk(h) / h < 1e-6, "zero speed at the start");
+        assert!(
+            (1.0 - minimum_jerk(1.0 - h)) / h < 1e-6,
+            "zero speed at the end"
+        );
+    }
+
+    #[test]
+    fn errors_name_the_key_and_field() {
+        let m = Model::signbot();
+        let compile = |text: &str| {
+            Sign::from_toml(text, "s.toml").and_then(|s| s.compile(&m, "s.toml").map(|_| ()))
+        };
+        let e = compile(&WAVE_TO_CHIN.replace("\"5\"", "\"Q\""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("s.toml: key 1 (\"up\") (pass 1), right.handshape: unknown handshape `Q`"),
+            "{e}"
+        );
+        let e = compile(&WAVE_TO_CHIN.replace("\"chin\"", "\"elbow\""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("right.location: unknown location `elbow`"),
+            "{e}"
+        );
+        let e =
+            compile(&WAVE_TO_CHIN.replace("offset = [0.0, 0.0, 0.0]", "offset = [1.5, 0.0, 0.0]"))
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.contains("key 2 (\"touch\") (pass 1), right.location") && e.contains("cm away"),
+            "{e}"
+        );
+        let e = compile(&WAVE_TO_CHIN.replace("hold = 0.2", "hold = -1"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("key 2 (\"touch\"), hold"), "{e}");
+        let e = compile(&WAVE_TO_CHIN.replace("hold = 0.2", "hodl = 0.2"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("unknown field `hodl`") && e.contains("line"),
+            "{e}"
+        );
+        let e = compile(&WAVE_TO_CHIN.replace("to = \"touch\"", "to = \"nowhere\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("repeat") && e.contains("nowhere"), "{e}");
+        let e = compile(&WAVE_TO_CHIN.replace("palm = \"left\", ", ""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("right.palm: give palm along with fingers"),
+            "{e}"
+        );
+        let e = compile(&WAVE_TO_CHIN.replace("palm = \"left\"", "palm = \"sideways\""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("right.palm: unknown direction `sideways`"),
+            "{e}"
+        );
+        let e = compile("gloss = \"X\"\nkey = []\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at least one [[key]]"), "{e}");
+    }
+}

@@ -1,0 +1,479 @@
+//! Pictures of a clip: the signer drawn from the front and from its right side, as an
+//! animated GIF or a PNG contact sheet, so a person can check a sign by looking at it.
+//!
+//! A small software rasteriser: every URDF visual (box, cylinder, sphere) becomes triangles,
+//! projected orthographically with a depth buffer and flat Lambert shading. The right hand is
+//! drawn orange and the left blue; the head's contact points (forehead, nose, mouth, chin) are
+//! red dots.
+
+use crate::model::{Model, Shape};
+use crate::motion::Clip;
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// Errors writing pictures.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The file could not be written.
+    #[error("{path}: {message}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+}
+
+/// Pixels per metre.
+const SCALE: f64 = 300.0;
+/// Vertical window (m above the floor).
+const Z_RANGE: (f64, f64) = (0.55, 1.72);
+/// Front view: signer's right (−Y) on the left of the picture.
+const Y_RANGE: (f64, f64) = (-0.65, 0.65);
+/// Side view from the signer's right: forward (+X) to the right of the picture.
+const X_RANGE: (f64, f64) = (-0.35, 0.75);
+const GAP: usize = 8;
+const BAR: usize = 6;
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Paint {
+    Skin = 0,
+    Right = 1,
+    Left = 2,
+    Marker = 3,
+}
+
+const BASE: [[f64; 3]; 4] = [
+    [0.87, 0.72, 0.60],
+    [0.95, 0.55, 0.20],
+    [0.30, 0.55, 0.90],
+    [0.85, 0.10, 0.10],
+];
+const LEVELS: usize = 60;
+const BACKGROUND: u8 = 250;
+const INK: u8 = 251;
+
+struct Mesh {
+    link: usize,
+    paint: Paint,
+    /// Triangles in the link frame.
+    triangles: Vec<[Point3<f64>; 3]>,
+}
+
+/// Draws frames of one model.
+pub struct Renderer {
+    model: Model,
+    meshes: Vec<Mesh>,
+    width: usize,
+    height: usize,
+    front_w: usize,
+}
+
+/// An indexed-colour frame.
+pub struct Frame {
+    /// Palette index per pixel, row by row.
+    pub pixels: Vec<u8>,
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+}
+
+impl Renderer {
+    /// Prepares the meshes of `model`.
+    pub fn new(model: &Model) -> Self {
+        let mut meshes = Vec::new();
+        for (l, link) in model.links().iter().enumerate() {
+            let paint = if link.name.starts_with("right_") && is_hand(&link.name) {
+                Paint::Right
+            } else if link.name.starts_with("left_") && is_hand(&link.name) {
+                Paint::Left
+            } else {
+                Paint::Skin
+            };
+            let mut triangles = Vec::new();
+            for v in &link.visuals {
+                for t in shape_triangles(&v.shape) {
+                    triangles.push(t.map(|p| v.origin * p));
+                }
+            }
+            if !triangles.is_empty() {
+                meshes.push(Mesh {
+                    link: l,
+                    paint,
+                    triangles,
+                });
+            }
+        }
+        for marker in ["forehead", "nose", "mouth", "chin"] {
+            if let Ok(l) = model.link(marker) {
+                meshes.push(Mesh {
+                    link: l,
+                    paint: Paint::Marker,
+                    triangles: shape_triangles(&Shape::Sphere(0.008)),
+                });
+            }
+        }
+        let front_w = ((Y_RANGE.1 - Y_RANGE.0) * SCALE) as usize;
+        let side_w = ((X_RANGE.1 - X_RANGE.0) * SCALE) as usize;
+        let height = ((Z_RANGE.1 - Z_RANGE.0) * SCALE) as usize + BAR + 2;
+        Renderer {
+            model: model.clone(),
+            meshes,
+            width: front_w + GAP + side_w,
+            height,
+            front_w,
+        }
+    }
+
+    /// The palette: shades of each paint, then background and ink.
+    pub fn palette() -> Vec<u8> {
+        let mut p = Vec::with_capacity(256 * 3);
+        for base in BASE {
+            for i in 0..LEVELS {
+                let k = 0.25 + 0.75 * i as f64 / (LEVELS - 1) as f64;
+                p.extend(base.map(|c| (c * k * 255.0).round() as u8));
+            }
+        }
+        p.resize(BACKGROUND as usize * 3, 0);
+        p.extend([255, 255, 255]);
+        p.extend([40, 40, 40]);
+        p.resize(256 * 3, 0);
+        p
+    }
+
+    /// Draws the body in pose `q`, with a progress bar at `progress` (0..1).
+    pub fn draw(&self, q: &[f64], progress: f64) -> Frame {
+        let (w, h) = (self.width, self.height);
+        let mut pixels = vec![BACKGROUND; w * h];
+        let mut depth = vec![f64::NEG_INFINITY; w * h];
+        let poses = self.model.link_poses(q);
+        for view in 0..2 {
+            let x0 = if view == 0 { 0 } else { self.front_w + GAP };
+            let vw = if view == 0 { self.front_w } else { w - x0 };
+            for mesh in &self.meshes {
+                let pose: Isometry3<f64> = poses[mesh.link];
+                for t in &mesh.triangles {
+                    let world = t.map(|p| pose * p);
+                    let (s, d): ([(f64, f64); 3], [f64; 3]) = {
+                        let mut s = [(0.0, 0.0); 3];
+                        let mut d = [0.0; 3];
+                        for (i, p) in world.iter().enumerate() {
+                            let (u, z) = if view == 0 {
+                                ((p.y - Y_RANGE.0) * SCALE, p.x)
+                            } else {
+                                ((p.x - X_RANGE.0) * SCALE, -p.y)
+                            };
+                            s[i] = (u, (Z_RANGE.1 - p.z) * SCALE);
+                            d[i] = z;
+                        }
+                        (s, d)
+                    };
+                    let n = (world[1] - world[0]).cross(&(world[2] - world[0]));
+                    if n.norm() < 1e-12 {
+                        continue;
+                    }
+                    let toward = if view == 0 {
+                        Vector3::x()
+                    } else {
+                        -Vector3::y()
+                    };
+                    let light = 0.35 + 0.65 * (n.normalize().dot(&toward)).abs();
+                    let level = ((light.clamp(0.0, 1.0)) * (LEVELS - 1) as f64).round() as usize;
+                    let colour = (mesh.paint as usize * LEVELS + level) as u8;
+                    fill(
+                        &mut pixels,
+                        &mut depth,
+                        w,
+                        x0,
+                        vw,
+                        h - BAR - 2,
+                        s,
+                        d,
+                        colour,
+                    );
+                }
+            }
+        }
+        // Progress bar under the pictures.
+        let filled = (progress.clamp(0.0, 1.0) * w as f64) as usize;
+        for y in h - BAR..h {
+            for x in 0..filled {
+                pixels[y * w + x] = INK;
+            }
+        }
+        Frame {
+            pixels,
+            width: w,
+            height: h,
+        }
+    }
+
+    /// Writes `clip` as an animated GIF at `fps` frames per second (one pass of the clip).
+    pub fn write_gif(&self, clip: &Clip, path: &Path, fps: f64) -> Result<usize, RenderError> {
+        let err = |e: &dyn std::fmt::Display| RenderError::Write {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+        let palette = Self::palette();
+        let mut enc = gif::Encoder::new(
+            BufWriter::new(file),
+            self.width as u16,
+            self.height as u16,
+            &palette,
+        )
+        .map_err(|e| err(&e))?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(|e| err(&e))?;
+        let duration = clip.duration();
+        let n = ((duration * fps).ceil() as usize).max(1);
+        let delay = (100.0 / fps).round() as u16;
+        for i in 0..n {
+            let t = i as f64 / fps;
+            let f = self.draw(&clip.pose(t), t / duration);
+            let mut frame = gif::Frame::from_indexed_pixels(
+                self.width as u16,
+                self.height as u16,
+                f.pixels,
+                None,
+            );
+            frame.delay = delay;
+            enc.write_frame(&frame).map_err(|e| err(&e))?;
+        }
+        Ok(n)
+    }
+
+    /// Writes a PNG contact sheet: `count` evenly spaced moments of `clip`, `columns` per row.
+    pub fn write_sheet(
+        &self,
+        clip: &Clip,
+        path: &Path,
+        count: usize,
+        columns: usize,
+    ) -> Result<(), RenderError> {
+        let err = |e: &dyn std::fmt::Display| RenderError::Write {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let count = count.max(1);
+        let columns = columns.clamp(1, count);
+        let rows = count.div_ceil(columns);
+        let (cw, ch) = (self.width + GAP, self.height + GAP);
+        let (w, h) = (columns * cw, rows * ch);
+        let palette = Self::palette();
+        let mut rgb = vec![255u8; w * h * 3];
+        let duration = clip.duration();
+        for i in 0..count {
+            let t = duration * i as f64 / count as f64;
+            let f = self.draw(&clip.pose(t), t / duration);
+            let (ox, oy) = ((i % columns) * cw, (i / columns) * ch);
+            for y in 0..f.height {
+                for x in 0..f.width {
+                    let c = f.pixels[y * f.width + x] as usize;
+                    let o = ((oy + y) * w + ox + x) * 3;
+                    rgb[o..o + 3].copy_from_slice(&palette[c * 3..c * 3 + 3]);
+                }
+            }
+        }
+        let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+        let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, h as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| err(&e))?;
+        writer.write_image_data(&rgb).map_err(|e| err(&e))?;
+        writer.finish().map_err(|e| err(&e))
+    }
+}
+
+fn is_hand(name: &str) -> bool {
+    ["hand", "thumb", "index", "middle", "ring", "little", "palm"]
+        .iter()
+        .any(|p| name.contains(p))
+}
+
+/// Fills one projected triangle into the view starting at column `x0`, `vw` wide, `vh` high.
+#[allow(clippy::too_many_arguments)]
+fn fill(
+    pixels: &mut [u8],
+    depth: &mut [f64],
+    w: usize,
+    x0: usize,
+    vw: usize,
+    vh: usize,
+    s: [(f64, f64); 3],
+    d: [f64; 3],
+    colour: u8,
+) {
+    let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[2].0 - s[0].0) * (s[1].1 - s[0].1);
+    if area.abs() < 1e-9 {
+        return;
+    }
+    let min_x = s
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::INFINITY, f64::min)
+        .floor()
+        .max(0.0) as usize;
+    let max_x = (s
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::NEG_INFINITY, f64::max)
+        .ceil() as isize)
+        .min(vw as isize - 1);
+    let min_y = s
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min)
+        .floor()
+        .max(0.0) as usize;
+    let max_y = (s
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::NEG_INFINITY, f64::max)
+        .ceil() as isize)
+        .min(vh as isize - 1);
+    if max_x < 0 || max_y < 0 {
+        return;
+    }
+    for y in min_y..=max_y as usize {
+        for x in min_x..=max_x as usize {
+            let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+            let w0 = ((s[1].0 - px) * (s[2].1 - py) - (s[2].0 - px) * (s[1].1 - py)) / area;
+            let w1 = ((s[2].0 - px) * (s[0].1 - py) - (s[0].0 - px) * (s[2].1 - py)) / area;
+            let w2 = 1.0 - w0 - w1;
+            if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                continue;
+            }
+            let z = w0 * d[0] + w1 * d[1] + w2 * d[2];
+            let i = y * w + x0 + x;
+            if z > depth[i] {
+                depth[i] = z;
+                pixels[i] = colour;
+            }
+        }
+    }
+}
+
+/// Triangles of a shape in its own frame.
+fn shape_triangles(shape: &Shape) -> Vec<[Point3<f64>; 3]> {
+    let mut out = Vec::new();
+    match *shape {
+        Shape::Box([sx, sy, sz]) => {
+            let c = |i: usize| {
+                Point3::new(
+                    if i & 1 == 0 { -sx } else { sx } / 2.0,
+                    if i & 2 == 0 { -sy } else { sy } / 2.0,
+                    if i & 4 == 0 { -sz } else { sz } / 2.0,
+                )
+            };
+            for quad in [
+                [0, 1, 3, 2],
+                [4, 5, 7, 6],
+                [0, 1, 5, 4],
+                [2, 3, 7, 6],
+                [0, 2, 6, 4],
+                [1, 3, 7, 5],
+            ] {
+                out.push([c(quad[0]), c(quad[1]), c(quad[2])]);
+                out.push([c(quad[0]), c(quad[2]), c(quad[3])]);
+            }
+        }
+        Shape::Cylinder { radius, length } => {
+            let n = 14;
+            let ring = |i: usize, z: f64| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                Point3::new(radius * a.cos(), radius * a.sin(), z)
+            };
+            let (top, bottom) = (
+                Point3::new(0.0, 0.0, length / 2.0),
+                Point3::new(0.0, 0.0, -length / 2.0),
+            );
+            for i in 0..n {
+                let (a0, a1) = (ring(i, length / 2.0), ring(i + 1, length / 2.0));
+                let (b0, b1) = (ring(i, -length / 2.0), ring(i + 1, -length / 2.0));
+                out.push([a0, a1, b1]);
+                out.push([a0, b1, b0]);
+                out.push([top, a0, a1]);
+                out.push([bottom, b1, b0]);
+            }
+        }
+        Shape::Sphere(r) => {
+            let (nu, nv) = (14, 8);
+            let p = |i: usize, j: usize| {
+                let (a, b) = (
+                    std::f64::consts::TAU * i as f64 / nu as f64,
+                    std::f64::consts::PI * j as f64 / nv as f64,
+                );
+                Point3::new(r * b.sin() * a.cos(), r * b.sin() * a.sin(), r * b.cos())
+            };
+            for i in 0..nu {
+                for j in 0..nv {
+                    out.push([p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
+                    out.push([p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::demo;
+
+    fn count(f: &Frame, paint: Paint) -> usize {
+        let lo = paint as usize * LEVELS;
+        f.pixels
+            .iter()
+            .filter(|&&p| (p as usize) >= lo && (p as usize) < lo + LEVELS)
+            .count()
+    }
+
+    #[test]
+    fn draws_the_body_and_moves_the_hand() {
+        let m = Model::signbot();
+        let r = Renderer::new(&m);
+        let rest = r.draw(&m.zero_pose(), 0.0);
+        assert!(count(&rest, Paint::Skin) > 20_000, "a body is drawn");
+        assert!(
+            count(&rest, Paint::Right) > 300 && count(&rest, Paint::Left) > 300,
+            "both hands"
+        );
+        // Raising the right arm moves orange pixels up the picture.
+        let mean_row = |f: &Frame| {
+            let lo = Paint::Right as usize * LEVELS;
+            let rows: Vec<usize> = (0..f.pixels.len())
+                .filter(|&i| (f.pixels[i] as usize) >= lo && (f.pixels[i] as usize) < lo + LEVELS)
+                .map(|i| i / f.width)
+                .collect();
+            rows.iter().sum::<usize>() as f64 / rows.len() as f64
+        };
+        let mut q = m.zero_pose();
+        q[m.dof("right_shoulder_flexion_joint").unwrap()] = 2.0;
+        let raised = r.draw(&q, 0.5);
+        assert!(mean_row(&raised) < mean_row(&rest) - 50.0);
+    }
+
+    #[test]
+    fn writes_a_gif_and_a_sheet() {
+        let m = Model::signbot();
+        let r = Renderer::new(&m);
+        let dir = std::env::temp_dir().join(format!("signbot-render-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let clip = demo::wave(&m);
+        let n = r.write_gif(&clip, &dir.join("w.gif"), 5.0).unwrap();
+        assert_eq!(n, 10);
+        let gif = std::fs::read(dir.join("w.gif")).unwrap();
+        assert_eq!(&gif[..6], b"GIF89a");
+        r.write_sheet(&clip, &dir.join("w.png"), 4, 2).unwrap();
+        let png = std::fs::read(dir.join("w.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let e = r
+            .write_gif(&clip, Path::new("/nonexistent/dir/x.gif"), 5.0)
+            .unwrap_err();
+        assert!(e.to_string().contains("/nonexistent/dir/x.gif"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
