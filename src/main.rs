@@ -6,7 +6,7 @@ use signbot::config::Config;
 use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
 use signbot::model::Model;
 use signbot::motion::sign::Sign;
-use signbot::motion::{self, deepmimic, Clip};
+use signbot::motion::{self, deepmimic, frankmocap, Clip};
 use signbot::render::Renderer;
 use signbot::sim::{Engine, Sim};
 use std::path::{Path, PathBuf};
@@ -121,8 +121,36 @@ enum SignAction {
     },
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum LoopArg {
+    /// Hold the last frame.
+    None,
+    /// Play again from the first frame.
+    Wrap,
+}
+
 #[derive(Subcommand)]
 enum ImportFormat {
+    /// FrankMocap `--save_pred_pkl` output (a folder of NNNNN_prediction_result.pkl, or its parent).
+    Frankmocap {
+        /// The folder.
+        dir: PathBuf,
+        /// Output clip.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Frame rate of the video.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Gaussian smoothing in frames (0: none).
+        #[arg(long, default_value_t = 1.0)]
+        smooth: f64,
+        /// Which detected person to take.
+        #[arg(long, default_value_t = 0)]
+        person: usize,
+        /// Loop mode of the clip.
+        #[arg(long = "loop", value_enum, default_value_t = LoopArg::None)]
+        loop_mode: LoopArg,
+    },
     /// A DeepMimic motion file (44-value body or the authors' 76-value whole body).
     Deepmimic {
         /// The DeepMimic JSON file.
@@ -181,6 +209,51 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Model => print_model(&model),
         Command::Import { format } => match format {
+            ImportFormat::Frankmocap {
+                dir,
+                output,
+                fps,
+                smooth,
+                person,
+                loop_mode,
+            } => {
+                if !(smooth.is_finite() && (0.0..=20.0).contains(&smooth)) {
+                    bail!("--smooth must be between 0 and 20 frames");
+                }
+                let opts = frankmocap::Options {
+                    fps,
+                    smooth,
+                    person,
+                    loop_mode: match loop_mode {
+                        LoopArg::None => motion::LoopMode::None,
+                        LoopArg::Wrap => motion::LoopMode::Wrap,
+                    },
+                };
+                let (clip, report) = frankmocap::import_dir(&model, &dir, &opts)?;
+                if !report.missing_frames.is_empty() {
+                    tracing::warn!(
+                        "{} frame(s) without a person, interpolated: {:?}",
+                        report.missing_frames.len(),
+                        report.missing_frames
+                    );
+                }
+                for (frame, side) in &report.missing_hands {
+                    tracing::info!("frame {frame}: {side} hand not detected, interpolated");
+                }
+                warn_clamped(&deepmimic::ImportReport {
+                    frames: report.frames,
+                    columns: 0,
+                    clamped: report.clamped.clone(),
+                });
+                clip.save(&output)?;
+                println!(
+                    "{}: {} frames at {} fps -> {}",
+                    dir.display(),
+                    report.frames,
+                    fps,
+                    output.display()
+                );
+            }
             ImportFormat::Deepmimic { file, output, name } => {
                 let (mut clip, report) = deepmimic::import_file(&model, &file)?;
                 if let Some(n) = name {

@@ -8,8 +8,10 @@
 
 pub mod deepmimic;
 pub mod demo;
+pub mod frankmocap;
 pub mod handshape;
 pub mod library;
+pub mod pickle;
 pub mod sign;
 
 use crate::model::Model;
