@@ -262,26 +262,25 @@ impl Renderer {
         let (cw, ch) = (self.width + GAP, self.height + GAP);
         let (w, h) = (columns * cw, rows * ch);
         let palette = Self::palette();
-        let mut rgb = vec![255u8; w * h * 3];
+        let mut indexed = vec![BACKGROUND; w * h];
         let duration = clip.duration();
         for i in 0..count {
             let t = duration * i as f64 / count as f64;
             let f = self.draw(&clip.pose(t), t / duration);
             let (ox, oy) = ((i % columns) * cw, (i / columns) * ch);
             for y in 0..f.height {
-                for x in 0..f.width {
-                    let c = f.pixels[y * f.width + x] as usize;
-                    let o = ((oy + y) * w + ox + x) * 3;
-                    rgb[o..o + 3].copy_from_slice(&palette[c * 3..c * 3 + 3]);
-                }
+                let row = (oy + y) * w + ox;
+                indexed[row..row + f.width]
+                    .copy_from_slice(&f.pixels[y * f.width..(y + 1) * f.width]);
             }
         }
         let file = std::fs::File::create(path).map_err(|e| err(&e))?;
         let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
+        enc.set_color(png::ColorType::Indexed);
         enc.set_depth(png::BitDepth::Eight);
+        enc.set_palette(palette);
         let mut writer = enc.write_header().map_err(|e| err(&e))?;
-        writer.write_image_data(&rgb).map_err(|e| err(&e))?;
+        writer.write_image_data(&indexed).map_err(|e| err(&e))?;
         writer.finish().map_err(|e| err(&e))
     }
 }

@@ -489,6 +489,41 @@ mod tests {
     }
 
     #[test]
+    fn arm_directions_are_reproduced() {
+        let m = Model::signbot();
+        let map = Mapping::new(&m);
+        // A few right-arm poses (shoulder, elbow axis-angles in SMPL's frame) whose result
+        // stays inside our joint limits.
+        for (shoulder, elbow) in [
+            ([0.3, 0.4, 1.2], [0.0, 0.9, 0.0]),
+            ([-0.2, 0.8, 0.9], [0.1, 1.4, 0.0]),
+            ([0.0, 1.1, 0.6], [0.0, 0.5, 0.2]),
+        ] {
+            let pose = pose_with(&[(17, shoulder), (19, elbow)]);
+            let mut q = m.zero_pose();
+            map.body(&pose, &mut q);
+            for d in m.dofs() {
+                let v = q[m.dof(&d.name).unwrap()];
+                assert!(
+                    v >= d.lower - 1e-9 && v <= d.upper + 1e-9,
+                    "{} = {v} outside its limits",
+                    d.name
+                );
+            }
+            let arm_t = Vector3::new(0.0, -1.0, 0.0);
+            let upper = rot(&pose[14 * 3..14 * 3 + 3]) * rot(&shoulder);
+            let u = upper * arm_t;
+            let f = upper * rot(&elbow) * arm_t;
+            let poses = m.link_poses(&q);
+            let at = |n: &str| poses[m.link(n).unwrap()].translation.vector;
+            let ou = (at("right_forearm_link") - at("right_upper_arm_link")).normalize();
+            let of = (at("right_hand_link") - at("right_forearm_link")).normalize();
+            assert!((ou - u).norm() < 1e-6, "upper arm {ou:?} vs {u:?}");
+            assert!((of - f).norm() < 1e-6, "forearm {of:?} vs {f:?}");
+        }
+    }
+
+    #[test]
     fn finger_flexion_and_spread_land_on_their_joints() {
         let m = Model::signbot();
         let map = Mapping::new(&m);
