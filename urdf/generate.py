@@ -198,7 +198,7 @@ def build():
     u.out.append('  <material name="skin"><color rgba="0.87 0.72 0.60 1"/></material>')
     u.link("world", comment="The body stands on the floor; the root is fixed.")
     u.fixed("world_joint", "world", "base_link", (0, 0, PELVIS_HEIGHT))
-    pelvis = (0.20, 0.30, 0.24)
+    pelvis = (0.20, 0.30, 0.28)
     u.link("base_link", MASS["pelvis"], (0, 0, 0.05), box(MASS["pelvis"], *pelvis),
            ((0, 0, 0.05), geo_box(*pelvis)), comment="Pelvis")
 

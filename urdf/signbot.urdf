@@ -14,16 +14,16 @@
     <inertial>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
       <mass value="6.4"/>
-      <inertia ixx="0.07872" ixy="0" ixz="0" iyy="0.0520533" iyz="0" izz="0.0693333"/>
+      <inertia ixx="0.0898133" ixy="0" ixz="0" iyy="0.0631467" iyz="0" izz="0.0693333"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.3 0.24"/></geometry>
+      <geometry><box size="0.2 0.3 0.28"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.3 0.24"/></geometry>
+      <geometry><box size="0.2 0.3 0.28"/></geometry>
     </collision>
   </link>
   <!-- right leg (fixed) -->
