@@ -30,3 +30,11 @@ signbot:
       k_ee: 40.0      # end effectors (wrists)
       k_root: 5.0     # root
       end_effectors: [right_hand_link, left_hand_link]
+    # Performing signs: blends into, between and out of signs, and request limits.
+    perform:
+      signs_dir: policies          # one folder per sign; the five built-in signs otherwise
+      blend_time: 0.4              # shortest blend (s)
+      blend_speed_fraction: 0.5    # blends use at most this share of each joint's velocity limit
+      max_signs: 64                # signs per request
+      max_speed: 3.0               # largest playback speed
+      fault_margin: 0.5            # a target this far (rad) outside a joint's limits is a fault

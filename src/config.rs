@@ -12,6 +12,7 @@
 //! out), so an empty `ros__parameters` is valid.
 
 use crate::imitation::RewardConfig;
+use crate::perform::PerformConfig;
 use crate::sim::SimConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -56,6 +57,8 @@ pub struct Config {
     pub sim: SimConfig,
     /// Imitation reward scales.
     pub reward: RewardConfig,
+    /// Performing signs.
+    pub perform: PerformConfig,
 }
 
 #[derive(Deserialize)]
@@ -93,6 +96,7 @@ impl Config {
         };
         c.sim.validate().map_err(invalid)?;
         c.reward.validate().map_err(invalid)?;
+        c.perform.validate().map_err(invalid)?;
         Ok(c)
     }
 

@@ -9,7 +9,10 @@
 pub mod bench;
 pub mod config;
 pub mod imitation;
+pub mod interfaces;
 pub mod model;
 pub mod motion;
+pub mod perform;
+pub mod record;
 pub mod render;
 pub mod sim;

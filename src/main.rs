@@ -2,11 +2,14 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use signbot::config::Config;
+use signbot::config::{Config, NODE_NAME};
 use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
+use signbot::interfaces::convert::{LoopStats, TickMessages};
 use signbot::model::Model;
 use signbot::motion::sign::Sign;
 use signbot::motion::{self, deepmimic, frankmocap, Clip};
+use signbot::perform::{Outcome, Performer, Request};
+use signbot::record::{Distro, Recorder, TopicNames};
 use signbot::render::Renderer;
 use signbot::sim::{Engine, Sim};
 use std::path::{Path, PathBuf};
@@ -89,6 +92,30 @@ enum Command {
         #[arg(long, default_value_t = 8)]
         frames: usize,
     },
+    /// Perform signs offline (no ROS), as fast as the machine allows, optionally recording a bag.
+    Perform {
+        /// Signs to perform, in order.
+        #[arg(required = true)]
+        signs: Vec<String>,
+        /// Playback speed.
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+        /// Write a rosbag2 (MCAP) bag into this new folder.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Bag flavour.
+        #[arg(long, value_enum, default_value_t = DistroArg::Jazzy)]
+        distro: DistroArg,
+        /// Start a new bag file this often (s): all but the file being written survive a crash.
+        #[arg(long, default_value_t = 10.0)]
+        split: f64,
+        /// Time stamp of the first tick, nanoseconds since the epoch (default: now).
+        #[arg(long)]
+        epoch_ns: Option<u64>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Measure physics speed.
     Bench {
         /// Physics steps to time.
@@ -119,6 +146,14 @@ enum SignAction {
         #[arg(long, default_value = "policies")]
         signs: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DistroArg {
+    /// ROS 2 Jazzy (rosbag2 metadata version 9).
+    Jazzy,
+    /// ROS 2 Humble (rosbag2 metadata version 5).
+    Humble,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -353,6 +388,50 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
         }
+        Command::Perform {
+            signs,
+            speed,
+            record,
+            distro,
+            split,
+            epoch_ns,
+            json,
+        } => {
+            if !(split.is_finite() && split > 0.0) {
+                bail!("--split must be a positive number of seconds");
+            }
+            let distro = match distro {
+                DistroArg::Jazzy => Distro::Jazzy,
+                DistroArg::Humble => Distro::Humble,
+            };
+            let outcome = perform_offline(
+                &model,
+                &config,
+                &signs,
+                speed,
+                record.as_deref().map(|d| (d, distro, split)),
+                epoch_ns,
+            )?;
+            if json {
+                println!("{}", serde_json::to_string(&outcome)?);
+            } else {
+                println!(
+                    "{} ({:.2} s): {}",
+                    if outcome.success { "ok" } else { "failed" },
+                    outcome.duration,
+                    outcome.message
+                );
+                for s in &outcome.signs {
+                    println!(
+                        "  {:<10} score {:>8.1} over {} steps (mean reward {:.4})",
+                        s.sign, s.score, s.steps, s.mean_reward
+                    );
+                }
+            }
+            if !outcome.success {
+                std::process::exit(1);
+            }
+        }
         Command::Bench {
             steps,
             motion,
@@ -388,6 +467,76 @@ fn load_motion(model: &Model, path: Option<&Path>) -> Result<Clip> {
             Ok(clip)
         }
     }
+}
+
+/// Performs `signs` with no ROS: a quarter second of idle, the request, back to idle and a
+/// quarter second more, recording every tick if asked.
+fn perform_offline(
+    model: &Model,
+    config: &Config,
+    signs: &[String],
+    speed: f64,
+    record: Option<(&Path, Distro, f64)>,
+    epoch_ns: Option<u64>,
+) -> Result<Outcome> {
+    let mut p = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
+    let dt = p.dt();
+    let epoch = epoch_ns.unwrap_or_else(|| {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos() as u64)
+            .unwrap_or(0)
+    });
+    let stamp = |tick: u64| epoch + (tick as f64 * dt * 1e9).round() as u64;
+    let stats = LoopStats {
+        rate_hz: 1.0 / dt,
+        overruns: 0,
+    };
+    let mut recorder = match record {
+        Some((dir, distro, split)) => Some(Recorder::create(
+            dir,
+            distro,
+            &TopicNames::for_node(NODE_NAME),
+            TickMessages::new(model, dt),
+            model.urdf(),
+            stamp(0),
+            (split / dt).round().max(1.0) as u64,
+        )?),
+        None => None,
+    };
+    let lead = (0.25 / dt).round() as u64;
+    let tick_once = |p: &mut Performer, rec: &mut Option<Recorder>| -> Result<()> {
+        let r = p.tick()?;
+        if let Some(rec) = rec {
+            rec.record(&r, stamp(r.tick), &stats)?;
+        }
+        Ok(())
+    };
+    for _ in 0..lead {
+        tick_once(&mut p, &mut recorder)?;
+    }
+    let request = Request {
+        signs: signs.to_vec(),
+        speed,
+    };
+    p.request(&request)?;
+    let limit = (600.0 / dt) as u64;
+    let mut n = 0;
+    while p.busy() && n < limit {
+        tick_once(&mut p, &mut recorder)?;
+        n += 1;
+    }
+    for _ in 0..lead {
+        tick_once(&mut p, &mut recorder)?;
+    }
+    if let Some(rec) = recorder {
+        let ticks = rec.ticks();
+        let dir = rec.finish()?;
+        eprintln!("recorded {ticks} ticks into {}", dir.display());
+    }
+    p.take_finished()
+        .pop()
+        .ok_or_else(|| anyhow::anyhow!("the performance did not finish within 600 s"))
 }
 
 fn sign_clip(model: &Model, dir: &Path, name: &str) -> Result<Clip> {

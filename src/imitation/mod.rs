@@ -59,7 +59,25 @@ impl Command {
     }
 }
 
-/// Something that drives the body along a reference clip.
+/// A reference motion the controller follows: a clip, or a performance's program of blends
+/// and signs.
+pub trait Reference {
+    /// Reference pose at time `t` into `out`.
+    fn pose_into(&self, t: f64, out: &mut [f64]);
+    /// Reference velocity at time `t` into `out`.
+    fn velocity_into(&self, t: f64, out: &mut [f64]);
+}
+
+impl Reference for Clip {
+    fn pose_into(&self, t: f64, out: &mut [f64]) {
+        Clip::pose_into(self, t, out)
+    }
+    fn velocity_into(&self, t: f64, out: &mut [f64]) {
+        Clip::velocity_into(self, t, out)
+    }
+}
+
+/// Something that drives the body along a reference.
 pub trait Controller {
     /// Short name for reports.
     fn name(&self) -> &str;
@@ -71,7 +89,7 @@ pub trait Controller {
     fn command(
         &mut self,
         sim: &Sim,
-        clip: &Clip,
+        reference: &dyn Reference,
         t_next: f64,
         out: &mut Command,
     ) -> Result<(), String>;
@@ -90,12 +108,12 @@ impl Controller for Retarget {
     fn command(
         &mut self,
         _sim: &Sim,
-        clip: &Clip,
+        reference: &dyn Reference,
         t_next: f64,
         out: &mut Command,
     ) -> Result<(), String> {
-        clip.pose_into(t_next, &mut out.positions);
-        clip.velocity_into(t_next, &mut out.velocities);
+        reference.pose_into(t_next, &mut out.positions);
+        reference.velocity_into(t_next, &mut out.velocities);
         Ok(())
     }
 }

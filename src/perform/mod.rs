@@ -1,0 +1,814 @@
+//! Performing signs: one closed control loop around the simulated body.
+//!
+//! The [`Performer`] owns the simulator and, every physics step ([`Performer::tick`]), works out
+//! the reference pose for that instant, asks the controller for PD targets, limits them and steps
+//! the physics. Between requests it holds the idle pose. A request (one sign or a sentence of
+//! signs, at a speed) becomes a program of segments: a minimum-jerk blend from wherever the body
+//! is into the first sign, each sign played once, blends between signs, and a blend back to
+//! idle. Blends are long enough that no joint exceeds half its velocity limit.
+//!
+//! Every command goes through the same limits: position limits, a velocity limit on how far a
+//! target may move in one step, and the simulator's torque limits. A controller that produces
+//! NaN or a target far outside the limits faults: the body holds its current pose, the request
+//! ends with an error, and the fault is reported in the tick records.
+//!
+//! Nothing here reads a clock: time is the tick count times the physics step, so a performance
+//! is a pure function of its requests and the tick at which each arrived.
+
+use crate::imitation::{BodyState, Command, Controller, Reference, Retarget, Reward, RewardConfig};
+use crate::model::Model;
+use crate::motion::library::{self, LibraryError};
+use crate::motion::sign::{minimum_jerk, rest_pose};
+use crate::motion::{Clip, LoopMode};
+use crate::sim::{Sim, SimConfig, SimError};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+/// Settings of the performer.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PerformConfig {
+    /// Folder of signs, one sub-folder per sign (falls back to the built-in signs).
+    pub signs_dir: PathBuf,
+    /// Shortest blend into, between and out of signs (s).
+    pub blend_time: f64,
+    /// Fraction of each joint's velocity limit a blend may use at its fastest.
+    pub blend_speed_fraction: f64,
+    /// Most signs in one request.
+    pub max_signs: usize,
+    /// Largest playback speed.
+    pub max_speed: f64,
+    /// A controller target this far (rad) outside a joint's limits is a fault, not a clamp.
+    pub fault_margin: f64,
+}
+
+impl Default for PerformConfig {
+    fn default() -> Self {
+        PerformConfig {
+            signs_dir: PathBuf::from("policies"),
+            blend_time: 0.4,
+            blend_speed_fraction: 0.5,
+            max_signs: 64,
+            max_speed: 3.0,
+            fault_margin: 0.5,
+        }
+    }
+}
+
+impl PerformConfig {
+    /// Checks the values; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.blend_time.is_finite() && self.blend_time > 0.0 && self.blend_time <= 10.0) {
+            return Err(format!(
+                "perform.blend_time must be in (0, 10] s, got {}",
+                self.blend_time
+            ));
+        }
+        if !(self.blend_speed_fraction > 0.0 && self.blend_speed_fraction <= 1.0) {
+            return Err(format!(
+                "perform.blend_speed_fraction must be in (0, 1], got {}",
+                self.blend_speed_fraction
+            ));
+        }
+        if self.max_signs == 0 || self.max_signs > 10_000 {
+            return Err(format!(
+                "perform.max_signs must be 1..=10000, got {}",
+                self.max_signs
+            ));
+        }
+        if !(self.max_speed.is_finite() && self.max_speed >= 1.0 && self.max_speed <= 10.0) {
+            return Err(format!(
+                "perform.max_speed must be in [1, 10], got {}",
+                self.max_speed
+            ));
+        }
+        if !(self.fault_margin.is_finite() && self.fault_margin > 0.0) {
+            return Err(format!(
+                "perform.fault_margin must be positive, got {}",
+                self.fault_margin
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Why a request was refused. The performer carries on as before.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum Rejection {
+    /// No signs asked for.
+    #[error("the request names no signs")]
+    Empty,
+    /// Too many signs.
+    #[error("{count} signs requested; at most {max} per request")]
+    TooMany {
+        /// Signs asked for.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// Speed out of range.
+    #[error("speed {speed} is not in (0, {max}]")]
+    Speed {
+        /// Speed asked for.
+        speed: f64,
+        /// Largest speed.
+        max: f64,
+    },
+    /// A sign name is not valid or not known, or its file is broken.
+    #[error("sign {index} (`{name}`): {reason}")]
+    Sign {
+        /// Position in the request (from 1).
+        index: usize,
+        /// The name given.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+    /// Already performing (requests are not queued).
+    #[error("busy performing request {id} (`{sign}`); wait for it to finish or stop it")]
+    Busy {
+        /// The request in progress.
+        id: u64,
+        /// Its current sign.
+        sign: String,
+    },
+}
+
+/// A request to perform signs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Request {
+    /// Sign names, performed in order.
+    pub signs: Vec<String>,
+    /// Playback speed (1 = as authored).
+    pub speed: f64,
+}
+
+/// How one sign of a request went.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SignScore {
+    /// Sign name.
+    pub sign: String,
+    /// Sum of the per-step imitation rewards while the sign played (the paper's score).
+    pub score: f64,
+    /// Physics steps the sign took.
+    pub steps: u64,
+    /// Mean per-step reward (0..1).
+    pub mean_reward: f64,
+}
+
+/// The result of a request.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Outcome {
+    /// Request id.
+    pub id: u64,
+    /// True if every sign was performed to the end.
+    pub success: bool,
+    /// What happened, in words.
+    pub message: String,
+    /// Per sign, for the signs performed (fully or until stopped).
+    pub signs: Vec<SignScore>,
+    /// Seconds from the request to the return to idle.
+    pub duration: f64,
+}
+
+impl Outcome {
+    /// Sum of the signs' scores.
+    pub fn score(&self) -> f64 {
+        self.signs.iter().map(|s| s.score).sum()
+    }
+}
+
+/// What the performer is doing.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum Phase {
+    /// Holding the idle pose.
+    Idle,
+    /// Blending toward the next sign.
+    Blending,
+    /// Playing a sign.
+    Signing,
+    /// Blending back to idle at the end of a request or after a stop.
+    Returning,
+    /// Holding the pose after a fault; cleared by the next request or stop.
+    Fault,
+}
+
+/// Everything about one control tick, for topics, bags and tests.
+#[derive(Clone, Debug)]
+pub struct TickRecord {
+    /// Tick number since the performer started (ticks at the physics rate).
+    pub tick: u64,
+    /// Simulated time (s) = tick × dt.
+    pub time: f64,
+    /// Joint positions after the step.
+    pub position: Vec<f64>,
+    /// Joint velocities after the step.
+    pub velocity: Vec<f64>,
+    /// Joint torques over the step.
+    pub effort: Vec<f64>,
+    /// PD position targets commanded for the step (after limits).
+    pub command: Vec<f64>,
+    /// PD velocity targets commanded for the step.
+    pub command_velocity: Vec<f64>,
+    /// Reference pose at the end of the step.
+    pub reference: Vec<f64>,
+    /// Largest |position − reference| (rad).
+    pub tracking_error: f64,
+    /// Joints whose command was limited this tick (position, velocity or torque).
+    pub saturated: usize,
+    /// Wall time the controller took, if measured by the caller (s); 0 in simulation.
+    pub inference_latency: f64,
+    /// Phase.
+    pub phase: Phase,
+    /// Request in progress.
+    pub request: Option<u64>,
+    /// Current sign (name) and its index in the request.
+    pub sign: Option<(usize, String)>,
+    /// Progress through the request (0..1).
+    pub progress: f64,
+    /// Imitation reward of this step (while a sign plays).
+    pub reward: Option<f64>,
+    /// A fault raised this tick.
+    pub fault: Option<String>,
+}
+
+/// The reference of a performance: the program's blends and signs, or the pose held.
+struct ProgramRef<'a> {
+    program: Option<&'a Program>,
+    held: &'a [f64],
+}
+
+impl ProgramRef<'_> {
+    /// Pose and velocity at time `t`, and the sign playing then (index, name).
+    fn sample(&self, t: f64, q: &mut [f64], qd: &mut [f64]) -> Option<(usize, String)> {
+        let Some(p) = self.program else {
+            q.copy_from_slice(self.held);
+            qd.iter_mut().for_each(|v| *v = 0.0);
+            return None;
+        };
+        let seg = Performer::segment_at(p, t)
+            .or(p.segments.last())
+            .expect("programs have segments");
+        let u = ((t - seg.start) / seg.duration).clamp(0.0, 1.0);
+        match &seg.segment {
+            Segment::Blend { from, to } => {
+                let s = minimum_jerk(u);
+                let ds = if (0.0..1.0).contains(&u) {
+                    30.0 * u * u * (1.0 - u) * (1.0 - u) / seg.duration
+                } else {
+                    0.0
+                };
+                for i in 0..q.len() {
+                    q[i] = from[i] + (to[i] - from[i]) * s;
+                    qd[i] = (to[i] - from[i]) * ds;
+                }
+                None
+            }
+            Segment::Sign { index, name, clip } => {
+                let local = u * clip.duration();
+                clip.pose_into(local, q);
+                // One pass of the sign: past its last frame it holds, it does not loop.
+                if clip.loop_mode == LoopMode::Wrap && local >= clip.duration() - 1.0 / clip.fps {
+                    qd.iter_mut().for_each(|v| *v = 0.0);
+                } else {
+                    clip.velocity_into(local, qd);
+                    qd.iter_mut().for_each(|v| *v *= p.speed);
+                }
+                Some((*index, name.clone()))
+            }
+        }
+    }
+}
+
+impl Reference for ProgramRef<'_> {
+    fn pose_into(&self, t: f64, out: &mut [f64]) {
+        let mut v = vec![0.0; out.len()];
+        self.sample(t, out, &mut v);
+    }
+    fn velocity_into(&self, t: f64, out: &mut [f64]) {
+        let mut q = vec![0.0; out.len()];
+        self.sample(t, &mut q, out);
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Segment {
+    Blend {
+        from: Vec<f64>,
+        to: Vec<f64>,
+    },
+    Sign {
+        index: usize,
+        name: String,
+        clip: Clip,
+    },
+}
+
+#[derive(Clone, Debug)]
+struct Timed {
+    segment: Segment,
+    start: f64,
+    duration: f64,
+}
+
+struct Program {
+    id: u64,
+    /// Signs requested.
+    total: usize,
+    started: f64,
+    speed: f64,
+    segments: Vec<Timed>,
+    scores: Vec<SignScore>,
+    stopping: bool,
+}
+
+impl Program {
+    fn end(&self) -> f64 {
+        self.segments
+            .last()
+            .map(|s| s.start + s.duration)
+            .unwrap_or(self.started)
+    }
+}
+
+/// The closed loop.
+pub struct Performer {
+    config: PerformConfig,
+    model: Model,
+    sim: Sim,
+    reward: Reward,
+    controller: Box<dyn Controller + Send>,
+    idle: Vec<f64>,
+    tick: u64,
+    program: Option<Program>,
+    next_id: u64,
+    fault: Option<String>,
+    hold: Vec<f64>,
+    last_command: Vec<f64>,
+    finished: Vec<Outcome>,
+    clips: HashMap<String, Clip>,
+    cmd: Command,
+}
+
+impl Performer {
+    /// A performer holding the idle pose, with the retargeting controller.
+    pub fn new(
+        model: &Model,
+        sim_config: &SimConfig,
+        reward_config: &RewardConfig,
+        config: &PerformConfig,
+    ) -> Result<Self, PerformError> {
+        config.validate().map_err(PerformError::Config)?;
+        let idle = rest_pose(model);
+        let mut sim = Sim::new(model, sim_config)?;
+        sim.set_state(&idle, &vec![0.0; model.ndofs()])?;
+        sim.set_targets(&idle)?;
+        let reward =
+            Reward::new(model, reward_config).map_err(|e| PerformError::Config(e.to_string()))?;
+        Ok(Performer {
+            config: config.clone(),
+            model: model.clone(),
+            sim,
+            reward,
+            controller: Box::new(Retarget),
+            idle: idle.clone(),
+            tick: 0,
+            program: None,
+            next_id: 1,
+            fault: None,
+            hold: idle.clone(),
+            last_command: idle,
+            finished: Vec::new(),
+            clips: HashMap::new(),
+            cmd: Command::zeros(model.ndofs()),
+        })
+    }
+
+    /// Replaces the controller (for example with a learned policy).
+    pub fn set_controller(&mut self, controller: Box<dyn Controller + Send>) {
+        self.controller = controller;
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The physics step (s).
+    pub fn dt(&self) -> f64 {
+        self.sim.dt()
+    }
+
+    /// Ticks so far.
+    pub fn ticks(&self) -> u64 {
+        self.tick
+    }
+
+    /// True while a request is in progress.
+    pub fn busy(&self) -> bool {
+        self.program.is_some()
+    }
+
+    /// The signs available: name and where it comes from.
+    pub fn list_signs(&self) -> Vec<(String, String)> {
+        library::list(&self.config.signs_dir)
+    }
+
+    fn clip(&mut self, name: &str) -> Result<Clip, LibraryError> {
+        if let Some(c) = self.clips.get(name) {
+            return Ok(c.clone());
+        }
+        let (sign, origin) = library::find(&self.config.signs_dir, name)?;
+        let (clip, _) = sign.compile(&self.model, &origin)?;
+        self.clips.insert(name.to_owned(), clip.clone());
+        Ok(clip)
+    }
+
+    /// Starts a request; refused (and nothing changes) if it is malformed or the performer is
+    /// busy.
+    pub fn request(&mut self, req: &Request) -> Result<u64, Rejection> {
+        if let Some(p) = &self.program {
+            let sign = self
+                .current_sign(p)
+                .map(|(_, n)| n)
+                .unwrap_or_else(|| "returning to idle".into());
+            return Err(Rejection::Busy { id: p.id, sign });
+        }
+        if req.signs.is_empty() {
+            return Err(Rejection::Empty);
+        }
+        if req.signs.len() > self.config.max_signs {
+            return Err(Rejection::TooMany {
+                count: req.signs.len(),
+                max: self.config.max_signs,
+            });
+        }
+        if !(req.speed.is_finite() && req.speed > 0.0 && req.speed <= self.config.max_speed) {
+            return Err(Rejection::Speed {
+                speed: req.speed,
+                max: self.config.max_speed,
+            });
+        }
+        let mut clips = Vec::with_capacity(req.signs.len());
+        for (i, name) in req.signs.iter().enumerate() {
+            let clip = self.clip(name).map_err(|e| Rejection::Sign {
+                index: i + 1,
+                name: name.clone(),
+                reason: e.to_string(),
+            })?;
+            clips.push(clip);
+        }
+        let now = self.sim.time();
+        let id = self.next_id;
+        self.next_id += 1;
+        let mut segments = Vec::new();
+        let mut t = now;
+        let mut pose = self.sim.positions().to_vec();
+        for (i, (name, clip)) in req.signs.iter().zip(clips).enumerate() {
+            let start_pose = clip.pose(0.0);
+            let d = self.blend_duration(&pose, &start_pose);
+            segments.push(Timed {
+                segment: Segment::Blend {
+                    from: pose.clone(),
+                    to: start_pose,
+                },
+                start: t,
+                duration: d,
+            });
+            t += d;
+            let length = clip.duration() / req.speed;
+            let end_pose = clip.pose(clip.duration());
+            segments.push(Timed {
+                segment: Segment::Sign {
+                    index: i,
+                    name: name.clone(),
+                    clip,
+                },
+                start: t,
+                duration: length,
+            });
+            t += length;
+            pose = end_pose;
+        }
+        let d = self.blend_duration(&pose, &self.idle);
+        segments.push(Timed {
+            segment: Segment::Blend {
+                from: pose,
+                to: self.idle.clone(),
+            },
+            start: t,
+            duration: d,
+        });
+        self.fault = None;
+        self.program = Some(Program {
+            id,
+            total: req.signs.len(),
+            started: now,
+            speed: req.speed,
+            segments,
+            scores: Vec::new(),
+            stopping: false,
+        });
+        Ok(id)
+    }
+
+    /// Stops the request in progress: the body blends from where it is back to idle and the
+    /// request ends unsuccessfully. Also clears a fault. Returns whether anything was stopped.
+    pub fn stop(&mut self) -> bool {
+        let now = self.sim.time();
+        let pose = self.sim.positions().to_vec();
+        let d = self.blend_duration(&pose, &self.idle);
+        let cleared = self.fault.take().is_some();
+        match &mut self.program {
+            Some(p) if !p.stopping => {
+                p.stopping = true;
+                p.segments.retain(|s| s.start + s.duration <= now);
+                p.segments.push(Timed {
+                    segment: Segment::Blend {
+                        from: pose,
+                        to: self.idle.clone(),
+                    },
+                    start: now,
+                    duration: d,
+                });
+                true
+            }
+            Some(_) => true,
+            None => {
+                if cleared {
+                    // After a fault the body holds where it stopped: bring it home.
+                    self.program = Some(Program {
+                        id: 0,
+                        total: 0,
+                        started: now,
+                        speed: 1.0,
+                        segments: vec![Timed {
+                            segment: Segment::Blend {
+                                from: pose,
+                                to: self.idle.clone(),
+                            },
+                            start: now,
+                            duration: d,
+                        }],
+                        scores: Vec::new(),
+                        stopping: true,
+                    });
+                }
+                cleared
+            }
+        }
+    }
+
+    /// Outcomes of requests that ended since the last call.
+    pub fn take_finished(&mut self) -> Vec<Outcome> {
+        std::mem::take(&mut self.finished)
+    }
+
+    fn blend_duration(&self, from: &[f64], to: &[f64]) -> f64 {
+        // A minimum-jerk move of Δ in T peaks at 1.875·Δ/T.
+        let mut t = self.config.blend_time;
+        for ((a, b), d) in from.iter().zip(to).zip(self.model.dofs()) {
+            t = t.max(1.875 * (b - a).abs() / (self.config.blend_speed_fraction * d.velocity));
+        }
+        t
+    }
+
+    fn segment_at(p: &Program, t: f64) -> Option<&Timed> {
+        p.segments.iter().find(|s| t < s.start + s.duration)
+    }
+
+    fn current_sign(&self, p: &Program) -> Option<(usize, String)> {
+        match Self::segment_at(p, self.sim.time()) {
+            Some(Timed {
+                segment: Segment::Sign { index, name, .. },
+                ..
+            }) => Some((*index, name.clone())),
+            _ => None,
+        }
+    }
+
+    /// One control tick: reference, controller, limits, physics, scoring.
+    pub fn tick(&mut self) -> Result<TickRecord, PerformError> {
+        let n = self.model.ndofs();
+        let dt = self.sim.dt();
+        let t_next = self.sim.time() + dt;
+        let mut ref_q = vec![0.0; n];
+        let mut ref_qd = vec![0.0; n];
+        let held = if self.fault.is_some() {
+            &self.hold
+        } else {
+            &self.idle
+        };
+        let reference = ProgramRef {
+            program: self.program.as_ref(),
+            held,
+        };
+        let playing = reference.sample(t_next, &mut ref_q, &mut ref_qd);
+        let mut fault = None;
+        let mut cmd = std::mem::replace(&mut self.cmd, Command::zeros(0));
+        if self.fault.is_none() {
+            if let Err(e) = self
+                .controller
+                .command(&self.sim, &reference, t_next, &mut cmd)
+            {
+                fault = Some(format!("controller `{}`: {e}", self.controller.name()));
+            }
+            if fault.is_none() {
+                fault = self.check_command(&cmd);
+            }
+        }
+        if let Some(f) = &fault {
+            tracing::error!("{f}; holding the current pose");
+            self.hold = self.sim.positions().to_vec();
+            self.fault = Some(f.clone());
+            if let Some(p) = self.program.take() {
+                self.finished.push(Outcome {
+                    id: p.id,
+                    success: false,
+                    message: format!("fault: {f}"),
+                    signs: p.scores,
+                    duration: self.sim.time() - p.started,
+                });
+            }
+        }
+        if self.fault.is_some() {
+            cmd.positions.copy_from_slice(&self.hold);
+            cmd.velocities.iter_mut().for_each(|v| *v = 0.0);
+        }
+        // Limits: position, then how far a target may move in one step.
+        let mut saturated = 0;
+        for (i, d) in self.model.dofs().iter().enumerate() {
+            let mut c = d.clamp(cmd.positions[i]);
+            let step = d.velocity * dt;
+            c = c.clamp(self.last_command[i] - step, self.last_command[i] + step);
+            if (c - cmd.positions[i]).abs() > 1e-12 {
+                saturated += 1;
+            }
+            cmd.positions[i] = c;
+            cmd.velocities[i] = cmd.velocities[i].clamp(-d.velocity, d.velocity);
+        }
+        self.sim.set_targets(&cmd.positions)?;
+        self.sim.set_target_velocities(&cmd.velocities)?;
+        self.sim.step()?;
+        self.tick += 1;
+        let effort = self.sim.torques();
+        saturated += effort
+            .iter()
+            .zip(self.sim.gains())
+            .filter(|(t, g)| t.abs() >= g.max_torque - 1e-9)
+            .count();
+        self.last_command.copy_from_slice(&cmd.positions);
+        let position = self.sim.positions().to_vec();
+        let tracking_error = position
+            .iter()
+            .zip(&ref_q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        // Score the step against the sign's reference while a sign plays.
+        let mut reward = None;
+        if let (Some((index, name)), Some(p)) = (&playing, &mut self.program) {
+            let links = self.sim.link_poses();
+            let ref_links = self.model.link_poses(&ref_q);
+            let r = self
+                .reward
+                .step(
+                    &BodyState {
+                        q: &position,
+                        qd: self.sim.velocities(),
+                        links: &links,
+                    },
+                    &BodyState {
+                        q: &ref_q,
+                        qd: &ref_qd,
+                        links: &ref_links,
+                    },
+                )
+                .total;
+            reward = Some(r);
+            if p.scores.len() <= *index {
+                p.scores.push(SignScore {
+                    sign: name.clone(),
+                    score: 0.0,
+                    steps: 0,
+                    mean_reward: 0.0,
+                });
+            }
+            let s = &mut p.scores[*index];
+            s.score += r;
+            s.steps += 1;
+            s.mean_reward = s.score / s.steps as f64;
+        }
+        // A program ends when its last blend is done.
+        if let Some(p) = &self.program {
+            if self.sim.time() >= p.end() - 1e-9 {
+                let p = self.program.take().expect("checked");
+                let total = p.total;
+                let success = !p.stopping && p.scores.len() == total;
+                let names: Vec<&str> = p.scores.iter().map(|s| s.sign.as_str()).collect();
+                let message = if p.id == 0 {
+                    "returned to idle after a fault".to_string()
+                } else if success {
+                    format!("performed {}", names.join(" "))
+                } else {
+                    format!("stopped after {} of {} sign(s)", p.scores.len(), total)
+                };
+                if p.id != 0 {
+                    self.finished.push(Outcome {
+                        id: p.id,
+                        success,
+                        message,
+                        signs: p.scores,
+                        duration: self.sim.time() - p.started,
+                    });
+                }
+            }
+        }
+        let (phase, request, sign, progress) = match &self.program {
+            None if self.fault.is_some() => (Phase::Fault, None, None, 0.0),
+            None => (Phase::Idle, None, None, 0.0),
+            Some(p) => {
+                let now = self.sim.time();
+                let span = (p.end() - p.started).max(1e-9);
+                let progress = ((now - p.started) / span).clamp(0.0, 1.0);
+                let phase = match Self::segment_at(p, now) {
+                    Some(Timed {
+                        segment: Segment::Sign { .. },
+                        ..
+                    }) => Phase::Signing,
+                    _ if p.stopping || now >= p.segments.last().map(|s| s.start).unwrap_or(now) => {
+                        Phase::Returning
+                    }
+                    _ => Phase::Blending,
+                };
+                (phase, Some(p.id), playing.clone(), progress)
+            }
+        };
+        let record = TickRecord {
+            tick: self.tick,
+            time: self.sim.time(),
+            position,
+            velocity: self.sim.velocities().to_vec(),
+            effort,
+            command: cmd.positions.clone(),
+            command_velocity: cmd.velocities.clone(),
+            reference: ref_q,
+            tracking_error,
+            saturated,
+            inference_latency: 0.0,
+            phase,
+            request,
+            sign,
+            progress,
+            reward,
+            fault,
+        };
+        self.cmd = cmd;
+        Ok(record)
+    }
+
+    fn check_command(&self, cmd: &Command) -> Option<String> {
+        for (i, d) in self.model.dofs().iter().enumerate() {
+            let (p, v) = (cmd.positions[i], cmd.velocities[i]);
+            if !p.is_finite() || !v.is_finite() {
+                return Some(format!(
+                    "target for `{}` is not a number ({p}, {v})",
+                    d.name
+                ));
+            }
+            if p < d.lower - self.config.fault_margin || p > d.upper + self.config.fault_margin {
+                return Some(format!(
+                    "target {p:.3} for `{}` is far outside its limits [{}, {}]",
+                    d.name, d.lower, d.upper
+                ));
+            }
+        }
+        None
+    }
+
+    /// Runs ticks until the current request ends (or `max_ticks` pass); returns the records.
+    pub fn run_to_idle(&mut self, max_ticks: u64) -> Result<Vec<TickRecord>, PerformError> {
+        let mut out = Vec::new();
+        for _ in 0..max_ticks {
+            out.push(self.tick()?);
+            if self.program.is_none() {
+                break;
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Errors of the performer itself (requests are refused with a [`Rejection`] instead).
+#[derive(Debug, thiserror::Error)]
+pub enum PerformError {
+    /// Bad configuration.
+    #[error("invalid perform config: {0}")]
+    Config(String),
+    /// The physics failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,239 @@
+use super::*;
+use crate::imitation::Reference;
+
+fn performer() -> Performer {
+    let m = Model::signbot();
+    Performer::new(
+        &m,
+        &SimConfig::default(),
+        &RewardConfig::default(),
+        &PerformConfig::default(),
+    )
+    .unwrap()
+}
+
+fn request(signs: &[&str], speed: f64) -> Request {
+    Request {
+        signs: signs.iter().map(|s| s.to_string()).collect(),
+        speed,
+    }
+}
+
+#[test]
+fn holds_the_idle_pose_between_requests() {
+    let mut p = performer();
+    let idle = rest_pose(p.model());
+    for _ in 0..120 {
+        let r = p.tick().unwrap();
+        assert_eq!(r.phase, Phase::Idle);
+        assert!(r.tracking_error < 0.02, "{}", r.tracking_error);
+    }
+    let r = p.tick().unwrap();
+    for (a, b) in r.position.iter().zip(&idle) {
+        assert!((a - b).abs() < 0.02);
+    }
+}
+
+#[test]
+fn performs_a_sign_blending_in_and_out() {
+    let mut p = performer();
+    for _ in 0..10 {
+        p.tick().unwrap();
+    }
+    let id = p.request(&request(&["yes"], 1.0)).unwrap();
+    let records = p.run_to_idle(10_000).unwrap();
+    let phases: Vec<&Phase> = records.iter().map(|r| &r.phase).collect();
+    let first_sign = phases.iter().position(|p| **p == Phase::Signing).unwrap();
+    let last_sign = phases.iter().rposition(|p| **p == Phase::Signing).unwrap();
+    assert!(phases[..first_sign].iter().all(|p| **p == Phase::Blending));
+    assert!(phases[last_sign + 1..records.len() - 1]
+        .iter()
+        .all(|p| **p == Phase::Returning));
+    let done = p.take_finished();
+    assert_eq!(done.len(), 1);
+    let o = &done[0];
+    assert!(o.success && o.id == id, "{o:?}");
+    assert_eq!(o.signs.len(), 1);
+    assert_eq!(o.signs[0].sign, "yes");
+    assert!(o.signs[0].mean_reward > 0.95, "{:?}", o.signs[0]);
+    assert_eq!(o.signs[0].steps, (last_sign - first_sign + 1) as u64);
+    // The sign plays once at its authored length.
+    let (sign, _) = library::find(&PathBuf::from("policies"), "yes").unwrap();
+    let (clip, _) = sign.compile(p.model(), "yes").unwrap();
+    let played = o.signs[0].steps as f64 * p.dt();
+    assert!(
+        (played - clip.duration()).abs() < 2.0 * p.dt(),
+        "{played} vs {}",
+        clip.duration()
+    );
+    assert!(!p.busy());
+}
+
+#[test]
+fn commands_never_jump() {
+    let mut p = performer();
+    p.request(&request(&["father", "snow"], 1.0)).unwrap();
+    let mut prev = rest_pose(p.model());
+    let records = p.run_to_idle(20_000).unwrap();
+    let dt = p.dt();
+    for r in &records {
+        for (i, d) in p.model().dofs().iter().enumerate() {
+            let step = (r.command[i] - prev[i]).abs();
+            assert!(
+                step <= d.velocity * dt + 1e-9,
+                "{} jumps {step} at tick {}",
+                d.name,
+                r.tick
+            );
+            // Blends keep to half the velocity limit; the signs themselves are slower still.
+            assert!(r.command_velocity[i].abs() <= d.velocity + 1e-9);
+        }
+        prev.clone_from(&r.command);
+    }
+    let o = &p.take_finished()[0];
+    let names: Vec<&str> = o.signs.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["father", "snow"]);
+}
+
+#[test]
+fn bad_requests_are_refused_and_nothing_changes() {
+    let mut p = performer();
+    let many: Vec<String> = (0..10_000).map(|_| "yes".to_string()).collect();
+    let cases: Vec<(Request, &str)> = vec![
+        (request(&[], 1.0), "names no signs"),
+        (
+            Request {
+                signs: many,
+                speed: 1.0,
+            },
+            "10000 signs requested",
+        ),
+        (request(&["yes"], 0.0), "speed 0"),
+        (request(&["yes"], -1.0), "speed -1"),
+        (request(&["yes"], f64::NAN), "speed NaN"),
+        (request(&["yes"], 50.0), "speed 50"),
+        (
+            request(&["yes", "nosuchsign"], 1.0),
+            "sign 2 (`nosuchsign`): no sign",
+        ),
+        (
+            request(&["../etc/passwd"], 1.0),
+            "sign 1 (`../etc/passwd`): `../etc/passwd` is not a sign name",
+        ),
+    ];
+    for (req, expect) in cases {
+        let e = p.request(&req).unwrap_err().to_string();
+        assert!(e.contains(expect), "{e} / {expect}");
+        assert!(!p.busy());
+    }
+    p.request(&request(&["yes"], 1.0)).unwrap();
+    p.tick().unwrap();
+    let e = p.request(&request(&["snow"], 1.0)).unwrap_err();
+    assert!(matches!(e, Rejection::Busy { id: 1, .. }), "{e}");
+    assert!(e.to_string().contains("busy"));
+}
+
+#[test]
+fn stop_returns_to_idle_and_reports_what_was_done() {
+    let mut p = performer();
+    p.request(&request(&["father", "mother"], 1.0)).unwrap();
+    loop {
+        let r = p.tick().unwrap();
+        if r.phase == Phase::Signing && r.sign.as_ref().map(|s| s.0) == Some(0) && r.progress > 0.3
+        {
+            break;
+        }
+    }
+    assert!(p.stop());
+    let records = p.run_to_idle(10_000).unwrap();
+    assert!(records
+        .iter()
+        .all(|r| r.phase == Phase::Returning || r.phase == Phase::Idle));
+    let o = &p.take_finished()[0];
+    assert!(
+        !o.success && o.message.contains("stopped after 1 of 2"),
+        "{o:?}"
+    );
+    let idle = rest_pose(p.model());
+    let last = records.last().unwrap();
+    for (a, b) in last.command.iter().zip(&idle) {
+        assert!((a - b).abs() < 1e-9, "back at the idle targets");
+    }
+    assert!(!p.stop(), "nothing left to stop");
+}
+
+struct Broken;
+impl Controller for Broken {
+    fn name(&self) -> &str {
+        "broken"
+    }
+    fn command(
+        &mut self,
+        _: &Sim,
+        r: &dyn Reference,
+        t: f64,
+        out: &mut Command,
+    ) -> Result<(), String> {
+        r.pose_into(t, &mut out.positions);
+        out.positions[7] = f64::NAN;
+        Ok(())
+    }
+}
+
+#[test]
+fn a_bad_controller_output_holds_the_pose_and_fails_the_request() {
+    let mut p = performer();
+    for _ in 0..5 {
+        p.tick().unwrap();
+    }
+    p.set_controller(Box::new(Broken));
+    p.request(&request(&["yes"], 1.0)).unwrap();
+    let r = p.tick().unwrap();
+    assert!(
+        r.fault.as_deref().unwrap().contains("not a number"),
+        "{:?}",
+        r.fault
+    );
+    let o = &p.take_finished()[0];
+    assert!(!o.success && o.message.starts_with("fault"), "{o:?}");
+    let held = r.command.clone();
+    for _ in 0..50 {
+        let r = p.tick().unwrap();
+        assert_eq!(r.phase, Phase::Fault);
+        assert_eq!(r.command, held, "holds the pose");
+    }
+    // Stop clears the fault and walks home with a working controller.
+    p.set_controller(Box::new(Retarget));
+    assert!(p.stop());
+    let last = p.run_to_idle(5_000).unwrap().pop().unwrap();
+    assert_eq!(last.phase, Phase::Idle);
+}
+
+#[test]
+fn speed_scales_the_sign() {
+    let steps = |speed: f64| {
+        let mut p = performer();
+        p.request(&request(&["yes"], speed)).unwrap();
+        p.run_to_idle(20_000).unwrap();
+        p.take_finished()[0].signs[0].steps as f64
+    };
+    let (one, two) = (steps(1.0), steps(2.0));
+    assert!((one / two - 2.0).abs() < 0.02, "{one} vs {two}");
+}
+
+#[test]
+fn a_performance_replays_exactly() {
+    let run = || {
+        let mut p = performer();
+        for _ in 0..7 {
+            p.tick().unwrap();
+        }
+        p.request(&request(&["mother"], 1.5)).unwrap();
+        p.run_to_idle(20_000)
+            .unwrap()
+            .into_iter()
+            .map(|r| r.position)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}

@@ -1,0 +1,191 @@
+//! Offline performances recorded as rosbag2 bags, read back by two independent readers
+//! (rosbags, and mcap with mcap-ros2-support).
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn have_python_bag_readers() -> bool {
+    if !have_tool("python3", "python3") {
+        return false;
+    }
+    let ok = Command::new("python3")
+        .args(["-c", "import rosbags, mcap, mcap_ros2"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+            panic!("pip packages rosbags, mcap and mcap-ros2-support are required; the README test command installs them");
+        }
+        eprintln!("skipping: rosbags / mcap python packages not installed");
+    }
+    ok
+}
+
+fn read(dir: &std::path::Path, distro: &str) -> Value {
+    let out = Command::new("python3")
+        .arg(root().join("tests/fixtures/read_bag.py"))
+        .arg(dir)
+        .arg(distro)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+const TICK_TOPICS: [&str; 4] = [
+    "/joint_states",
+    "/signbot/commands",
+    "/signbot/joint_trajectory",
+    "/diagnostics",
+];
+
+#[test]
+fn a_recorded_performance_has_one_message_per_tick_on_every_topic() {
+    if !have_python_bag_readers() {
+        return;
+    }
+    for distro in ["jazzy", "humble"] {
+        let dir = scratch(&format!("bag_{distro}")).join("father");
+        let out = signbot(&[
+            "perform",
+            "father",
+            "--record",
+            s(&dir),
+            "--distro",
+            distro,
+            "--epoch-ns",
+            "1000000000000",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let outcome: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(outcome["success"], true);
+        let err = String::from_utf8_lossy(&out.stderr);
+        let ticks: u64 = err
+            .split_whitespace()
+            .skip_while(|w| *w != "recorded")
+            .nth(1)
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{err}"));
+        let meta = std::fs::read_to_string(dir.join("metadata.yaml")).unwrap();
+        assert!(
+            meta.contains(if distro == "jazzy" {
+                "version: 9"
+            } else {
+                "version: 5"
+            }),
+            "{meta}"
+        );
+        let bag = read(&dir, distro);
+        for topic in TICK_TOPICS {
+            assert_eq!(bag["rosbags"][topic], ticks, "{distro} {topic} (rosbags)");
+            assert_eq!(bag["mcap"][topic], ticks, "{distro} {topic} (mcap)");
+        }
+        assert_eq!(bag["rosbags"]["/robot_description"], 1);
+        assert_eq!(bag["names"].as_array().unwrap().len(), 58);
+        assert_eq!(bag["first_command"]["label"], "joints");
+        // Stamps advance by exactly one physics step (1/240 s) per tick.
+        let stamps: Vec<u64> = bag["stamps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect();
+        assert_eq!(stamps[0], 1_000_000_000_000 + 4_166_667);
+        for w in stamps.windows(2) {
+            let d = w[1] - w[0];
+            assert!((4_166_666..=4_166_667).contains(&d), "{d}");
+        }
+    }
+}
+
+#[test]
+fn a_killed_recorder_leaves_a_readable_bag() {
+    if !have_python_bag_readers() {
+        return;
+    }
+    let dir = scratch("bag_killed").join("long");
+    let signs: Vec<&str> = std::iter::repeat_n("snow", 40).collect();
+    let mut args = vec!["perform"];
+    args.extend(&signs);
+    args.extend(["--record", s(&dir), "--split", "1"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_signbot"))
+        .args(&args)
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until at least two flushes are on disk, then kill without warning.
+    let meta = dir.join("metadata.yaml");
+    let started = Instant::now();
+    let flushed = loop {
+        let count = std::fs::read_to_string(&meta)
+            .ok()
+            .and_then(|m| {
+                m.lines()
+                    .find(|l| {
+                        l.trim_start().starts_with("message_count:") && l.starts_with("      ")
+                    })
+                    .and_then(|l| l.split(':').nth(1)?.trim().parse::<u64>().ok())
+            })
+            .unwrap_or(0);
+        if count >= 480 {
+            break count;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no flush seen"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the performance ended before it was killed"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let bag = read(&dir, "jazzy");
+    let js = bag["rosbags"]["/joint_states"].as_u64().unwrap();
+    assert!(js >= flushed, "rosbags read {js}, metadata had {flushed}");
+    for topic in TICK_TOPICS {
+        assert_eq!(bag["rosbags"][topic].as_u64().unwrap(), js, "{topic}");
+    }
+}
+
+#[test]
+fn recording_refuses_an_existing_bag_and_bad_requests_fail_cleanly() {
+    let dir = scratch("bag_exists");
+    std::fs::write(dir.join("keep.txt"), "recorded earlier").unwrap();
+    let out = signbot(&["perform", "yes", "--record", s(&dir)]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("keep.txt")).unwrap(),
+        "recorded earlier"
+    );
+    for (args, expect) in [
+        (vec!["perform", "../etc/passwd"], "not a sign name"),
+        (vec!["perform", "yes", "--speed", "0"], "speed 0"),
+        (vec!["perform", "yes", "--speed=-2"], "speed -2"),
+        (vec!["perform", "nosuchsign"], "no sign `nosuchsign`"),
+    ] {
+        let out = signbot(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
