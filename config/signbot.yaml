@@ -38,3 +38,11 @@ signbot:
       max_signs: 64                # signs per request
       max_speed: 3.0               # largest playback speed
       fault_margin: 0.5            # a target this far (rad) outside a joint's limits is a fault
+    # The ROS 2 node.
+    node:
+      joint_state_rate: 60.0       # /joint_states (Hz); bags record every tick
+      diagnostics_rate: 1.0        # /diagnostics (Hz)
+      status_rate: 10.0            # ~/status (Hz)
+      feedback_rate: 10.0          # ~/perform action feedback (Hz)
+      publish_tf: false            # true: publish /tf for every link (else run robot_state_publisher)
+      service_mapping: enhanced    # enhanced (rmw_fastrtps, ROS default) or cyclone (rmw_cyclonedds_cpp)

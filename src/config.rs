@@ -13,6 +13,7 @@
 
 use crate::imitation::RewardConfig;
 use crate::perform::PerformConfig;
+use crate::ros::NodeConfig;
 use crate::sim::SimConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -59,6 +60,8 @@ pub struct Config {
     pub reward: RewardConfig,
     /// Performing signs.
     pub perform: PerformConfig,
+    /// The ROS 2 node.
+    pub node: NodeConfig,
 }
 
 #[derive(Deserialize)]
@@ -97,6 +100,7 @@ impl Config {
         c.sim.validate().map_err(invalid)?;
         c.reward.validate().map_err(invalid)?;
         c.perform.validate().map_err(invalid)?;
+        c.node.validate().map_err(invalid)?;
         Ok(c)
     }
 

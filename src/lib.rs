@@ -2,7 +2,9 @@
 //!
 //! Data flows one way through the stages, each a module that depends only on earlier ones:
 //! [`model`] (the body from its URDF) → [`motion`] (reference clips) → [`sim`] (physics and PD
-//! control) → [`imitation`] (the paper's reward, controllers and evaluation). [`config`]
+//! control) → [`imitation`] (the paper's reward, controllers and evaluation) → [`perform`]
+//! (the closed loop that plays signs) → [`ros`] (the ROS 2 node) and [`record`] (rosbag2
+//! bags), both speaking the message types of [`interfaces`]. [`config`]
 //! gathers every stage's settings from one ROS 2 parameters file, [`bench`] measures speed and
 //! [`render`] draws clips as pictures.
 
@@ -15,4 +17,5 @@ pub mod motion;
 pub mod perform;
 pub mod record;
 pub mod render;
+pub mod ros;
 pub mod sim;

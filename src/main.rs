@@ -2,6 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use ros2_client::dds::ServiceMapping;
 use signbot::config::{Config, NODE_NAME};
 use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
 use signbot::interfaces::convert::{LoopStats, TickMessages};
@@ -11,8 +12,11 @@ use signbot::motion::{self, deepmimic, frankmocap, Clip};
 use signbot::perform::{Outcome, Performer, Request};
 use signbot::record::{Distro, Recorder, TopicNames};
 use signbot::render::Renderer;
+use signbot::ros::{self, ClientOptions, ServeOptions, SystemClock};
 use signbot::sim::{Engine, Sim};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(Parser)]
 #[command(
@@ -116,6 +120,41 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run the ROS 2 node: topics, services, action, parameters (see README).
+    Serve {
+        /// Run as fast as possible instead of in real time.
+        #[arg(long)]
+        fast: bool,
+        /// Record every tick into a rosbag2 (MCAP) bag in this new folder.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Bag flavour.
+        #[arg(long, value_enum, default_value_t = DistroArg::Jazzy)]
+        distro: DistroArg,
+        /// Start a new bag file this often (s).
+        #[arg(long, default_value_t = 10.0)]
+        split: f64,
+        /// Stop after this many control ticks.
+        #[arg(long)]
+        ticks: Option<u64>,
+    },
+    /// Call the node's services over DDS (no ROS installation needed).
+    Call {
+        #[command(subcommand)]
+        what: CallWhat,
+        /// Service mapping of the node (`node.service_mapping`).
+        #[arg(long, value_enum, default_value_t = MappingArg::Enhanced, global = true)]
+        mapping: MappingArg,
+    },
+    /// Print messages of a topic of the node as JSON lines.
+    Echo {
+        /// The topic.
+        #[arg(value_enum)]
+        topic: EchoTopic,
+        /// Messages to print.
+        #[arg(long, default_value_t = 1)]
+        count: usize,
+    },
     /// Measure physics speed.
     Bench {
         /// Physics steps to time.
@@ -146,6 +185,39 @@ enum SignAction {
         #[arg(long, default_value = "policies")]
         signs: PathBuf,
     },
+}
+
+#[derive(Subcommand)]
+enum CallWhat {
+    /// Perform signs and wait for the score.
+    Perform {
+        /// Signs, in order.
+        #[arg(required = true)]
+        signs: Vec<String>,
+        /// Playback speed.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        speed: f64,
+        /// Print the response as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the signs the node knows.
+    List,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MappingArg {
+    /// rmw_fastrtps (ROS 2 default).
+    Enhanced,
+    /// rmw_cyclonedds_cpp.
+    Cyclone,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum EchoTopic {
+    /// /joint_states.
+    #[value(name = "joint_states")]
+    JointStates,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -214,11 +286,16 @@ enum ControllerKind {
 }
 
 fn main() {
+    // RUST_LOG overrides; DDS internals are chatty at info, so they default to warnings.
+    let filter = std::env::var("RUST_LOG")
+        .ok()
+        .filter(|v| !v.trim().is_empty())
+        .unwrap_or_else(|| {
+            "info,rustdds=error,ros2_client=warn,ros2_client::distributions=error".into()
+        });
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
+        .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
         .init();
     if let Err(e) = run(Cli::parse()) {
         eprintln!("error: {e:#}");
@@ -400,10 +477,7 @@ fn run(cli: Cli) -> Result<()> {
             if !(split.is_finite() && split > 0.0) {
                 bail!("--split must be a positive number of seconds");
             }
-            let distro = match distro {
-                DistroArg::Jazzy => Distro::Jazzy,
-                DistroArg::Humble => Distro::Humble,
-            };
+            let distro = distro_of(distro);
             let outcome = perform_offline(
                 &model,
                 &config,
@@ -432,6 +506,75 @@ fn run(cli: Cli) -> Result<()> {
                 std::process::exit(1);
             }
         }
+        Command::Serve {
+            fast,
+            record,
+            distro,
+            split,
+            ticks,
+        } => {
+            if !(split.is_finite() && split > 0.0) {
+                bail!("--split must be a positive number of seconds");
+            }
+            let shutdown = Arc::new(AtomicBool::new(false));
+            let flag = shutdown.clone();
+            ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+                .context("installing the Ctrl-C handler")?;
+            let opts = ServeOptions {
+                fast,
+                record: record.map(|d| (d, distro_of(distro), split)),
+                max_ticks: ticks,
+                domain_id: None,
+            };
+            ros::serve(&model, &config, &opts, &SystemClock::default(), shutdown)?;
+        }
+        Command::Call { what, mapping } => {
+            let opts = ClientOptions {
+                mapping: match mapping {
+                    MappingArg::Enhanced => ServiceMapping::Enhanced,
+                    MappingArg::Cyclone => ServiceMapping::Cyclone,
+                },
+                ..ClientOptions::default()
+            };
+            match what {
+                CallWhat::Perform { signs, speed, json } => {
+                    let r = ros::call_perform(&opts, &signs, speed)?;
+                    if json {
+                        println!("{}", serde_json::to_string(&r)?);
+                    } else {
+                        println!(
+                            "{}: {} (score {:.1}, {:.2} s)",
+                            if r.success { "ok" } else { "failed" },
+                            r.message,
+                            r.score,
+                            r.duration
+                        );
+                        for s in &r.scores {
+                            println!(
+                                "  {:<10} score {:>8.1} over {} steps (mean reward {:.4})",
+                                s.sign, s.score, s.steps, s.mean_reward
+                            );
+                        }
+                    }
+                    if !r.success {
+                        std::process::exit(1);
+                    }
+                }
+                CallWhat::List => {
+                    let r = ros::call_list(&opts)?;
+                    for (n, src) in r.names.iter().zip(&r.sources) {
+                        println!("{n:<12} {src}");
+                    }
+                }
+            }
+        }
+        Command::Echo { topic, count } => match topic {
+            EchoTopic::JointStates => {
+                ros::echo_joint_states(&ClientOptions::default(), count, |m| {
+                    println!("{}", serde_json::to_string(m).expect("messages serialise"));
+                })?;
+            }
+        },
         Command::Bench {
             steps,
             motion,
@@ -537,6 +680,13 @@ fn perform_offline(
     p.take_finished()
         .pop()
         .ok_or_else(|| anyhow::anyhow!("the performance did not finish within 600 s"))
+}
+
+fn distro_of(d: DistroArg) -> Distro {
+    match d {
+        DistroArg::Jazzy => Distro::Jazzy,
+        DistroArg::Humble => Distro::Humble,
+    }
 }
 
 fn sign_clip(model: &Model, dir: &Path, name: &str) -> Result<Clip> {

@@ -7,6 +7,7 @@
 //! `diagnostic_msgs/DiagnosticArray` and `geometry_msgs`/`tf2_msgs` for `/tf`.
 
 pub mod convert;
+pub mod signbot;
 pub mod std_msgs;
 
 pub use std_msgs::*;
