@@ -1,0 +1,310 @@
+//! The ROS 2 node over real DDS: ros2-client on both ends, and Eclipse Cyclone DDS as an
+//! independent peer. Every test here opens DDS participants, so it only runs inside a private
+//! network namespace (the project's test script makes one); elsewhere it skips.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+use signbot::interfaces::signbot::PerformSignResponse;
+use signbot::ros::{self, ClientOptions};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+/// True inside a network namespace whose only interface is loopback.
+fn isolated() -> bool {
+    let ifaces: Vec<String> = std::fs::read_dir("/sys/class/net")
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    let ok = ifaces == ["lo"];
+    if !ok {
+        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+            panic!("DDS tests must run in a private network namespace (interfaces: {ifaces:?})");
+        }
+        eprintln!("skipping: DDS tests run only in a private network namespace (./scripts/test makes one)");
+    }
+    ok
+}
+
+/// A `signbot serve` child process on its own DDS domain, killed on drop.
+struct Node {
+    child: Child,
+    domain: u16,
+    _stdout: BufReader<std::process::ChildStdout>,
+}
+
+impl Node {
+    fn start(domain: u16, extra: &[&str], config: Option<&Path>) -> Node {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_signbot"));
+        if let Some(c) = config {
+            cmd.arg("--config").arg(c);
+        }
+        let mut child = cmd
+            .arg("serve")
+            .args(extra)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .current_dir(root())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // The node prints "ready" once its topics and services exist.
+        let mut line = String::new();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        stdout.read_line(&mut line).unwrap();
+        assert_eq!(line.trim(), "ready", "node did not start");
+        Node {
+            child,
+            domain,
+            _stdout: stdout,
+        }
+    }
+
+    fn client(&self) -> ClientOptions {
+        ClientOptions {
+            domain_id: Some(self.domain),
+            discovery_timeout: Duration::from_secs(20),
+            timeout: Duration::from_secs(120),
+            ..ClientOptions::default()
+        }
+    }
+
+    fn perform(&self, signs: &[&str], speed: f64) -> PerformSignResponse {
+        let signs: Vec<String> = signs.iter().map(|s| s.to_string()).collect();
+        ros::call_perform(&self.client(), &signs, speed).unwrap()
+    }
+}
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn performs_signs_lists_them_and_refuses_bad_requests() {
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(11, &[], None);
+    let list = ros::call_list(&node.client()).unwrap();
+    for s in ["above", "snow", "father", "mother", "yes"] {
+        assert!(list.names.iter().any(|n| n == s), "{:?}", list.names);
+    }
+    let r = node.perform(&["father"], 1.0);
+    assert!(r.success, "{r:?}");
+    assert_eq!(r.scores.len(), 1);
+    assert!(r.score > 590.0 && r.scores[0].steps > 500, "{r:?}");
+    assert!(r.duration > 2.5, "{r:?}");
+    let many: Vec<&str> = std::iter::repeat_n("yes", 10_000).collect();
+    for (signs, speed, expect) in [
+        (vec!["nosuchsign"], 1.0, "no sign `nosuchsign`"),
+        (vec!["../etc/passwd"], 1.0, "not a sign name"),
+        (vec![], 1.0, "names no signs"),
+        (many, 1.0, "10000 signs requested"),
+        (vec!["yes"], 0.0, "speed 0"),
+        (vec!["yes"], -1.0, "speed -1"),
+    ] {
+        let r = node.perform(&signs, speed);
+        assert!(!r.success && r.message.contains(expect), "{expect}: {r:?}");
+    }
+    // Still working, and a sentence plays sign after sign.
+    let r = node.perform(&["mother", "yes"], 1.5);
+    assert!(r.success, "{r:?}");
+    let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["mother", "yes"]);
+}
+
+#[test]
+fn one_request_at_a_time() {
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(12, &[], None);
+    let opts = node.client();
+    let first =
+        std::thread::spawn(move || ros::call_perform(&opts, &["snow".to_string()], 1.0).unwrap());
+    // Whichever arrives second is refused as busy; the other is performed.
+    let second = node.perform(&["yes"], 1.0);
+    let first = first.join().unwrap();
+    let results = [first, second];
+    assert_eq!(
+        results.iter().filter(|r| r.success).count(),
+        1,
+        "{results:?}"
+    );
+    let refused = results.iter().find(|r| !r.success).unwrap();
+    assert!(refused.message.contains("busy"), "{refused:?}");
+}
+
+#[test]
+fn joint_states_name_every_joint_and_parameters_are_visible() {
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(13, &[], None);
+    let mut got = Vec::new();
+    ros::echo_joint_states(&node.client(), 3, |m| got.push(m.clone())).unwrap();
+    let m = signbot::model::Model::signbot();
+    for js in &got {
+        assert_eq!(js.name, m.dof_names());
+        assert_eq!(js.position.len(), 58);
+        assert_eq!(js.velocity.len(), 58);
+        assert_eq!(js.effort.len(), 58);
+    }
+    let t = |js: &signbot::interfaces::JointState| {
+        js.header.stamp.sec as f64 + js.header.stamp.nanosec as f64 * 1e-9
+    };
+    assert!(t(&got[1]) > t(&got[0]), "stamps advance");
+    // ros2 param sees the node's parameters through the standard services.
+    let names = list_parameters(node.domain);
+    for p in [
+        "sim.physics_hz",
+        "sim.pd.shoulder.kp",
+        "perform.max_speed",
+        "node.joint_state_rate",
+        "joints",
+    ] {
+        assert!(names.iter().any(|n| n == p), "{p} missing from {names:?}");
+    }
+}
+
+/// `rcl_interfaces/ListParameters` on /signbot, as `ros2 param list` calls it.
+fn list_parameters(domain: u16) -> Vec<String> {
+    use ros2_client::dds::{Context, ServiceMapping};
+    use ros2_client::rcl_interfaces::{ListParametersRequest, ListParametersResponse};
+    use ros2_client::{Name, NodeName, NodeOptions, ServiceTypeName};
+    let env = ros::DdsEnv {
+        domain_id: domain,
+        localhost_only: false,
+    };
+    let ctx = Context::from_domain_participant(ros::participant(&env).unwrap()).unwrap();
+    let mut node = ctx
+        .new_node(
+            NodeName::new("/", "param_test").unwrap(),
+            NodeOptions::new(),
+        )
+        .unwrap();
+    let spinner = node.spinner().unwrap();
+    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+    let qos = ros::service_qos();
+    let client = node
+        .create_client::<ListParametersRequest, ListParametersResponse>(
+            ServiceMapping::Enhanced,
+            &Name::new("/signbot", "list_parameters").unwrap(),
+            &ServiceTypeName::new("rcl_interfaces", "ListParameters"),
+            qos.clone(),
+            qos,
+        )
+        .unwrap();
+    futures::executor::block_on(client.wait_for_service(&node));
+    let id = client
+        .send_request(ListParametersRequest {
+            prefixes: vec![],
+            depth: 0,
+        })
+        .unwrap();
+    let r = futures::executor::block_on(client.async_receive_response(id)).unwrap();
+    r.result.names
+}
+
+fn have_cyclone() -> bool {
+    if !have_tool("python3", "python3") {
+        return false;
+    }
+    let ok = Command::new("python3")
+        .args(["-c", "import cyclonedds"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+            panic!("pip package cyclonedds is required; the README test command installs it");
+        }
+        eprintln!("skipping: cyclonedds not installed");
+    }
+    ok
+}
+
+fn cyclone(domain: u16, args: &[&str]) -> Value {
+    let out = Command::new("python3")
+        .arg(root().join("tests/fixtures/cyclone_peer.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "cyclone peer {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_cyclone_dds_peer_reads_topics_and_calls_the_service() {
+    if !isolated() || !have_cyclone() {
+        return;
+    }
+    let dir = scratch("cyclone");
+    let config = dir.join("cyclone.yaml");
+    std::fs::write(
+        &config,
+        "signbot:\n  ros__parameters:\n    node:\n      service_mapping: cyclone\n",
+    )
+    .unwrap();
+    let node = Node::start(14, &[], Some(&config));
+    let js = cyclone(node.domain, &["joint_states"]);
+    let names: Vec<String> = serde_json::from_value(js["names"].clone()).unwrap();
+    assert_eq!(names, signbot::model::Model::signbot().dof_names());
+    assert_eq!(js["positions"], 58);
+    // A late joiner still gets the latched description.
+    let d = cyclone(node.domain, &["description"]);
+    assert_eq!(d["robot"], true);
+    assert!(d["start"].as_str().unwrap().starts_with("<?xml"));
+    assert_eq!(
+        d["length"].as_u64().unwrap() as usize,
+        signbot::model::SIGNBOT_URDF.len()
+    );
+    let r = cyclone(node.domain, &["perform", "yes"]);
+    assert_eq!(r["success"], true, "{r}");
+    assert!(r["score"].as_f64().unwrap() > 500.0, "{r}");
+    assert_eq!(r["signs"][0], "yes");
+}
+
+#[test]
+fn serving_with_record_writes_one_message_per_tick() {
+    if !isolated() {
+        return;
+    }
+    let dir = scratch("serve_bag").join("bag");
+    let out = Command::new(env!("CARGO_BIN_EXE_signbot"))
+        .args(["serve", "--fast", "--ticks", "720", "--record", s(&dir)])
+        .env("ROS_DOMAIN_ID", "15")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta = std::fs::read_to_string(dir.join("metadata.yaml")).unwrap();
+    assert!(meta.contains("name: /joint_states"), "{meta}");
+    // Per-topic counts come first; the file list repeats totals after them.
+    let per_topic: Vec<u64> = meta
+        .lines()
+        .filter(|l| l.starts_with("      message_count:"))
+        .map(|l| l.split(':').nth(1).unwrap().trim().parse().unwrap())
+        .take(5)
+        .collect();
+    // Four tick topics with 720 messages each, and the description once.
+    assert_eq!(per_topic, [720, 720, 720, 720, 1], "{meta}");
+}
