@@ -98,8 +98,7 @@ enum Command {
     },
     /// Perform signs offline (no ROS), as fast as the machine allows, optionally recording a bag.
     Perform {
-        /// Signs to perform, in order.
-        #[arg(required = true)]
+        /// Signs to perform, in order (default: the paper's five).
         signs: Vec<String>,
         /// Playback speed.
         #[arg(long, default_value_t = 1.0)]
@@ -478,6 +477,13 @@ fn run(cli: Cli) -> Result<()> {
                 bail!("--split must be a positive number of seconds");
             }
             let distro = distro_of(distro);
+            let signs = if signs.is_empty() {
+                ["above", "snow", "father", "mother", "yes"]
+                    .map(String::from)
+                    .to_vec()
+            } else {
+                signs
+            };
             let outcome = perform_offline(
                 &model,
                 &config,

@@ -308,3 +308,115 @@ fn serving_with_record_writes_one_message_per_tick() {
     // Four tick topics with 720 messages each, and the description once.
     assert_eq!(per_topic, [720, 720, 720, 720, 1], "{meta}");
 }
+
+#[test]
+fn the_perform_action_gives_feedback_results_and_can_be_canceled() {
+    use ros2_client::action::ActionClientQosPolicies;
+    use ros2_client::action_msgs::{CancelGoalResponseEnum, GoalStatusEnum};
+    use ros2_client::dds::{Context, ServiceMapping};
+    use ros2_client::{ActionTypeName, Name, NodeName, NodeOptions};
+    use signbot::interfaces::signbot::{PerformFeedback, PerformGoal, PerformResult};
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(16, &[], None);
+    let env = ros::DdsEnv {
+        domain_id: node.domain,
+        localhost_only: false,
+    };
+    let ctx = Context::from_domain_participant(ros::participant(&env).unwrap()).unwrap();
+    let mut me = ctx
+        .new_node(
+            NodeName::new("/", "action_test").unwrap(),
+            NodeOptions::new(),
+        )
+        .unwrap();
+    let spinner = me.spinner().unwrap();
+    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+    let sq = ros::service_qos();
+    let qos = ActionClientQosPolicies {
+        goal_service: sq.clone(),
+        result_service: sq.clone(),
+        cancel_service: sq.clone(),
+        feedback_subscription: sq.clone(),
+        status_subscription: ros::latched_qos(),
+    };
+    let client = me
+        .create_action_client::<PerformGoal, PerformResult, PerformFeedback>(
+            ServiceMapping::Enhanced,
+            &Name::new("/signbot", "perform").unwrap(),
+            &ActionTypeName::new("signbot_msgs", "Perform"),
+            qos,
+        )
+        .unwrap();
+    let wait = Duration::from_secs(30);
+    ros::with_timeout(client.goal_client().wait_for_service(&me), wait).expect("goal service");
+    ros::with_timeout(client.result_client().wait_for_service(&me), wait).expect("result service");
+    ros::with_timeout(client.cancel_client().wait_for_service(&me), wait).expect("cancel service");
+    let goal = |signs: &[&str]| PerformGoal {
+        signs: signs.iter().map(|s| s.to_string()).collect(),
+        speed: 1.0,
+    };
+
+    // A goal runs to completion with feedback.
+    let (id, accepted) = ros::with_timeout(client.async_send_goal(goal(&["yes"])), wait)
+        .unwrap()
+        .unwrap();
+    assert!(accepted.accepted);
+    use futures::StreamExt;
+    let fb = ros::with_timeout(Box::pin(client.feedback_stream(id)).next(), wait)
+        .flatten()
+        .unwrap()
+        .unwrap();
+    assert!(fb.progress >= 0.0 && fb.progress <= 1.0, "{fb:?}");
+    let (status, result) =
+        ros::with_timeout(client.async_request_result(id), Duration::from_secs(60))
+            .unwrap()
+            .unwrap();
+    assert_eq!(status, GoalStatusEnum::Succeeded, "{result:?}");
+    assert!(
+        result.success && result.scores.len() == 1 && result.scores[0].sign == "yes",
+        "{result:?}"
+    );
+
+    // A sentence is canceled partway: back to idle, the result says canceled.
+    let (id, accepted) =
+        ros::with_timeout(client.async_send_goal(goal(&["father", "mother"])), wait)
+            .unwrap()
+            .unwrap();
+    assert!(accepted.accepted);
+    // While it runs, another goal is rejected.
+    let (_, second) = ros::with_timeout(client.async_send_goal(goal(&["snow"])), wait)
+        .unwrap()
+        .unwrap();
+    assert!(!second.accepted, "one goal at a time");
+    let mut feedback = Box::pin(client.feedback_stream(id));
+    loop {
+        let f = ros::with_timeout(feedback.next(), wait)
+            .flatten()
+            .unwrap()
+            .unwrap();
+        if f.current_sign == "father" {
+            break;
+        }
+    }
+    let cancel = ros::with_timeout(
+        client.async_cancel_goal(id, ros2_client::builtin_interfaces::Time::ZERO),
+        wait,
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(cancel.return_code, CancelGoalResponseEnum::None);
+    let (status, result) =
+        ros::with_timeout(client.async_request_result(id), Duration::from_secs(60))
+            .unwrap()
+            .unwrap();
+    assert_eq!(status, GoalStatusEnum::Canceled, "{result:?}");
+    assert!(
+        !result.success && result.message.contains("stopped after"),
+        "{result:?}"
+    );
+    // The node is idle again and takes new work.
+    let r = node.perform(&["yes"], 2.0);
+    assert!(r.success, "{r:?}");
+}

@@ -73,8 +73,8 @@ impl Future for Delay {
     }
 }
 
-/// Runs `fut` until it finishes or `after` passes.
-fn with_timeout<T>(fut: impl Future<Output = T>, after: Duration) -> Option<T> {
+/// Runs `fut` on this thread until it finishes or `after` passes (`None`).
+pub fn with_timeout<T>(fut: impl Future<Output = T>, after: Duration) -> Option<T> {
     futures::executor::block_on(async {
         futures::select! {
             v = Box::pin(fut).fuse() => Some(v),

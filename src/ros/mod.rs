@@ -23,7 +23,7 @@ mod client;
 mod clock;
 mod env;
 
-pub use client::{call_list, call_perform, echo_joint_states, ClientOptions};
+pub use client::{call_list, call_perform, echo_joint_states, with_timeout, ClientOptions};
 pub use clock::{Clock, SystemClock};
 pub use env::{participant, DdsEnv};
 
