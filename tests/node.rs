@@ -420,3 +420,33 @@ fn the_perform_action_gives_feedback_results_and_can_be_canceled() {
     let r = node.perform(&["yes"], 2.0);
     assert!(r.success, "{r:?}");
 }
+
+#[test]
+fn node_and_client_in_one_process() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    if !isolated() {
+        return;
+    }
+    let model = signbot::model::Model::signbot();
+    let config = signbot::config::Config::default();
+    let shutdown = Arc::new(AtomicBool::new(false));
+    let flag = shutdown.clone();
+    let server = std::thread::spawn(move || {
+        let opts = ros::ServeOptions {
+            domain_id: Some(17),
+            ..Default::default()
+        };
+        ros::serve(&model, &config, &opts, &ros::SystemClock::default(), flag)
+    });
+    let client = ClientOptions {
+        domain_id: Some(17),
+        discovery_timeout: Duration::from_secs(20),
+        timeout: Duration::from_secs(60),
+        ..ClientOptions::default()
+    };
+    let r = ros::call_perform(&client, &["yes".to_string()], 2.0).unwrap();
+    assert!(r.success && r.scores[0].steps > 200, "{r:?}");
+    shutdown.store(true, Ordering::Relaxed);
+    server.join().unwrap().unwrap();
+}
