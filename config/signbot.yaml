@@ -38,6 +38,7 @@ signbot:
       max_signs: 64                # signs per request
       max_speed: 3.0               # largest playback speed
       fault_margin: 0.5            # a target this far (rad) outside a joint's limits is a fault
+      use_policies: true           # play a sign through <signs_dir>/<sign>/policy.onnx when it has one
     # The ROS 2 node.
     node:
       joint_state_rate: 60.0       # /joint_states (Hz); bags record every tick
@@ -46,3 +47,32 @@ signbot:
       feedback_rate: 10.0          # ~/perform action feedback (Hz)
       publish_tf: false            # true: publish /tf for every link (else run robot_state_publisher)
       service_mapping: enhanced    # enhanced (rmw_fastrtps, ROS default) or cyclone (rmw_cyclonedds_cpp)
+    # Learning a sign (`signbot train`); not node parameters, kept here so policies learn on
+    # the physics and reward above. PPO names and meanings are stable-baselines3's.
+    train:
+      total_timesteps: 2000000     # environment samples at most (warm-up rollout + whole updates)
+      n_envs: 2                    # worker threads, one environment each
+      seed: 0
+      eval_every: 5                # score the deterministic policy (2000 physics steps) every N updates; the best is kept
+      env:
+        policy_hz: 30.0            # actions per second; each is held for 240/30 = 8 physics steps
+        action_mode: residual      # residual: PD target = reference + action_scale × action; absolute: the paper's
+        action_scale: 0.05         # rad per unit action (residual mode)
+        episode_steps: 2000        # physics steps per training episode
+        termination_reward: 0.3    # a per-step reward below this ends the episode early
+      ppo:
+        learning_rate: 0.0001
+        n_steps: 2048              # per environment per rollout
+        batch_size: 512
+        n_epochs: 5
+        gamma: 0.95
+        gae_lambda: 0.95
+        clip_range: 0.2
+        ent_coef: 0.0
+        vf_coef: 0.5
+        max_grad_norm: 0.5
+        target_kl: 0.02            # stop an update's epochs past 1.5 × this
+        net_arch: {pi: [128, 128], vf: [128, 128]}
+        log_std_init: -1.0
+        ortho_init: true
+        action_head_gain: 0.0      # 0: the untrained policy is exactly ideal retargeting (SB3 uses 0.01)

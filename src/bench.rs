@@ -1,13 +1,18 @@
 //! Speed measurements behind `signbot bench`.
 //!
-//! Physics rate: the whole body tracking a clip under PD (targets set every step, as the
-//! retargeting controller does), single-threaded, timed with the wall clock over many steps
-//! after a warm-up. Reward and bookkeeping are not included.
+//! - Physics rate: the whole body tracking a clip under PD (targets set every step, as the
+//!   retargeting controller does), single-threaded, timed with the wall clock over many steps
+//!   after a warm-up. Reward and bookkeeping are not included.
+//! - Training: environment samples per second of PPO (rollouts on every worker, updates).
+//! - Inference: tract's latency for one observation (batch 1).
+//! - Closed loop: the performer playing signs with nothing to wait for (the node's fast mode).
 
-use crate::imitation::{Command, Controller, Retarget};
+use crate::imitation::{Command, Controller, Retarget, RewardConfig};
 use crate::model::Model;
 use crate::motion::Clip;
+use crate::perform::{PerformConfig, Performer, Request};
 use crate::sim::{Sim, SimConfig, SimError};
+use crate::train::TrainConfig;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -74,5 +79,145 @@ pub fn physics(
         physics_hz: config.physics_hz,
         real_time_factor: rate / config.physics_hz,
         clip: clip.name.clone(),
+    })
+}
+
+/// Result of the training benchmark.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrainingBench {
+    /// Environment samples per second of wall time (rollouts and updates, no evaluations).
+    pub samples_per_s: f64,
+    /// Samples timed.
+    pub samples: u64,
+    /// Worker threads.
+    pub n_envs: usize,
+    /// Policy and value hidden layers.
+    pub net_arch: String,
+}
+
+/// Times PPO on `clip` for `updates` updates of the configured size.
+pub fn training(
+    model: &Model,
+    sim: &SimConfig,
+    reward: &RewardConfig,
+    clip: &Clip,
+    config: &TrainConfig,
+    updates: usize,
+) -> Result<TrainingBench, String> {
+    let per_update = (config.ppo.n_steps * config.n_envs) as u64;
+    let cfg = TrainConfig {
+        // The warm-up rollout plus `updates` updates, no evaluation but the last.
+        total_timesteps: per_update * (updates as u64 + 1),
+        eval_every: usize::MAX,
+        ..config.clone()
+    };
+    let t = crate::train::train(model, sim, reward, clip, &cfg, |_| {})?;
+    // The curve's clock stops before the final evaluation.
+    let last = t.curve.last().ok_or("no updates ran")?;
+    Ok(TrainingBench {
+        samples_per_s: last.timesteps as f64 / last.seconds,
+        samples: last.timesteps,
+        n_envs: cfg.n_envs,
+        net_arch: format!("pi {:?}, vf {:?}", cfg.ppo.net_arch.pi, cfg.ppo.net_arch.vf),
+    })
+}
+
+/// Result of the inference benchmark.
+#[derive(Clone, Debug, Serialize)]
+pub struct InferenceBench {
+    /// The ONNX file timed, or a note that a fresh untrained export was used.
+    pub model: String,
+    /// Median latency of one batch-1 run in tract (µs).
+    pub tract_median_us: f64,
+    /// 99th percentile (µs).
+    pub tract_p99_us: f64,
+    /// Runs timed.
+    pub runs: usize,
+}
+
+/// Times tract on the ONNX `bytes` (batch 1, `inputs` values) over `runs` runs after a warm-up.
+pub fn inference(
+    bytes: &[u8],
+    inputs: usize,
+    runs: usize,
+    name: &str,
+) -> Result<InferenceBench, String> {
+    use tract_onnx::prelude::*;
+    let e = |e: TractError| format!("{e:#}");
+    let plan = tract_onnx::onnx()
+        .model_for_read(&mut std::io::Cursor::new(bytes))
+        .and_then(|m| m.with_input_fact(0, f32::fact([1, inputs]).into()))
+        .and_then(|m| m.into_optimized())
+        .and_then(|m| m.into_runnable())
+        .map_err(e)?;
+    let x: Vec<f32> = (0..inputs)
+        .map(|i| ((i * 7919) % 100) as f32 * 0.01)
+        .collect();
+    let input: TValue = Tensor::from_shape(&[1, inputs], &x).map_err(e)?.into();
+    let mut times = Vec::with_capacity(runs);
+    for k in 0..runs + runs / 10 + 1 {
+        let start = Instant::now();
+        let out = plan.run(tvec!(input.clone())).map_err(e)?;
+        std::hint::black_box(out);
+        if k > runs / 10 {
+            times.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    times.sort_by(|a, b| a.total_cmp(b));
+    Ok(InferenceBench {
+        model: name.into(),
+        tract_median_us: times[times.len() / 2],
+        tract_p99_us: times[(times.len() * 99 / 100).min(times.len() - 1)],
+        runs: times.len(),
+    })
+}
+
+/// Result of the closed-loop benchmark.
+#[derive(Clone, Debug, Serialize)]
+pub struct LoopBench {
+    /// Signs performed.
+    pub signs: Vec<String>,
+    /// Of those, how many played through a policy.
+    pub by_policy: usize,
+    /// Control ticks.
+    pub ticks: u64,
+    /// Simulated seconds per wall second (fast mode: as fast as it goes).
+    pub real_time_factor: f64,
+    /// Mean wall time per tick (µs).
+    pub tick_us: f64,
+}
+
+/// Performs `signs` in one request as fast as possible and times the loop.
+pub fn closed_loop(
+    model: &Model,
+    sim: &SimConfig,
+    reward: &RewardConfig,
+    perform: &PerformConfig,
+    signs: &[String],
+) -> Result<LoopBench, String> {
+    let mut p = Performer::new(model, sim, reward, perform).map_err(|e| e.to_string())?;
+    let req = Request {
+        signs: signs.to_vec(),
+        speed: 1.0,
+    };
+    p.request(&req).map_err(|e| e.to_string())?;
+    let start = Instant::now();
+    let ticks = p.run_to_idle(10_000_000).map_err(|e| e.to_string())?;
+    let wall = start.elapsed().as_secs_f64();
+    let outcome = p
+        .take_finished()
+        .pop()
+        .ok_or("the performance did not finish")?;
+    let n = ticks.len() as u64;
+    Ok(LoopBench {
+        signs: signs.to_vec(),
+        by_policy: outcome
+            .signs
+            .iter()
+            .filter(|s| s.controller == "policy")
+            .count(),
+        ticks: n,
+        real_time_factor: n as f64 * p.dt() / wall,
+        tick_us: wall * 1e6 / n as f64,
     })
 }

@@ -15,6 +15,7 @@ use crate::imitation::RewardConfig;
 use crate::perform::PerformConfig;
 use crate::ros::NodeConfig;
 use crate::sim::SimConfig;
+use crate::train::TrainConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -62,6 +63,9 @@ pub struct Config {
     pub perform: PerformConfig,
     /// The ROS 2 node.
     pub node: NodeConfig,
+    /// Learning (`signbot train`); not a node parameter. Kept in the same file so a policy is
+    /// trained on exactly the physics and reward the node runs.
+    pub train: TrainConfig,
 }
 
 #[derive(Deserialize)]
@@ -101,6 +105,9 @@ impl Config {
         c.reward.validate().map_err(invalid)?;
         c.perform.validate().map_err(invalid)?;
         c.node.validate().map_err(invalid)?;
+        c.train
+            .validate()
+            .map_err(|e| invalid(format!("train.{e}")))?;
         Ok(c)
     }
 

@@ -10,10 +10,13 @@ use signbot::model::Model;
 use signbot::motion::sign::Sign;
 use signbot::motion::{self, deepmimic, frankmocap, Clip};
 use signbot::perform::{Outcome, Performer, Request};
+use signbot::policy::{self, Policy};
 use signbot::record::{Distro, Recorder, TopicNames};
 use signbot::render::Renderer;
 use signbot::ros::{self, ClientOptions, ServeOptions, SystemClock};
 use signbot::sim::{Engine, Sim};
+use signbot::train::sign::{learn_sign, SignPolicy, SignSource};
+use signbot::train::TrainConfig;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -52,10 +55,11 @@ enum Command {
         /// Motion: a signbot clip or a DeepMimic file (default: the built-in wave).
         #[arg(long, conflicts_with = "sign")]
         motion: Option<PathBuf>,
-        /// A sign by name, from --signs (default: policies/) or the built-in set.
-        #[arg(long)]
-        sign: Option<String>,
-        /// Folder of signs, one sub-folder per sign holding sign.toml.
+        /// Sign(s) by name, from --signs (default: policies/) or the built-in set; several
+        /// (comma-separated) only with --seeds.
+        #[arg(long, value_delimiter = ',')]
+        sign: Vec<String>,
+        /// Folder of signs, one sub-folder per sign holding sign.toml (and policy.yaml).
         #[arg(long, default_value = "policies")]
         signs: PathBuf,
         /// Controller that produces the PD targets.
@@ -64,9 +68,40 @@ enum Command {
         /// Physics steps to score (the paper: 2000 at 240 Hz).
         #[arg(long, default_value_t = 2000)]
         steps: usize,
+        /// With `--controller policy`: train a fresh policy for each of seeds 0..N (config
+        /// `train`) and print the paper's table, mean ± std beside retargeting.
+        #[arg(long)]
+        seeds: Option<u64>,
+        /// With --seeds: environment samples per run (overrides `train.total_timesteps`).
+        #[arg(long)]
+        timesteps: Option<u64>,
+        /// With --seeds: also write table.md and table.json into this folder.
+        #[arg(long)]
+        out_dir: Option<PathBuf>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Learn a sign with PPO and write its policy (policy.onnx + policy.yaml) beside it.
+    Train {
+        /// The sign, from --signs or the built-in set.
+        #[arg(long)]
+        sign: String,
+        /// Folder of signs.
+        #[arg(long, default_value = "policies")]
+        signs: PathBuf,
+        /// Seed (overrides `train.seed`).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Environment samples (overrides `train.total_timesteps`).
+        #[arg(long)]
+        timesteps: Option<u64>,
+        /// Folder to write into (default: <signs>/<sign>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Work with sign files.
     Sign {
@@ -154,7 +189,7 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         count: usize,
     },
-    /// Measure physics speed.
+    /// Measure speed: physics, PPO training, policy inference (tract) and the closed loop.
     Bench {
         /// Physics steps to time.
         #[arg(long, default_value_t = 5000)]
@@ -162,6 +197,19 @@ enum Command {
         /// Motion to track (default: the built-in wave).
         #[arg(long)]
         motion: Option<PathBuf>,
+        /// ONNX policy whose inference to time (default: <signs>/yes/policy.onnx, else a
+        /// fresh untrained export of the configured network).
+        #[arg(long)]
+        policy: Option<PathBuf>,
+        /// PPO updates to time (0: skip the training benchmark).
+        #[arg(long, default_value_t = 3)]
+        updates: usize,
+        /// Folder of signs (for the closed loop and the default policy).
+        #[arg(long, default_value = "policies")]
+        signs: PathBuf,
+        /// Only the physics rate.
+        #[arg(long)]
+        physics_only: bool,
         /// Print one JSON object instead of text.
         #[arg(long)]
         json: bool,
@@ -282,6 +330,8 @@ enum EngineArg {
 enum ControllerKind {
     /// PD targets are the reference pose: the paper's "ideal retargeting".
     Retarget,
+    /// The sign's trained policy (`<signs>/<sign>/policy.yaml` and `policy.onnx`).
+    Policy,
 }
 
 fn main() {
@@ -388,14 +438,64 @@ fn run(cli: Cli) -> Result<()> {
             signs,
             controller,
             steps,
+            seeds,
+            timesteps,
+            out_dir,
             json,
         } => {
-            let clip = match sign {
-                Some(name) => sign_clip(&model, &signs, &name)?,
+            if let Some(n) = seeds {
+                if !matches!(controller, ControllerKind::Policy) {
+                    bail!("--seeds trains policies: use it with --controller policy");
+                }
+                if sign.is_empty() {
+                    bail!("--seeds needs --sign NAME[,NAME...]");
+                }
+                if n == 0 {
+                    bail!("--seeds must be at least 1");
+                }
+                let mut cfg = config.clone();
+                if let Some(t) = timesteps {
+                    cfg.train.total_timesteps = t;
+                }
+                let table = seeds_table(&model, &cfg, &signs, &sign, n)?;
+                let markdown = table.markdown();
+                if let Some(dir) = out_dir {
+                    std::fs::create_dir_all(&dir)
+                        .with_context(|| format!("creating {}", dir.display()))?;
+                    std::fs::write(dir.join("table.md"), &markdown)?;
+                    std::fs::write(
+                        dir.join("table.json"),
+                        serde_json::to_string_pretty(&table)?,
+                    )?;
+                }
+                if json {
+                    println!("{}", serde_json::to_string(&table)?);
+                } else {
+                    print!("{markdown}");
+                }
+                return Ok(());
+            }
+            if sign.len() > 1 {
+                bail!("evaluate one sign at a time (several only with --seeds)");
+            }
+            let sign = sign.into_iter().next();
+            let clip = match &sign {
+                Some(name) => sign_clip(&model, &signs, name)?,
                 None => load_motion(&model, motion.as_deref())?,
             };
             let mut ctl: Box<dyn Controller> = match controller {
                 ControllerKind::Retarget => Box::new(Retarget),
+                ControllerKind::Policy => {
+                    let Some(name) = &sign else {
+                        bail!("--controller policy needs --sign NAME (policies belong to signs)");
+                    };
+                    let policy = load_policy(&model, &config, &signs, name)?;
+                    Box::new(
+                        policy
+                            .controller(&model, config.sim.physics_hz, 0.0)
+                            .map_err(anyhow::Error::msg)?,
+                    )
+                }
             };
             let mut sim = Sim::new(&model, &config.sim)?;
             let reward = Reward::new(&model, &config.reward)?;
@@ -405,6 +505,47 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{}", serde_json::to_string(&eval)?);
             } else {
                 print_evaluation(&eval);
+            }
+        }
+        Command::Train {
+            sign,
+            signs,
+            seed,
+            timesteps,
+            out,
+            quiet,
+        } => {
+            let mut cfg = config.train.clone();
+            if let Some(s) = seed {
+                cfg.seed = s;
+            }
+            if let Some(t) = timesteps {
+                cfg.total_timesteps = t;
+            }
+            let (text, origin) = signbot::motion::library::source(&signs, &sign)?;
+            let clip = sign_clip(&model, &signs, &sign)?;
+            let out = out.unwrap_or_else(|| signs.join(&sign));
+            eprintln!(
+                "training `{sign}` ({origin}) for {} samples on {} worker(s), seed {}",
+                cfg.total_timesteps, cfg.n_envs, cfg.seed
+            );
+            let learned = learn_with_progress(&model, &config, &cfg, &sign, &text, &clip, quiet)?;
+            let files = learned
+                .save(&out, &text)
+                .map_err(anyhow::Error::msg)
+                .context("saving the policy")?;
+            let r = &learned.contract.results;
+            println!(
+                "{sign}: policy {:.1}, retargeting {:.1} ({:+.1}); untrained {:.1}; {} samples in {:.0} s",
+                r.score,
+                r.retarget_score,
+                r.score - r.retarget_score,
+                r.initial_score,
+                r.samples,
+                r.wall_s
+            );
+            for f in files {
+                println!("  wrote {}", f.display());
             }
         }
         Command::Sign { action } => match action {
@@ -584,6 +725,10 @@ fn run(cli: Cli) -> Result<()> {
         Command::Bench {
             steps,
             motion,
+            policy,
+            updates,
+            signs,
+            physics_only,
             json,
         } => {
             if steps == 0 {
@@ -591,14 +736,93 @@ fn run(cli: Cli) -> Result<()> {
             }
             let clip = load_motion(&model, motion.as_deref())?;
             let b = signbot::bench::physics(&model, &config.sim, &clip, steps)?;
-            if json {
-                println!("{}", serde_json::to_string(&b)?);
-            } else {
+            let mut out = serde_json::to_value(&b)?;
+            if !json {
                 println!(
                     "physics ({}): {:.0} steps/s ({:.1} µs/step, {:.1}× real time at {} Hz), {} DoF, {} bodies, {} substep(s), {} steps of `{}`",
                     b.engine, b.physics_steps_per_s, b.step_us, b.real_time_factor, b.physics_hz,
                     b.dofs, b.bodies, b.substeps, b.steps, b.clip
                 );
+            }
+            if !physics_only {
+                if updates > 0 {
+                    let yes = sign_clip(&model, &signs, "yes")?;
+                    let t = signbot::bench::training(
+                        &model,
+                        &config.sim,
+                        &config.reward,
+                        &yes,
+                        &config.train,
+                        updates,
+                    )
+                    .map_err(anyhow::Error::msg)?;
+                    if !json {
+                        println!(
+                            "training: {:.0} samples/s ({} samples, {} worker(s), {})",
+                            t.samples_per_s, t.samples, t.n_envs, t.net_arch
+                        );
+                    }
+                    out["training"] = serde_json::to_value(&t)?;
+                }
+                let file = policy.unwrap_or_else(|| signs.join("yes").join(policy::ONNX_FILE));
+                let (bytes, name) = if file.is_file() {
+                    (
+                        std::fs::read(&file)
+                            .with_context(|| format!("reading {}", file.display()))?,
+                        file.display().to_string(),
+                    )
+                } else {
+                    let n = model.ndofs();
+                    let mut rng = signbot::train::rng::Rng::new(0);
+                    let agent = signbot::train::ppo::Agent::new(
+                        signbot::imitation::env::obs_size(n),
+                        n,
+                        &config.train.ppo,
+                        &mut rng,
+                    );
+                    (
+                        signbot::train::export::onnx_bytes(&agent, "bench"),
+                        "untrained export of the configured network".to_string(),
+                    )
+                };
+                let i = signbot::bench::inference(
+                    &bytes,
+                    signbot::imitation::env::obs_size(model.ndofs()),
+                    2000,
+                    &name,
+                )
+                .map_err(anyhow::Error::msg)?;
+                if !json {
+                    println!(
+                        "inference (tract, batch 1): median {:.1} µs, p99 {:.1} µs over {} runs of {}",
+                        i.tract_median_us, i.tract_p99_us, i.runs, i.model
+                    );
+                }
+                out["inference"] = serde_json::to_value(&i)?;
+                let five: Vec<String> = signbot::motion::library::BUILTIN
+                    .iter()
+                    .map(|(n, _)| n.to_string())
+                    .collect();
+                let mut perform = config.perform.clone();
+                perform.signs_dir = signs.clone();
+                let l = signbot::bench::closed_loop(
+                    &model,
+                    &config.sim,
+                    &config.reward,
+                    &perform,
+                    &five,
+                )
+                .map_err(anyhow::Error::msg)?;
+                if !json {
+                    println!(
+                        "closed loop (fast mode): {:.1}× real time ({:.1} µs/tick, {} ticks, {} of {} signs by policy)",
+                        l.real_time_factor, l.tick_us, l.ticks, l.by_policy, l.signs.len()
+                    );
+                }
+                out["closed_loop"] = serde_json::to_value(&l)?;
+            }
+            if json {
+                println!("{out}");
             }
         }
     }
@@ -629,6 +853,7 @@ fn perform_offline(
     epoch_ns: Option<u64>,
 ) -> Result<Outcome> {
     let mut p = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
+    p.set_measure_latency(record.is_some());
     let dt = p.dt();
     let epoch = epoch_ns.unwrap_or_else(|| {
         std::time::SystemTime::now()
@@ -686,6 +911,183 @@ fn perform_offline(
     p.take_finished()
         .pop()
         .ok_or_else(|| anyhow::anyhow!("the performance did not finish within 600 s"))
+}
+
+fn load_policy(model: &Model, config: &Config, signs: &Path, name: &str) -> Result<Arc<Policy>> {
+    let (text, _) = signbot::motion::library::source(signs, name)?;
+    let dir = signs.join(name);
+    if !policy::exists(&dir) {
+        bail!(
+            "sign `{name}` has no policy: {} does not exist (train one with `signbot train --sign {name}`)",
+            dir.join(policy::CONTRACT_FILE).display()
+        );
+    }
+    Ok(Arc::new(Policy::load(
+        &dir,
+        model,
+        config.sim.physics_hz,
+        &text,
+    )?))
+}
+
+/// Trains with a progress bar (updates, samples, last evaluation).
+fn learn_with_progress(
+    model: &Model,
+    config: &Config,
+    cfg: &TrainConfig,
+    name: &str,
+    text: &str,
+    clip: &Clip,
+    quiet: bool,
+) -> Result<SignPolicy> {
+    let per_update = (cfg.ppo.n_steps * cfg.n_envs) as u64;
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(cfg.total_timesteps)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{elapsed_precise}] {bar:30} {pos}/{len} samples, eta {eta} {msg}",
+        )
+        .expect("valid template"),
+    );
+    bar.set_prefix(name.to_string());
+    let mut last_eval = String::new();
+    let source = SignSource { name, text, clip };
+    let learned = learn_sign(model, &config.sim, &config.reward, cfg, &source, |p| {
+        if let Some(s) = p.eval_score {
+            last_eval = format!(" eval {s:.1}");
+        }
+        bar.set_position(p.timesteps.min(cfg.total_timesteps.max(per_update)));
+        bar.set_message(format!(
+            "reward {:.4} std {:.3}{last_eval}",
+            p.mean_reward, p.std
+        ));
+    })
+    .map_err(anyhow::Error::msg)
+    .with_context(|| format!("training `{name}`"))?;
+    bar.finish_and_clear();
+    Ok(learned)
+}
+
+/// The paper's final table (Table 3): ideal retargeting and learned policies, out of 2000.
+const PAPER: [(&str, f64, f64, f64); 5] = [
+    ("above", 1976.0, 1838.0, 13.0),
+    ("snow", 1961.0, 1840.0, 9.0),
+    ("father", 1954.0, 1568.0, 41.0),
+    ("mother", 1961.0, 1685.0, 16.0),
+    ("yes", 1967.0, 1780.0, 16.0),
+];
+
+#[derive(serde::Serialize)]
+struct SeedRow {
+    sign: String,
+    retarget: f64,
+    scores: Vec<f64>,
+    mean: f64,
+    std: f64,
+    samples: u64,
+    wall_s: Vec<f64>,
+    paper_retarget: Option<f64>,
+    paper_policy_mean: Option<f64>,
+    paper_policy_std: Option<f64>,
+}
+
+#[derive(serde::Serialize)]
+struct SeedTable {
+    steps: usize,
+    seeds: u64,
+    rows: Vec<SeedRow>,
+}
+
+impl SeedTable {
+    fn markdown(&self) -> String {
+        let mut s = format!(
+            "| sign | retargeting | policy (mean ± std, {} seed(s)) | policy / retargeting | paper: retargeting | paper: policy | paper: ratio |\n|---|---:|---:|---:|---:|---:|---:|\n",
+            self.seeds
+        );
+        for r in &self.rows {
+            let paper = match (r.paper_retarget, r.paper_policy_mean, r.paper_policy_std) {
+                (Some(a), Some(m), Some(d)) => {
+                    format!("{a:.0} | {m:.0} ± {d:.0} | {:.3}", m / a)
+                }
+                _ => "– | – | –".into(),
+            };
+            s.push_str(&format!(
+                "| {} | {:.1} | {:.1} ± {:.1} | {:.4} | {paper} |\n",
+                r.sign,
+                r.retarget,
+                r.mean,
+                r.std,
+                r.mean / r.retarget
+            ));
+        }
+        s
+    }
+}
+
+fn seeds_table(
+    model: &Model,
+    config: &Config,
+    signs: &Path,
+    names: &[String],
+    seeds: u64,
+) -> Result<SeedTable> {
+    let mut rows = Vec::new();
+    for name in names {
+        let (text, _) = signbot::motion::library::source(signs, name)?;
+        let clip = sign_clip(model, signs, name)?;
+        let (mut scores, mut walls, mut retarget, mut samples) = (Vec::new(), Vec::new(), 0.0, 0);
+        for seed in 0..seeds {
+            let mut cfg = config.train.clone();
+            cfg.seed = seed;
+            let learned = learn_with_progress(
+                model,
+                config,
+                &cfg,
+                &format!("{name} seed {seed}"),
+                &text,
+                &clip,
+                false,
+            )?;
+            let r = &learned.contract.results;
+            eprintln!(
+                "{name} seed {seed}: policy {:.1}, retargeting {:.1}",
+                r.score, r.retarget_score
+            );
+            scores.push(r.score);
+            walls.push(r.wall_s);
+            retarget = r.retarget_score;
+            samples = r.samples;
+        }
+        let mean = scores.iter().sum::<f64>() / scores.len() as f64;
+        // Sample standard deviation over seeds (0 for one seed).
+        let std = if scores.len() > 1 {
+            (scores.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (scores.len() - 1) as f64)
+                .sqrt()
+        } else {
+            0.0
+        };
+        let paper = PAPER.iter().find(|p| p.0 == name);
+        rows.push(SeedRow {
+            sign: name.clone(),
+            retarget,
+            scores,
+            mean,
+            std,
+            samples,
+            wall_s: walls,
+            paper_retarget: paper.map(|p| p.1),
+            paper_policy_mean: paper.map(|p| p.2),
+            paper_policy_std: paper.map(|p| p.3),
+        });
+    }
+    Ok(SeedTable {
+        steps: signbot::train::EVAL_STEPS,
+        seeds,
+        rows,
+    })
 }
 
 fn distro_of(d: DistroArg) -> Distro {

@@ -212,9 +212,32 @@ fn bad_motion_files_fail_cleanly() {
 
 #[test]
 fn bench_reports_the_physics_rate() {
-    let out = signbot_ok(&["bench", "--steps", "200", "--json"]);
+    let out = signbot_ok(&["bench", "--steps", "200", "--updates", "1", "--json"]);
     let b: Value = serde_json::from_str(&out).unwrap();
     assert!(b["physics_steps_per_s"].as_f64().unwrap() > 0.0);
     assert_eq!(b["dofs"], 58);
     assert_eq!(b["steps"], 200);
+    assert!(
+        b["training"]["samples_per_s"].as_f64().unwrap() > 0.0,
+        "{b}"
+    );
+    assert!(
+        b["inference"]["tract_median_us"].as_f64().unwrap() > 0.0,
+        "{b}"
+    );
+    let l = &b["closed_loop"];
+    assert_eq!(l["signs"].as_array().unwrap().len(), 5);
+    assert!(l["real_time_factor"].as_f64().unwrap() > 0.0, "{b}");
+    // Every shipped policy plays its sign.
+    let shipped = ["above", "snow", "father", "mother", "yes"]
+        .iter()
+        .filter(|n| {
+            root()
+                .join("policies")
+                .join(n)
+                .join("policy.yaml")
+                .is_file()
+        })
+        .count();
+    assert_eq!(l["by_policy"].as_u64().unwrap() as usize, shipped, "{b}");
 }

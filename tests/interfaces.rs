@@ -79,6 +79,7 @@ fn rust_types_serialise_as_the_interface_files_define() {
     let dir = scratch("cdr");
     let score = SignScore {
         sign: "father".into(),
+        controller: "policy".into(),
         score: 598.75,
         steps: 600,
         mean_reward: 0.998,
@@ -102,7 +103,7 @@ fn rust_types_serialise_as_the_interface_files_define() {
                 scores: vec![score.clone()],
             }),
             json!({"success": true, "message": "performed father", "score": 598.75, "duration": 3.25,
-                   "scores": [{"sign": "father", "score": 598.75, "steps": 600, "mean_reward": 0.998}]}),
+                   "scores": [{"sign": "father", "controller": "policy", "score": 598.75, "steps": 600, "mean_reward": 0.998}]}),
         ),
         (
             "signbot_msgs/srv/ListSigns_Response",
@@ -135,7 +136,7 @@ fn rust_types_serialise_as_the_interface_files_define() {
                 duration: 1.0,
             }),
             json!({"success": false, "message": "stopped", "duration": 1.0,
-                   "scores": [{"sign": "father", "score": 598.75, "steps": 600, "mean_reward": 0.998}]}),
+                   "scores": [{"sign": "father", "controller": "policy", "score": 598.75, "steps": 600, "mean_reward": 0.998}]}),
         ),
         (
             "signbot_msgs/action/Perform_Feedback",

@@ -6,6 +6,7 @@
 //! physics and scores the new state against the reference at the new time. The score is the
 //! sum of per-step rewards; with the paper's 2000 steps the best possible score is 2000.
 
+pub mod env;
 pub mod reward;
 
 pub use reward::{BodyState, Reward, RewardConfig, StepReward, Terms};

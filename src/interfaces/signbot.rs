@@ -9,6 +9,8 @@ use serde::{Deserialize, Serialize};
 pub struct SignScore {
     /// Sign name.
     pub sign: String,
+    /// `policy` or `retarget`.
+    pub controller: String,
     /// Sum of per-step rewards while it played.
     pub score: f64,
     /// Physics steps it took.
@@ -146,6 +148,7 @@ impl From<&crate::perform::SignScore> for SignScore {
     fn from(s: &crate::perform::SignScore) -> Self {
         SignScore {
             sign: s.sign.clone(),
+            controller: s.controller.clone(),
             score: s.score,
             steps: s.steps.min(u32::MAX as u64) as u32,
             mean_reward: s.mean_reward,

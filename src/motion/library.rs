@@ -46,17 +46,29 @@ pub fn valid_name(name: &str) -> bool {
 
 /// The sign called `name` and where it came from.
 pub fn find(dir: &Path, name: &str) -> Result<(Sign, String), LibraryError> {
+    let (text, origin) = source(dir, name)?;
+    Ok((Sign::from_toml(&text, &origin)?, origin))
+}
+
+/// The text of the sign file called `name` and where it came from: `<dir>/<name>/sign.toml`,
+/// else the built-in copy.
+pub fn source(dir: &Path, name: &str) -> Result<(String, String), LibraryError> {
     if !valid_name(name) {
         return Err(LibraryError::BadName(name.into()));
     }
     let path = dir.join(name).join("sign.toml");
     if path.is_file() {
-        let origin = path.display().to_string();
-        return Ok((Sign::load(&path)?, origin));
+        let text = std::fs::read_to_string(&path).map_err(|source| SignError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        return Ok((text, path.display().to_string()));
     }
     if let Some((_, text)) = BUILTIN.iter().find(|(n, _)| *n == name) {
-        let origin = format!("built-in policies/{name}/sign.toml");
-        return Ok((Sign::from_toml(text, &origin)?, origin));
+        return Ok((
+            text.to_string(),
+            format!("built-in policies/{name}/sign.toml"),
+        ));
     }
     Err(LibraryError::Unknown {
         name: name.into(),

@@ -12,18 +12,29 @@
 //! NaN or a target far outside the limits faults: the body holds its current pose, the request
 //! ends with an error, and the fault is reported in the tick records.
 //!
-//! Nothing here reads a clock: time is the tick count times the physics step, so a performance
-//! is a pure function of its requests and the tick at which each arrived.
+//! A sign with a trained policy (`<signs_dir>/<sign>/policy.yaml`, see [`crate::policy`]) is
+//! played by that policy, run at its own rate with its actions held in between, as in
+//! training; signs without one, and signs played at a speed other than 1 (a policy knows only
+//! the timing it was trained on), play through ideal retargeting. A policy that fails its
+//! contract check makes the request be refused, naming the file and field.
+//!
+//! Nothing here reads a clock for its logic: time is the tick count times the physics step, so
+//! a performance is a pure function of its requests and the tick at which each arrived. The
+//! only wall-clock reading is the optional measurement of policy inference latency.
 
+use crate::imitation::env::PolicyController;
 use crate::imitation::{BodyState, Command, Controller, Reference, Retarget, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::library::{self, LibraryError};
 use crate::motion::sign::{minimum_jerk, rest_pose};
 use crate::motion::{Clip, LoopMode};
+use crate::policy::{self, Policy};
 use crate::sim::{Sim, SimConfig, SimError};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
 
 /// Settings of the performer.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,6 +52,8 @@ pub struct PerformConfig {
     pub max_speed: f64,
     /// A controller target this far (rad) outside a joint's limits is a fault, not a clamp.
     pub fault_margin: f64,
+    /// Play signs through their trained policies where they have one (else retargeting).
+    pub use_policies: bool,
 }
 
 impl Default for PerformConfig {
@@ -52,6 +65,7 @@ impl Default for PerformConfig {
             max_signs: 64,
             max_speed: 3.0,
             fault_margin: 0.5,
+            use_policies: true,
         }
     }
 }
@@ -149,6 +163,8 @@ pub struct Request {
 pub struct SignScore {
     /// Sign name.
     pub sign: String,
+    /// What played it: `policy` or `retarget`.
+    pub controller: String,
     /// Sum of the per-step imitation rewards while the sign played (the paper's score).
     pub score: f64,
     /// Physics steps the sign took.
@@ -217,8 +233,10 @@ pub struct TickRecord {
     pub tracking_error: f64,
     /// Joints whose command was limited this tick (position, velocity or torque).
     pub saturated: usize,
-    /// Wall time the controller took, if measured by the caller (s); 0 in simulation.
+    /// Wall time of the latest policy inference (s), when measured (else 0).
     pub inference_latency: f64,
+    /// The sign's learned policy produced this tick's command.
+    pub policy: bool,
     /// Phase.
     pub phase: Phase,
     /// Request in progress.
@@ -265,7 +283,9 @@ impl ProgramRef<'_> {
                 }
                 None
             }
-            Segment::Sign { index, name, clip } => {
+            Segment::Sign {
+                index, name, clip, ..
+            } => {
                 let local = u * clip.duration();
                 clip.pose_into(local, q);
                 // One pass of the sign: past its last frame it holds, it does not loop.
@@ -302,6 +322,7 @@ enum Segment {
         index: usize,
         name: String,
         clip: Clip,
+        policy: Option<Arc<Policy>>,
     },
 }
 
@@ -332,6 +353,9 @@ impl Program {
     }
 }
 
+/// A sign of a request: (request id, index in the request).
+type SignKey = (u64, usize);
+
 /// The closed loop.
 pub struct Performer {
     config: PerformConfig,
@@ -348,6 +372,11 @@ pub struct Performer {
     last_command: Vec<f64>,
     finished: Vec<Outcome>,
     clips: HashMap<String, Clip>,
+    policies: HashMap<String, Option<Arc<Policy>>>,
+    /// The policy playing now: (request id, sign index) and its controller.
+    active: Option<(SignKey, PolicyController<Arc<Policy>>)>,
+    measure_latency: bool,
+    latency: f64,
     cmd: Command,
 }
 
@@ -381,6 +410,10 @@ impl Performer {
             last_command: idle,
             finished: Vec::new(),
             clips: HashMap::new(),
+            policies: HashMap::new(),
+            active: None,
+            measure_latency: false,
+            latency: 0.0,
             cmd: Command::zeros(model.ndofs()),
         })
     }
@@ -388,6 +421,12 @@ impl Performer {
     /// Replaces the controller (for example with a learned policy).
     pub fn set_controller(&mut self, controller: Box<dyn Controller + Send>) {
         self.controller = controller;
+    }
+
+    /// Measure the wall time of each policy inference (reported in the tick records). Off by
+    /// default so that records are a pure function of the requests.
+    pub fn set_measure_latency(&mut self, on: bool) {
+        self.measure_latency = on;
     }
 
     /// The model.
@@ -425,6 +464,49 @@ impl Performer {
         Ok(clip)
     }
 
+    /// The sign's policy, if it has one and policies are in use; an error if it has one that
+    /// does not load or does not fit.
+    fn policy(&mut self, name: &str) -> Result<Option<Arc<Policy>>, String> {
+        if !self.config.use_policies {
+            return Ok(None);
+        }
+        if let Some(p) = self.policies.get(name) {
+            return Ok(p.clone());
+        }
+        let dir = self.config.signs_dir.join(name);
+        let loaded = if policy::exists(&dir) {
+            let (text, _) =
+                library::source(&self.config.signs_dir, name).map_err(|e| e.to_string())?;
+            let p = Policy::load(&dir, &self.model, self.sim.config().physics_hz, &text)
+                .map_err(|e| e.to_string())?;
+            tracing::info!(
+                "sign `{name}` plays through its policy {}",
+                p.origin().display()
+            );
+            Some(Arc::new(p))
+        } else {
+            None
+        };
+        self.policies.insert(name.to_owned(), loaded.clone());
+        Ok(loaded)
+    }
+
+    /// Loads the policy of every sign available now; for each sign, whether it has one (or
+    /// why it does not load).
+    pub fn load_policies(&mut self) -> Vec<(String, Result<bool, String>)> {
+        self.list_signs()
+            .into_iter()
+            .map(|(name, _)| {
+                let r = self.policy(&name).map(|p| p.is_some());
+                if r.is_err() {
+                    // Not cached: a fixed file is picked up by the next request.
+                    self.policies.remove(&name);
+                }
+                (name, r)
+            })
+            .collect()
+    }
+
     /// Starts a request; refused (and nothing changes) if it is malformed or the performer is
     /// busy.
     pub fn request(&mut self, req: &Request) -> Result<u64, Rejection> {
@@ -452,12 +534,14 @@ impl Performer {
         }
         let mut clips = Vec::with_capacity(req.signs.len());
         for (i, name) in req.signs.iter().enumerate() {
-            let clip = self.clip(name).map_err(|e| Rejection::Sign {
+            let reject = |reason: String| Rejection::Sign {
                 index: i + 1,
                 name: name.clone(),
-                reason: e.to_string(),
-            })?;
-            clips.push(clip);
+                reason,
+            };
+            let clip = self.clip(name).map_err(|e| reject(e.to_string()))?;
+            let policy = self.policy(name).map_err(reject)?;
+            clips.push((clip, policy));
         }
         let now = self.sim.time();
         let id = self.next_id;
@@ -465,7 +549,7 @@ impl Performer {
         let mut segments = Vec::new();
         let mut t = now;
         let mut pose = self.sim.positions().to_vec();
-        for (i, (name, clip)) in req.signs.iter().zip(clips).enumerate() {
+        for (i, (name, (clip, policy))) in req.signs.iter().zip(clips).enumerate() {
             let start_pose = clip.pose(0.0);
             let d = self.blend_duration(&pose, &start_pose);
             segments.push(Timed {
@@ -484,6 +568,8 @@ impl Performer {
                     index: i,
                     name: name.clone(),
                     clip,
+                    // A policy knows only the timing it was trained on.
+                    policy: policy.filter(|_| req.speed == 1.0),
                 },
                 start: t,
                 duration: length,
@@ -605,14 +691,61 @@ impl Performer {
             held,
         };
         let playing = reference.sample(t_next, &mut ref_q, &mut ref_qd);
+        // The sign's policy, if one plays the segment at t_next.
+        let policy_here = self
+            .program
+            .as_ref()
+            .and_then(|p| match Self::segment_at(p, t_next) {
+                Some(Timed {
+                    segment:
+                        Segment::Sign {
+                            index,
+                            policy: Some(pol),
+                            ..
+                        },
+                    start,
+                    ..
+                }) => Some(((p.id, *index), *start, Arc::clone(pol))),
+                _ => None,
+            });
+        let by_policy = policy_here.is_some();
+        if !by_policy {
+            self.active = None;
+        }
         let mut fault = None;
         let mut cmd = std::mem::replace(&mut self.cmd, Command::zeros(0));
         if self.fault.is_none() {
-            if let Err(e) = self
-                .controller
-                .command(&self.sim, &reference, t_next, &mut cmd)
-            {
-                fault = Some(format!("controller `{}`: {e}", self.controller.name()));
+            let result = match policy_here {
+                Some((key, start, pol)) => {
+                    if self.active.as_ref().map(|a| a.0) != Some(key) {
+                        let physics_hz = self.sim.config().physics_hz;
+                        self.active = pol
+                            .controller(&self.model, physics_hz, start)
+                            .map(|c| (key, c))
+                            .map_err(|e| {
+                                fault = Some(format!("policy of `{}`: {e}", pol.contract().sign))
+                            })
+                            .ok();
+                    }
+                    match self.active.as_mut() {
+                        Some((_, c)) => {
+                            let timer = (self.measure_latency && c.acts_next()).then(Instant::now);
+                            let r = c.command(&self.sim, &reference, t_next, &mut cmd);
+                            if let Some(t0) = timer {
+                                self.latency = t0.elapsed().as_secs_f64();
+                            }
+                            r.map_err(|e| format!("policy of `{}`: {e}", pol.contract().sign))
+                        }
+                        None => Ok(()),
+                    }
+                }
+                None => self
+                    .controller
+                    .command(&self.sim, &reference, t_next, &mut cmd)
+                    .map_err(|e| format!("controller `{}`: {e}", self.controller.name())),
+            };
+            if let Err(e) = result {
+                fault = Some(e);
             }
             if fault.is_none() {
                 fault = self.check_command(&cmd);
@@ -689,6 +822,7 @@ impl Performer {
             if p.scores.len() <= *index {
                 p.scores.push(SignScore {
                     sign: name.clone(),
+                    controller: if by_policy { "policy" } else { "retarget" }.into(),
                     score: 0.0,
                     steps: 0,
                     mean_reward: 0.0,
@@ -755,7 +889,8 @@ impl Performer {
             reference: ref_q,
             tracking_error,
             saturated,
-            inference_latency: 0.0,
+            inference_latency: self.latency,
+            policy: by_policy,
             phase,
             request,
             sign,

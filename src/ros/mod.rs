@@ -197,7 +197,11 @@ fn parameters(
     started: Arc<AtomicBool>,
 ) -> NodeOptions {
     // Every config value, flattened to `section.key` as ros2 param shows nested YAML.
-    let value = serde_json::to_value(config).expect("configs serialise");
+    let mut value = serde_json::to_value(config).expect("configs serialise");
+    // Training settings do not affect playback.
+    if let Some(m) = value.as_object_mut() {
+        m.remove("train");
+    }
     let mut flat = Vec::new();
     flatten("", &value, &mut flat);
     let mut options = options;
@@ -453,6 +457,15 @@ pub fn serve(
     };
 
     let mut performer = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
+    performer.set_measure_latency(true);
+    // Load (and check) every policy now, not in the middle of the first request.
+    for (sign, loaded) in performer.load_policies() {
+        match loaded {
+            Ok(true) => tracing::info!("sign `{sign}`: learned policy"),
+            Ok(false) => tracing::info!("sign `{sign}`: retargeting (no policy)"),
+            Err(e) => tracing::error!("sign `{sign}`: requests will be refused: {e}"),
+        }
+    }
     let dt = performer.dt();
     let messages = TickMessages::new(model, dt);
     let epoch = clock.epoch_ns();

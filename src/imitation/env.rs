@@ -1,0 +1,625 @@
+//! The imitation environment a policy learns in: observe, act, get the paper's reward.
+//!
+//! **Observation** (`obs_size = 2 + 4·n` for `n` joints, all f32):
+//!
+//! | slice | content |
+//! |---|---|
+//! | `0..2` | `sin 2πφ, cos 2πφ`, φ = phase of the clip at the time the action ends (0..1) |
+//! | `2..2+n` | joint positions (rad) |
+//! | `2+n..2+2n` | joint velocities (rad/s) |
+//! | `2+2n..2+3n` | reference pose when the action ends |
+//! | `2+3n..2+4n` | reference pose one policy period later (look-ahead) |
+//!
+//! **Action** (`n` values, clipped to ±1): in `residual` mode (the default) the PD targets
+//! are the reference pose plus `action_scale` × action, so an all-zero action is ideal
+//! retargeting; in `absolute` mode (the paper's) the targets are the joint ranges' middles
+//! plus their half-widths × action. The action is held for `physics_hz / policy_hz` physics
+//! steps while the reference keeps moving under it; the step's reward is the mean of the
+//! per-physics-step rewards.
+//!
+//! **Episodes** start at a random phase in the reference's pose and velocity (reference-state
+//! initialisation), end early when the per-step reward falls below `termination_reward`
+//! (the body has lost the motion), and are cut at `episode_steps` physics steps (2000, as the
+//! paper's). A trained policy is scored by [`super::evaluate`] through a [`PolicyController`],
+//! exactly like retargeting: 2000 physics steps from phase 0, no early end.
+
+use super::{BodyState, Command, Controller, Reference, Reward};
+use crate::model::Model;
+use crate::motion::Clip;
+use crate::sim::{Sim, SimError};
+use serde::{Deserialize, Serialize};
+
+/// How actions become PD targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionMode {
+    /// Target = reference + scale × action.
+    Residual,
+    /// Target = joint-range middle + half-width × action.
+    Absolute,
+}
+
+/// Environment settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Actions per second (the physics rate must be a multiple).
+    pub policy_hz: f64,
+    /// Residual or absolute actions.
+    pub action_mode: ActionMode,
+    /// Radians per unit of action in residual mode.
+    pub action_scale: f64,
+    /// Physics steps per episode.
+    pub episode_steps: usize,
+    /// A per-step reward below this ends the episode.
+    pub termination_reward: f64,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            policy_hz: 30.0,
+            action_mode: ActionMode::Residual,
+            action_scale: 0.05,
+            episode_steps: 2000,
+            termination_reward: 0.3,
+        }
+    }
+}
+
+impl EnvConfig {
+    /// Physics steps per action.
+    pub fn repeat(&self, physics_hz: f64) -> Result<usize, String> {
+        let r = physics_hz / self.policy_hz;
+        if !(self.policy_hz > 0.0 && r >= 1.0 && (r - r.round()).abs() < 1e-9) {
+            return Err(format!(
+                "env.policy_hz {} must divide the physics rate {physics_hz}",
+                self.policy_hz
+            ));
+        }
+        Ok(r.round() as usize)
+    }
+
+    /// Checks the values; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.action_scale.is_finite() && self.action_scale > 0.0) {
+            return Err(format!(
+                "env.action_scale must be positive, got {}",
+                self.action_scale
+            ));
+        }
+        if self.episode_steps == 0 {
+            return Err("env.episode_steps must be at least 1".into());
+        }
+        if !(0.0..1.0).contains(&self.termination_reward) {
+            return Err(format!(
+                "env.termination_reward must be in [0, 1), got {}",
+                self.termination_reward
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Size of the observation for `n` joints.
+pub fn obs_size(n: usize) -> usize {
+    2 + 4 * n
+}
+
+/// Names of the observation's blocks, for the policy sidecar.
+pub const OBS_LAYOUT: [&str; 5] = [
+    "phase_sin_cos[2]",
+    "q[n]",
+    "qd[n]",
+    "ref_q[n]",
+    "ref_q_lookahead[n]",
+];
+
+/// Writes the observation into `out`: the body's state, the phase `phase` (0..1) of the clip
+/// when the coming action ends, and the reference at time `t` (that end) and `t + lookahead`.
+pub fn observe(
+    sim: &Sim,
+    reference: &dyn Reference,
+    phase: f64,
+    t: f64,
+    lookahead: f64,
+    out: &mut [f32],
+) {
+    let n = sim.model().ndofs();
+    let a = std::f64::consts::TAU * phase;
+    out[0] = a.sin() as f32;
+    out[1] = a.cos() as f32;
+    let mut r = vec![0.0; n];
+    for (o, v) in out[2..2 + n].iter_mut().zip(sim.positions()) {
+        *o = *v as f32;
+    }
+    for (o, v) in out[2 + n..2 + 2 * n].iter_mut().zip(sim.velocities()) {
+        *o = *v as f32;
+    }
+    reference.pose_into(t, &mut r);
+    for (o, v) in out[2 + 2 * n..2 + 3 * n].iter_mut().zip(&r) {
+        *o = *v as f32;
+    }
+    reference.pose_into(t + lookahead, &mut r);
+    for (o, v) in out[2 + 3 * n..2 + 4 * n].iter_mut().zip(&r) {
+        *o = *v as f32;
+    }
+}
+
+/// Phase (0..1) of time `t` in a clip of `duration` seconds.
+pub fn phase(t: f64, duration: f64) -> f64 {
+    if duration > 0.0 {
+        (t / duration).rem_euclid(1.0)
+    } else {
+        0.0
+    }
+}
+
+/// The part of the PD targets an action fixes for its whole period: the offset added to the
+/// reference (residual mode) or the targets themselves (absolute mode).
+pub fn held_targets(model: &Model, config: &EnvConfig, action: &[f32], out: &mut [f64]) {
+    for (i, d) in model.dofs().iter().enumerate() {
+        let a = (action[i] as f64).clamp(-1.0, 1.0);
+        out[i] = match config.action_mode {
+            ActionMode::Residual => config.action_scale * a,
+            ActionMode::Absolute => 0.5 * (d.lower + d.upper) + 0.5 * (d.upper - d.lower) * a,
+        };
+    }
+}
+
+/// The PD command for one physics step under a held action, given the reference pose and
+/// velocity at the step's end.
+pub fn physics_command(
+    mode: ActionMode,
+    held: &[f64],
+    ref_q: &[f64],
+    ref_qd: &[f64],
+    cmd: &mut Command,
+) {
+    match mode {
+        ActionMode::Residual => {
+            for ((c, r), h) in cmd.positions.iter_mut().zip(ref_q).zip(held) {
+                *c = r + h;
+            }
+            cmd.velocities.copy_from_slice(ref_qd);
+        }
+        ActionMode::Absolute => {
+            cmd.positions.copy_from_slice(held);
+            cmd.velocities.iter_mut().for_each(|v| *v = 0.0);
+        }
+    }
+}
+
+/// What one environment step returned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepResult {
+    /// Mean per-physics-step reward over the action.
+    pub reward: f64,
+    /// The body lost the motion (no bootstrapping).
+    pub terminated: bool,
+    /// The episode reached its length (bootstrap from the next state).
+    pub truncated: bool,
+}
+
+/// One learning environment: a simulator, a reference clip and the reward.
+pub struct Env {
+    sim: Sim,
+    model: Model,
+    clip: Clip,
+    reward: Reward,
+    config: EnvConfig,
+    repeat: usize,
+    /// Clip time where the episode started.
+    t0: f64,
+    /// Physics steps into the episode.
+    steps: usize,
+    held: Vec<f64>,
+    cmd: Command,
+    ref_q: Vec<f64>,
+    ref_qd: Vec<f64>,
+}
+
+impl Env {
+    /// A new environment; `clip` must be in the model's joint order.
+    pub fn new(sim: Sim, clip: Clip, reward: Reward, config: EnvConfig) -> Result<Self, String> {
+        config.validate()?;
+        if !clip.matches(sim.model()) {
+            return Err(format!(
+                "clip `{}` does not have the model's joints in order",
+                clip.name
+            ));
+        }
+        let repeat = config.repeat(sim.config().physics_hz)?;
+        let model = sim.model().clone();
+        let n = model.ndofs();
+        Ok(Env {
+            sim,
+            model,
+            clip,
+            reward,
+            config,
+            repeat,
+            t0: 0.0,
+            steps: 0,
+            held: vec![0.0; n],
+            cmd: Command::zeros(n),
+            ref_q: vec![0.0; n],
+            ref_qd: vec![0.0; n],
+        })
+    }
+
+    /// Observation size.
+    pub fn obs_size(&self) -> usize {
+        obs_size(self.model.ndofs())
+    }
+
+    /// Action size.
+    pub fn action_size(&self) -> usize {
+        self.model.ndofs()
+    }
+
+    /// Seconds one action lasts.
+    pub fn action_dt(&self) -> f64 {
+        self.repeat as f64 * self.sim.dt()
+    }
+
+    /// Physics steps per action.
+    pub fn repeat(&self) -> usize {
+        self.repeat
+    }
+
+    /// The simulator.
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    fn time(&self) -> f64 {
+        // Counted in steps, not summed, so the times are exactly the evaluator's.
+        self.t0 + self.steps as f64 * self.sim.dt()
+    }
+
+    /// Starts an episode at clip time `t0` in the reference's state.
+    pub fn reset(&mut self, t0: f64) -> Result<(), SimError> {
+        self.t0 = t0;
+        self.steps = 0;
+        self.sim
+            .set_state(&self.clip.pose(t0), &self.clip.velocity(t0))?;
+        self.sim.reset_clock();
+        Ok(())
+    }
+
+    /// The observation of the current state.
+    pub fn observe(&self, out: &mut [f32]) {
+        let (t, h) = (self.time() + self.action_dt(), self.action_dt());
+        observe(
+            &self.sim,
+            &self.clip,
+            phase(t, self.clip.duration()),
+            t,
+            h,
+            out,
+        );
+    }
+
+    /// Applies `action` for one policy period.
+    pub fn step(&mut self, action: &[f32]) -> Result<StepResult, SimError> {
+        held_targets(&self.model, &self.config, action, &mut self.held);
+        let (mut total, mut lowest) = (0.0, f64::INFINITY);
+        for _ in 0..self.repeat {
+            self.steps += 1;
+            let t = self.time();
+            self.clip.pose_into(t, &mut self.ref_q);
+            self.clip.velocity_into(t, &mut self.ref_qd);
+            physics_command(
+                self.config.action_mode,
+                &self.held,
+                &self.ref_q,
+                &self.ref_qd,
+                &mut self.cmd,
+            );
+            self.sim.set_targets(&self.cmd.positions)?;
+            self.sim.set_target_velocities(&self.cmd.velocities)?;
+            self.sim.step()?;
+            let links = self.sim.link_poses();
+            let ref_links = self.model.link_poses(&self.ref_q);
+            let r = self
+                .reward
+                .step(
+                    &BodyState {
+                        q: self.sim.positions(),
+                        qd: self.sim.velocities(),
+                        links: &links,
+                    },
+                    &BodyState {
+                        q: &self.ref_q,
+                        qd: &self.ref_qd,
+                        links: &ref_links,
+                    },
+                )
+                .total;
+            total += r;
+            lowest = lowest.min(r);
+        }
+        Ok(StepResult {
+            reward: total / self.repeat as f64,
+            terminated: lowest < self.config.termination_reward,
+            truncated: self.steps >= self.config.episode_steps,
+        })
+    }
+}
+
+/// Something that maps an observation to an action: the training network or an ONNX file.
+pub trait Actor {
+    /// Writes the deterministic action for `obs` into `action`.
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String>;
+}
+
+impl<F: FnMut(&[f32], &mut [f32])> Actor for F {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String> {
+        self(obs, action);
+        Ok(())
+    }
+}
+
+/// Runs a policy as a [`Controller`] with the environment's conventions: a new action every
+/// `repeat` physics steps, held while the reference moves under it. `start` is the time at
+/// which the clip's time is zero, so a performer can play a policy inside a longer program.
+pub struct PolicyController<A> {
+    actor: A,
+    config: EnvConfig,
+    model: Model,
+    duration: f64,
+    start: f64,
+    repeat: usize,
+    steps: usize,
+    obs: Vec<f32>,
+    action: Vec<f32>,
+    held: Vec<f64>,
+    ref_q: Vec<f64>,
+    ref_qd: Vec<f64>,
+}
+
+impl<A: Actor> PolicyController<A> {
+    /// A controller for a clip of `duration` seconds whose time zero is at `start`.
+    pub fn new(
+        actor: A,
+        config: &EnvConfig,
+        model: &Model,
+        physics_hz: f64,
+        duration: f64,
+        start: f64,
+    ) -> Result<Self, String> {
+        config.validate()?;
+        let n = model.ndofs();
+        Ok(PolicyController {
+            actor,
+            config: config.clone(),
+            model: model.clone(),
+            duration,
+            start,
+            repeat: config.repeat(physics_hz)?,
+            steps: 0,
+            obs: vec![0.0; obs_size(n)],
+            action: vec![0.0; n],
+            held: vec![0.0; n],
+            ref_q: vec![0.0; n],
+            ref_qd: vec![0.0; n],
+        })
+    }
+
+    /// The actor.
+    pub fn actor(&self) -> &A {
+        &self.actor
+    }
+
+    /// True if the next [`Controller::command`] call runs the actor (a new action).
+    pub fn acts_next(&self) -> bool {
+        self.steps.is_multiple_of(self.repeat)
+    }
+}
+
+impl<A: Actor> Controller for PolicyController<A> {
+    fn name(&self) -> &str {
+        "policy"
+    }
+
+    fn reset(&mut self) {
+        self.steps = 0;
+    }
+
+    fn command(
+        &mut self,
+        sim: &Sim,
+        reference: &dyn Reference,
+        t_next: f64,
+        out: &mut Command,
+    ) -> Result<(), String> {
+        if self.steps.is_multiple_of(self.repeat) {
+            let h = self.repeat as f64 * sim.dt();
+            let t = t_next - sim.dt() + h;
+            observe(
+                sim,
+                reference,
+                phase(t - self.start, self.duration),
+                t,
+                h,
+                &mut self.obs,
+            );
+            self.actor.act(&self.obs, &mut self.action)?;
+            if let Some(i) = self.action.iter().position(|a| !a.is_finite()) {
+                return Err(format!("action {i} is not a number ({})", self.action[i]));
+            }
+            held_targets(&self.model, &self.config, &self.action, &mut self.held);
+        }
+        self.steps += 1;
+        reference.pose_into(t_next, &mut self.ref_q);
+        reference.velocity_into(t_next, &mut self.ref_qd);
+        physics_command(
+            self.config.action_mode,
+            &self.held,
+            &self.ref_q,
+            &self.ref_qd,
+            out,
+        );
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::imitation::{evaluate, Retarget, RewardConfig};
+    use crate::motion::demo;
+    use crate::sim::SimConfig;
+
+    fn parts() -> (Model, Sim, Clip, Reward) {
+        let model = Model::signbot();
+        let sim = Sim::new(&model, &SimConfig::default()).unwrap();
+        let clip = demo::wave(&model);
+        let reward = Reward::new(&model, &RewardConfig::default()).unwrap();
+        (model, sim, clip, reward)
+    }
+
+    #[test]
+    fn a_zero_residual_policy_is_exactly_ideal_retargeting() {
+        let (model, mut sim, clip, reward) = parts();
+        let retarget = evaluate(&mut sim, &clip, &mut Retarget, &reward, 480).unwrap();
+        let zero = |_: &[f32], a: &mut [f32]| a.iter_mut().for_each(|x| *x = 0.0);
+        let cfg = EnvConfig::default();
+        let mut c = PolicyController::new(zero, &cfg, &model, 240.0, clip.duration(), 0.0).unwrap();
+        let policy = evaluate(&mut sim, &clip, &mut c, &reward, 480).unwrap();
+        assert_eq!(policy.score, retarget.score);
+        // A non-zero residual changes the motion.
+        let push = |_: &[f32], a: &mut [f32]| a.iter_mut().for_each(|x| *x = 0.5);
+        let mut c = PolicyController::new(push, &cfg, &model, 240.0, clip.duration(), 0.0).unwrap();
+        let pushed = evaluate(&mut sim, &clip, &mut c, &reward, 480).unwrap();
+        assert!(
+            pushed.score < retarget.score - 1.0,
+            "{} vs {}",
+            pushed.score,
+            retarget.score
+        );
+    }
+
+    #[test]
+    fn the_environment_and_the_controller_agree_step_for_step() {
+        let (model, sim, clip, reward) = parts();
+        let cfg = EnvConfig {
+            termination_reward: 0.0,
+            ..EnvConfig::default()
+        };
+        // An action that depends on the observation, so both paths must observe the same.
+        let actor = |o: &[f32], a: &mut [f32]| {
+            for (i, x) in a.iter_mut().enumerate() {
+                *x = (o[2 + i] * 3.0 + o[0]).sin() * 0.3;
+            }
+        };
+        let mut env = Env::new(sim, clip.clone(), reward.clone(), cfg.clone()).unwrap();
+        env.reset(0.0).unwrap();
+        let (mut obs, mut act) = (vec![0.0; env.obs_size()], vec![0.0; env.action_size()]);
+        let mut by_env = 0.0;
+        let a = actor;
+        for _ in 0..60 {
+            env.observe(&mut obs);
+            a(&obs, &mut act);
+            by_env += env.step(&act).unwrap().reward * env.repeat() as f64;
+        }
+        let mut sim = Sim::new(&model, &SimConfig::default()).unwrap();
+        let mut c =
+            PolicyController::new(actor, &cfg, &model, 240.0, clip.duration(), 0.0).unwrap();
+        let by_controller = evaluate(&mut sim, &clip, &mut c, &reward, 60 * 8)
+            .unwrap()
+            .score;
+        assert!(
+            (by_env - by_controller).abs() < 1e-9,
+            "{by_env} vs {by_controller}"
+        );
+    }
+
+    #[test]
+    fn observations_follow_the_documented_layout() {
+        let (model, sim, clip, reward) = parts();
+        let n = model.ndofs();
+        let mut env = Env::new(sim, clip.clone(), reward, EnvConfig::default()).unwrap();
+        env.reset(0.3).unwrap();
+        let mut obs = vec![0.0; obs_size(n)];
+        env.observe(&mut obs);
+        let h = env.action_dt();
+        let ph = std::f64::consts::TAU * phase(0.3 + h, clip.duration());
+        assert!((obs[0] as f64 - ph.sin()).abs() < 1e-6 && (obs[1] as f64 - ph.cos()).abs() < 1e-6);
+        let (q, qd) = (clip.pose(0.3), clip.velocity(0.3));
+        let (r1, r2) = (clip.pose(0.3 + h), clip.pose(0.3 + 2.0 * h));
+        for i in 0..n {
+            assert!((obs[2 + i] as f64 - q[i]).abs() < 1e-6);
+            assert!((obs[2 + n + i] as f64 - qd[i]).abs() < 1e-4);
+            assert!((obs[2 + 2 * n + i] as f64 - r1[i]).abs() < 1e-6);
+            assert!((obs[2 + 3 * n + i] as f64 - r2[i]).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn absolute_actions_span_the_joint_ranges_and_residuals_are_scaled() {
+        let model = Model::signbot();
+        let n = model.ndofs();
+        let mut out = vec![0.0; n];
+        let abs = EnvConfig {
+            action_mode: ActionMode::Absolute,
+            ..EnvConfig::default()
+        };
+        held_targets(&model, &abs, &vec![1.0; n], &mut out);
+        assert!(model
+            .dofs()
+            .iter()
+            .zip(&out)
+            .all(|(d, v)| (v - d.upper).abs() < 1e-12));
+        held_targets(&model, &abs, &vec![-7.0; n], &mut out);
+        assert!(model
+            .dofs()
+            .iter()
+            .zip(&out)
+            .all(|(d, v)| (v - d.lower).abs() < 1e-12));
+        let res = EnvConfig::default();
+        held_targets(&model, &res, &vec![0.5; n], &mut out);
+        assert!(out
+            .iter()
+            .all(|v| (v - 0.5 * res.action_scale).abs() < 1e-12));
+    }
+
+    #[test]
+    fn episodes_end_early_when_the_body_loses_the_motion() {
+        let (_, sim, clip, reward) = parts();
+        let cfg = EnvConfig {
+            action_scale: 0.5,
+            ..EnvConfig::default()
+        };
+        let mut env = Env::new(sim, clip, reward, cfg).unwrap();
+        env.reset(0.0).unwrap();
+        let act = vec![1.0; env.action_size()];
+        let mut ended = false;
+        for _ in 0..30 {
+            let r = env.step(&act).unwrap();
+            if r.terminated {
+                ended = true;
+                break;
+            }
+        }
+        assert!(
+            ended,
+            "a full-scale residual on every joint loses the motion"
+        );
+        assert!(EnvConfig {
+            policy_hz: 70.0,
+            ..EnvConfig::default()
+        }
+        .repeat(240.0)
+        .unwrap_err()
+        .contains("policy_hz"));
+        assert!(EnvConfig {
+            action_scale: 0.0,
+            ..EnvConfig::default()
+        }
+        .validate()
+        .unwrap_err()
+        .contains("action_scale"));
+    }
+}

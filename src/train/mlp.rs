@@ -1,0 +1,372 @@
+//! A multilayer perceptron with tanh hidden layers and a linear output, batched on
+//! `matrixmultiply`'s sgemm, with hand-written backpropagation (checked against finite
+//! differences in the tests).
+
+use super::rng::Rng;
+
+/// One fully connected layer, `y = W x + b`, `W` row-major (out × in).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layer {
+    /// Inputs.
+    pub inputs: usize,
+    /// Outputs.
+    pub outputs: usize,
+    /// Weights, `outputs × inputs`.
+    pub w: Vec<f32>,
+    /// Biases.
+    pub b: Vec<f32>,
+}
+
+/// The network.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mlp {
+    /// Layers, input side first; all but the last are followed by tanh.
+    pub layers: Vec<Layer>,
+}
+
+/// Activations kept by [`Mlp::forward`] for [`Mlp::backward`].
+#[derive(Clone, Debug, Default)]
+pub struct Cache {
+    /// The input of every layer, then the output: `batch × width` each.
+    acts: Vec<Vec<f32>>,
+    batch: usize,
+}
+
+/// Gradients shaped like the network.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grads {
+    /// Per layer: weight gradients then bias gradients.
+    pub layers: Vec<(Vec<f32>, Vec<f32>)>,
+}
+
+impl Grads {
+    /// Zero gradients for `net`.
+    pub fn zeros(net: &Mlp) -> Self {
+        Grads {
+            layers: net
+                .layers
+                .iter()
+                .map(|l| (vec![0.0; l.w.len()], vec![0.0; l.b.len()]))
+                .collect(),
+        }
+    }
+
+    /// Sets every gradient to zero.
+    pub fn clear(&mut self) {
+        for (w, b) in &mut self.layers {
+            w.iter_mut().for_each(|x| *x = 0.0);
+            b.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+
+    /// Adds `other` into these gradients.
+    pub fn add(&mut self, other: &Grads) {
+        for ((w, b), (ow, ob)) in self.layers.iter_mut().zip(&other.layers) {
+            w.iter_mut().zip(ow).for_each(|(x, y)| *x += y);
+            b.iter_mut().zip(ob).for_each(|(x, y)| *x += y);
+        }
+    }
+
+    /// Sum of squared gradients.
+    pub fn norm_squared(&self) -> f64 {
+        self.layers
+            .iter()
+            .flat_map(|(w, b)| w.iter().chain(b))
+            .map(|x| (*x as f64) * (*x as f64))
+            .sum()
+    }
+
+    /// Multiplies every gradient by `s`.
+    pub fn scale(&mut self, s: f32) {
+        for (w, b) in &mut self.layers {
+            w.iter_mut().chain(b.iter_mut()).for_each(|x| *x *= s);
+        }
+    }
+}
+
+/// `c (m×n) = alpha · a (m×k) · b (k×n) + beta · c`, all row-major unless the strides say
+/// otherwise.
+#[allow(clippy::too_many_arguments)]
+fn gemm(
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    rsa: isize,
+    csa: isize,
+    b: &[f32],
+    rsb: isize,
+    csb: isize,
+    beta: f32,
+    c: &mut [f32],
+    rsc: isize,
+    csc: isize,
+) {
+    // SAFETY: the slices hold at least the elements the dimensions and strides address; the
+    // callers below pass matching shapes (debug-checked).
+    debug_assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            rsa,
+            csa,
+            b.as_ptr(),
+            rsb,
+            csb,
+            beta,
+            c.as_mut_ptr(),
+            rsc,
+            csc,
+        );
+    }
+}
+
+impl Mlp {
+    /// Layers of the given widths (`sizes[0]` inputs … last outputs). With `ortho`, weights
+    /// are orthogonal with gain √2 for hidden layers and `out_gain` for the last (stable
+    /// baselines' scheme), biases zero; otherwise uniform ±1/√inputs.
+    pub fn new(sizes: &[usize], ortho: bool, out_gain: f64, rng: &mut Rng) -> Self {
+        let layers = sizes
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| {
+                let (inputs, outputs) = (w[0], w[1]);
+                let last = i + 2 == sizes.len();
+                let weights = if ortho {
+                    let gain = if last { out_gain } else { 2f64.sqrt() };
+                    rng.orthogonal(outputs, inputs)
+                        .into_iter()
+                        .map(|x| (x * gain) as f32)
+                        .collect()
+                } else {
+                    let s = 1.0 / (inputs as f64).sqrt();
+                    (0..outputs * inputs)
+                        .map(|_| (rng.uniform() * 2.0 - 1.0) as f32 * s as f32)
+                        .collect()
+                };
+                Layer {
+                    inputs,
+                    outputs,
+                    w: weights,
+                    b: vec![0.0; outputs],
+                }
+            })
+            .collect();
+        Mlp { layers }
+    }
+
+    /// Input width.
+    pub fn inputs(&self) -> usize {
+        self.layers[0].inputs
+    }
+
+    /// Output width.
+    pub fn outputs(&self) -> usize {
+        self.layers.last().expect("layers").outputs
+    }
+
+    /// Parameter count.
+    pub fn len(&self) -> usize {
+        self.layers.iter().map(|l| l.w.len() + l.b.len()).sum()
+    }
+
+    /// True for a network without parameters (never, once built).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Outputs for `batch` inputs in `x` (row-major); activations go to `cache`.
+    pub fn forward<'c>(&self, x: &[f32], batch: usize, cache: &'c mut Cache) -> &'c [f32] {
+        cache.batch = batch;
+        cache.acts.resize(self.layers.len() + 1, Vec::new());
+        cache.acts[0].clear();
+        cache.acts[0].extend_from_slice(&x[..batch * self.inputs()]);
+        for (i, l) in self.layers.iter().enumerate() {
+            let (inp, out) = cache.acts.split_at_mut(i + 1);
+            let (x, y) = (&inp[i], &mut out[0]);
+            y.resize(batch * l.outputs, 0.0);
+            for row in y.chunks_exact_mut(l.outputs) {
+                row.copy_from_slice(&l.b);
+            }
+            gemm(
+                batch,
+                l.inputs,
+                l.outputs,
+                x,
+                l.inputs as isize,
+                1,
+                &l.w,
+                1,
+                l.inputs as isize,
+                1.0,
+                y,
+                l.outputs as isize,
+                1,
+            );
+            if i + 1 < self.layers.len() {
+                y.iter_mut().for_each(|v| *v = v.tanh());
+            }
+        }
+        &cache.acts[self.layers.len()]
+    }
+
+    /// Outputs for one input (allocates a cache; for inference).
+    pub fn run(&self, x: &[f32]) -> Vec<f32> {
+        let mut cache = Cache::default();
+        self.forward(x, 1, &mut cache).to_vec()
+    }
+
+    /// Adds into `grads` the gradients of a loss whose gradient with respect to the last
+    /// forward pass's outputs is `dout` (`batch × outputs`).
+    pub fn backward(&self, cache: &Cache, dout: &[f32], grads: &mut Grads) {
+        let batch = cache.batch;
+        let mut d = dout[..batch * self.outputs()].to_vec();
+        for i in (0..self.layers.len()).rev() {
+            let l = &self.layers[i];
+            if i + 1 < self.layers.len() {
+                // Through tanh: dz = dy · (1 − y²).
+                for (g, y) in d.iter_mut().zip(&cache.acts[i + 1]) {
+                    *g *= 1.0 - y * y;
+                }
+            }
+            let x = &cache.acts[i];
+            let (gw, gb) = &mut grads.layers[i];
+            // dW (out × in) += dzᵀ (out × batch) · x (batch × in).
+            gemm(
+                l.outputs,
+                batch,
+                l.inputs,
+                &d,
+                1,
+                l.outputs as isize,
+                x,
+                l.inputs as isize,
+                1,
+                1.0,
+                gw,
+                l.inputs as isize,
+                1,
+            );
+            for row in d.chunks_exact(l.outputs) {
+                gb.iter_mut().zip(row).for_each(|(g, v)| *g += v);
+            }
+            if i > 0 {
+                // dx (batch × in) = dz (batch × out) · W (out × in).
+                let mut dx = vec![0.0; batch * l.inputs];
+                gemm(
+                    batch,
+                    l.outputs,
+                    l.inputs,
+                    &d,
+                    l.outputs as isize,
+                    1,
+                    &l.w,
+                    l.inputs as isize,
+                    1,
+                    0.0,
+                    &mut dx,
+                    l.inputs as isize,
+                    1,
+                );
+                d = dx;
+            }
+        }
+    }
+
+    /// Every parameter and its gradient, in a fixed order (for the optimiser).
+    pub fn params_mut<'a>(
+        &'a mut self,
+        grads: &'a Grads,
+    ) -> impl Iterator<Item = (&'a mut f32, f32)> + 'a {
+        self.layers
+            .iter_mut()
+            .zip(&grads.layers)
+            .flat_map(|(l, (gw, gb))| {
+                l.w.iter_mut()
+                    .zip(gw.iter().copied())
+                    .chain(l.b.iter_mut().zip(gb.iter().copied()))
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gradients_match_finite_differences() {
+        let mut rng = Rng::new(3);
+        let mut net = Mlp::new(&[5, 7, 6, 3], false, 1.0, &mut rng);
+        let batch = 4;
+        let x: Vec<f32> = (0..batch * 5).map(|_| rng.normal() as f32).collect();
+        let target: Vec<f32> = (0..batch * 3).map(|_| rng.normal() as f32).collect();
+        // L = ½ Σ (y − t)².
+        let loss = |net: &Mlp| -> f64 {
+            let mut c = Cache::default();
+            let y = net.forward(&x, batch, &mut c);
+            y.iter()
+                .zip(&target)
+                .map(|(a, b)| 0.5 * ((a - b) as f64).powi(2))
+                .sum()
+        };
+        let mut cache = Cache::default();
+        let y = net.forward(&x, batch, &mut cache).to_vec();
+        let dout: Vec<f32> = y.iter().zip(&target).map(|(a, b)| a - b).collect();
+        let mut grads = Grads::zeros(&net);
+        net.backward(&cache, &dout, &mut grads);
+        let flat: Vec<f32> = grads
+            .layers
+            .iter()
+            .flat_map(|(w, b)| w.iter().chain(b).copied())
+            .collect();
+        let h = 1e-2f32;
+        let mut worst: f64 = 0.0;
+        for (k, analytic) in flat.iter().enumerate() {
+            let nudge = |net: &mut Mlp, by: f32| {
+                let mut i = k;
+                for l in &mut net.layers {
+                    if i < l.w.len() {
+                        l.w[i] += by;
+                        return;
+                    }
+                    i -= l.w.len();
+                    if i < l.b.len() {
+                        l.b[i] += by;
+                        return;
+                    }
+                    i -= l.b.len();
+                }
+            };
+            nudge(&mut net, h);
+            let up = loss(&net);
+            nudge(&mut net, -2.0 * h);
+            let down = loss(&net);
+            nudge(&mut net, h);
+            let numeric = (up - down) / (2.0 * h as f64);
+            let err = (numeric - *analytic as f64).abs()
+                / (1e-3 + numeric.abs().max(analytic.abs() as f64));
+            worst = worst.max(err);
+        }
+        assert!(worst < 2e-2, "worst relative error {worst}");
+    }
+
+    #[test]
+    fn orthogonal_init_has_orthonormal_rows_scaled_by_the_gain() {
+        let mut rng = Rng::new(1);
+        let net = Mlp::new(&[8, 4, 2], true, 0.01, &mut rng);
+        let w = &net.layers[0].w;
+        for i in 0..4 {
+            for j in 0..4 {
+                let dot: f32 = (0..8).map(|k| w[i * 8 + k] * w[j * 8 + k]).sum();
+                let want = if i == j { 2.0 } else { 0.0 };
+                assert!((dot - want).abs() < 1e-4, "{i},{j}: {dot}");
+            }
+        }
+        let out: f32 = net.layers[1].w.iter().map(|v| v * v).sum::<f32>().sqrt();
+        assert!((out - 0.01 * 2f32.sqrt()).abs() < 1e-4, "{out}");
+    }
+}

@@ -1,0 +1,519 @@
+//! Learning a sign: PPO on the imitation environment, one environment per core.
+//!
+//! [`train`] runs rollouts on worker threads (each its own simulator and seeded generator),
+//! updates the agent (gradients of each minibatch split over the workers and summed in a
+//! fixed order), and every `eval_every` updates scores the deterministic policy the way
+//! retargeting is scored (2000 physics steps from phase 0). The agent with the best score is
+//! kept: the one exported. Everything is seeded, so a run repeats exactly.
+
+pub mod export;
+pub mod mlp;
+pub mod plot;
+pub mod ppo;
+pub mod rng;
+pub mod sign;
+
+use crate::imitation::env::{Env, EnvConfig, PolicyController};
+use crate::imitation::{evaluate, Reward, RewardConfig};
+use crate::model::Model;
+use crate::motion::Clip;
+use crate::sim::{Sim, SimConfig, SimError};
+use ppo::{gae, loss_and_grads, Adam, Agent, AgentGrads, LossStats, Minibatch, PpoConfig};
+use rng::Rng;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Physics steps of every evaluation (the paper's 2000 at 240 Hz).
+pub const EVAL_STEPS: usize = 2000;
+
+/// Everything a training run is configured with.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// PPO.
+    pub ppo: PpoConfig,
+    /// The environment.
+    pub env: EnvConfig,
+    /// Environment steps (policy actions, all workers together) to train for, at most: the
+    /// warm-up rollout plus as many whole updates as fit (at least one).
+    pub total_timesteps: u64,
+    /// Worker threads, each with its own environment.
+    pub n_envs: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Evaluate (and keep the best agent) every this many updates.
+    pub eval_every: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            ppo: PpoConfig::default(),
+            env: EnvConfig::default(),
+            total_timesteps: 2_000_000,
+            n_envs: 2,
+            seed: 0,
+            eval_every: 5,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Reads a training config (YAML; every field optional).
+    pub fn from_yaml(text: &str, origin: &str) -> Result<Self, String> {
+        let c: TrainConfig = serde_yaml::from_str(text).map_err(|e| format!("{origin}: {e}"))?;
+        c.validate().map_err(|e| format!("{origin}: {e}"))?;
+        Ok(c)
+    }
+
+    /// Checks the values.
+    pub fn validate(&self) -> Result<(), String> {
+        self.ppo.validate()?;
+        self.env.validate()?;
+        if self.n_envs == 0 || self.n_envs > 64 {
+            return Err(format!("n_envs must be 1..=64, got {}", self.n_envs));
+        }
+        if self.eval_every == 0 {
+            return Err("eval_every must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// One row of the learning curve.
+#[derive(Clone, Debug, Serialize)]
+pub struct CurvePoint {
+    /// Update number.
+    pub update: usize,
+    /// Environment steps so far.
+    pub timesteps: u64,
+    /// Wall seconds so far.
+    pub seconds: f64,
+    /// Mean per-step reward over the rollout.
+    pub mean_reward: f64,
+    /// Deterministic score (2000 physics steps), when evaluated at this update.
+    pub eval_score: Option<f64>,
+    /// Losses of the last minibatch.
+    pub policy_loss: f64,
+    /// Value loss.
+    pub value_loss: f64,
+    /// Approximate KL.
+    pub approx_kl: f64,
+    /// Clip fraction.
+    pub clip_fraction: f64,
+    /// Mean action standard deviation.
+    pub std: f64,
+}
+
+/// The result of a run.
+pub struct Trained {
+    /// The best agent found.
+    pub agent: Agent,
+    /// Its score.
+    pub best_score: f64,
+    /// Score of the untrained (initial) agent.
+    pub initial_score: f64,
+    /// Update where the best was found (0: the initial agent).
+    pub best_update: usize,
+    /// Score of the agent after the last update.
+    pub final_score: f64,
+    /// Learning curve.
+    pub curve: Vec<CurvePoint>,
+    /// Environment steps taken.
+    pub timesteps: u64,
+    /// Wall seconds.
+    pub seconds: f64,
+}
+
+struct Worker {
+    env: Env,
+    rng: Rng,
+    obs: Vec<f32>,
+}
+
+struct Rollout {
+    obs_raw: Vec<f32>,
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    logp: Vec<f32>,
+    values: Vec<f32>,
+    rewards: Vec<f32>,
+    ends: Vec<bool>,
+    bootstrap: Vec<f32>,
+}
+
+fn random_reset(w: &mut Worker, duration: f64) -> Result<(), SimError> {
+    let t0 = w.rng.uniform() * duration;
+    w.env.reset(t0)?;
+    w.env.observe(&mut w.obs);
+    Ok(())
+}
+
+fn rollout(
+    w: &mut Worker,
+    agent: &Agent,
+    n_steps: usize,
+    duration: f64,
+) -> Result<Rollout, SimError> {
+    let (o, a) = (w.env.obs_size(), w.env.action_size());
+    let mut r = Rollout {
+        obs_raw: Vec::with_capacity(n_steps * o),
+        obs: Vec::with_capacity(n_steps * o),
+        actions: Vec::with_capacity(n_steps * a),
+        logp: Vec::with_capacity(n_steps),
+        values: Vec::with_capacity(n_steps + 1),
+        rewards: Vec::with_capacity(n_steps),
+        ends: Vec::with_capacity(n_steps),
+        bootstrap: Vec::with_capacity(n_steps),
+    };
+    let mut z = vec![0.0f32; o];
+    for _ in 0..n_steps {
+        agent.normalizer.apply(&w.obs, &mut z);
+        let (action, logp, value) = agent.sample(&z, &mut w.rng);
+        let step = w.env.step(&action)?;
+        r.obs_raw.extend_from_slice(&w.obs);
+        r.obs.extend_from_slice(&z);
+        r.actions.extend_from_slice(&action);
+        r.logp.push(logp);
+        r.values.push(value);
+        r.rewards.push(step.reward as f32);
+        w.env.observe(&mut w.obs);
+        let end = step.terminated || step.truncated;
+        r.ends.push(end);
+        r.bootstrap.push(if step.truncated && !step.terminated {
+            agent.normalizer.apply(&w.obs, &mut z);
+            agent.value.run(&z)[0]
+        } else {
+            0.0
+        });
+        if end {
+            random_reset(w, duration)?;
+        }
+    }
+    agent.normalizer.apply(&w.obs, &mut z);
+    r.values.push(agent.value.run(&z)[0]);
+    Ok(r)
+}
+
+/// Trains a policy to imitate `clip`; `progress` is called after every update.
+pub fn train(
+    model: &Model,
+    sim_config: &SimConfig,
+    reward_config: &RewardConfig,
+    clip: &Clip,
+    cfg: &TrainConfig,
+    mut progress: impl FnMut(&CurvePoint),
+) -> Result<Trained, String> {
+    cfg.validate()?;
+    let started = Instant::now();
+    let mut rng = Rng::new(cfg.seed);
+    let make_env = || -> Result<Env, String> {
+        let sim = Sim::new(model, sim_config).map_err(|e| e.to_string())?;
+        let reward = Reward::new(model, reward_config).map_err(|e| e.to_string())?;
+        Env::new(sim, clip.clone(), reward, cfg.env.clone())
+    };
+    let probe = make_env()?;
+    let (obs_n, act_n) = (probe.obs_size(), probe.action_size());
+    drop(probe);
+    let mut agent = Agent::new(obs_n, act_n, &cfg.ppo, &mut rng);
+    let duration = clip.duration();
+    let mut workers = Vec::with_capacity(cfg.n_envs);
+    for i in 0..cfg.n_envs {
+        let mut w = Worker {
+            env: make_env()?,
+            rng: Rng::new(cfg.seed.wrapping_mul(1_000_003).wrapping_add(1 + i as u64)),
+            obs: vec![0.0; obs_n],
+        };
+        random_reset(&mut w, duration).map_err(|e| e.to_string())?;
+        workers.push(w);
+    }
+    let mut eval_sim = Sim::new(model, sim_config).map_err(|e| e.to_string())?;
+    let eval_reward = Reward::new(model, reward_config).map_err(|e| e.to_string())?;
+    let mut score = |agent: &Agent| -> Result<f64, String> {
+        let actor = |o: &[f32], a: &mut [f32]| agent.act_deterministic(o, a);
+        let mut c =
+            PolicyController::new(actor, &cfg.env, model, sim_config.physics_hz, duration, 0.0)?;
+        evaluate(&mut eval_sim, clip, &mut c, &eval_reward, EVAL_STEPS)
+            .map(|e| e.score)
+            .map_err(|e| e.to_string())
+    };
+    let collect = |workers: &mut Vec<Worker>, agent: &Agent| -> Result<Vec<Rollout>, String> {
+        let results: Vec<Result<Rollout, SimError>> = std::thread::scope(|s| {
+            let handles: Vec<_> = workers
+                .iter_mut()
+                .map(|w| s.spawn(move || rollout(w, agent, cfg.ppo.n_steps, duration)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("worker thread"))
+                .collect()
+        });
+        results
+            .into_iter()
+            .collect::<Result<_, _>>()
+            .map_err(|e| e.to_string())
+    };
+    let per_update = (cfg.ppo.n_steps * cfg.n_envs) as u64;
+    // One rollout of the initial policy only to start the observation statistics, so the
+    // first gradients see normalised inputs; its samples count.
+    let warm = collect(&mut workers, &agent)?;
+    let (mut sum, mut rows) = (0.0, 0usize);
+    for r in &warm {
+        agent.normalizer.update(&r.obs_raw, r.logp.len());
+        sum += r.rewards.iter().map(|x| *x as f64).sum::<f64>();
+        rows += r.rewards.len();
+    }
+    // Start the value head at the return of always earning the mean reward: the value loss
+    // then starts near the small variations that carry the advantages, not at ~(1/(1-γ))².
+    let mean_reward = sum / rows.max(1) as f64;
+    agent.value.layers.last_mut().expect("layers").b[0] =
+        (mean_reward / (1.0 - cfg.ppo.gamma)) as f32;
+    let mut timesteps = per_update;
+    let initial_score = score(&agent)?;
+    let mut best = (initial_score, agent.clone(), 0usize);
+    let mut adam = Adam::new(agent.policy.len() + agent.value.len() + act_n);
+    let mut curve = Vec::new();
+    // Never more samples than asked for: the warm-up rollout and whole updates that fit.
+    let updates = (cfg.total_timesteps / per_update).saturating_sub(1).max(1) as usize;
+    for update in 1..=updates {
+        let snapshot = agent.clone();
+        let rollouts = collect(&mut workers, &snapshot)?;
+        timesteps += per_update;
+        // Flatten, with advantages per worker.
+        let mut data = Rollout {
+            obs_raw: Vec::new(),
+            obs: Vec::new(),
+            actions: Vec::new(),
+            logp: Vec::new(),
+            values: Vec::new(),
+            rewards: Vec::new(),
+            ends: Vec::new(),
+            bootstrap: Vec::new(),
+        };
+        let mut advantages = Vec::new();
+        let mut returns = Vec::new();
+        for r in &rollouts {
+            let (adv, ret) = gae(
+                &r.rewards,
+                &r.values,
+                &r.ends,
+                &r.bootstrap,
+                cfg.ppo.gamma,
+                cfg.ppo.gae_lambda,
+            );
+            advantages.extend(adv);
+            returns.extend(ret);
+            data.obs_raw.extend_from_slice(&r.obs_raw);
+            data.obs.extend_from_slice(&r.obs);
+            data.actions.extend_from_slice(&r.actions);
+            data.logp.extend_from_slice(&r.logp);
+            data.rewards.extend_from_slice(&r.rewards);
+        }
+        let rows = data.logp.len();
+        let mean_reward = data.rewards.iter().map(|x| *x as f64).sum::<f64>() / rows as f64;
+        let mut last = LossStats::default();
+        let mut order: Vec<usize> = (0..rows).collect();
+        'epochs: for _ in 0..cfg.ppo.n_epochs {
+            rng.shuffle(&mut order);
+            let mut kl_sum = 0.0;
+            let mut batches = 0;
+            for chunk in order.chunks(cfg.ppo.batch_size) {
+                let mb = gather(&data, &advantages, &returns, chunk, obs_n, act_n);
+                let parts = cfg.n_envs.min(chunk.len()).max(1);
+                let per = chunk.len().div_ceil(parts);
+                let results: Vec<(LossStats, AgentGrads)> = std::thread::scope(|s| {
+                    let handles: Vec<_> = (0..parts)
+                        .map(|p| {
+                            let (lo, hi) = (p * per, ((p + 1) * per).min(chunk.len()));
+                            let (mb, agent, ppo) = (&mb, &agent, &cfg.ppo);
+                            s.spawn(move || {
+                                let part = Minibatch {
+                                    obs: &mb.0[lo * obs_n..hi * obs_n],
+                                    actions: &mb.1[lo * act_n..hi * act_n],
+                                    old_logp: &mb.2[lo..hi],
+                                    advantages: &mb.3[lo..hi],
+                                    returns: &mb.4[lo..hi],
+                                    rows: hi - lo,
+                                };
+                                loss_and_grads(agent, ppo, &part, chunk.len())
+                            })
+                        })
+                        .collect();
+                    handles
+                        .into_iter()
+                        .map(|h| h.join().expect("gradient thread"))
+                        .collect()
+                });
+                let mut grads = AgentGrads::zeros(&agent);
+                let mut stats = LossStats::default();
+                for (st, g) in &results {
+                    grads.add(g);
+                    stats.policy += st.policy;
+                    stats.value += st.value;
+                    stats.approx_kl += st.approx_kl;
+                    stats.clip_fraction += st.clip_fraction;
+                    stats.entropy = st.entropy;
+                }
+                ppo::apply(&mut agent, &mut grads, &mut adam, &cfg.ppo);
+                kl_sum += stats.approx_kl;
+                batches += 1;
+                last = stats;
+            }
+            if let Some(target) = cfg.ppo.target_kl {
+                if kl_sum / batches.max(1) as f64 > 1.5 * target {
+                    break 'epochs;
+                }
+            }
+        }
+        // Statistics of this rollout's raw observations, for the next one.
+        agent.normalizer.update(&data.obs_raw, rows);
+        let eval_score = if update % cfg.eval_every == 0 || update == updates {
+            let s = score(&agent)?;
+            if s > best.0 {
+                best = (s, agent.clone(), update);
+            }
+            Some(s)
+        } else {
+            None
+        };
+        let point = CurvePoint {
+            update,
+            timesteps,
+            seconds: started.elapsed().as_secs_f64(),
+            mean_reward,
+            eval_score,
+            policy_loss: last.policy,
+            value_loss: last.value,
+            approx_kl: last.approx_kl,
+            clip_fraction: last.clip_fraction,
+            std: agent.log_std.iter().map(|l| (*l as f64).exp()).sum::<f64>() / act_n as f64,
+        };
+        progress(&point);
+        curve.push(point);
+    }
+    Ok(Trained {
+        agent: best.1,
+        best_score: best.0,
+        initial_score,
+        best_update: best.2,
+        final_score: curve
+            .last()
+            .and_then(|p: &CurvePoint| p.eval_score)
+            .unwrap_or(initial_score),
+        curve,
+        timesteps,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+type Gathered = (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>);
+
+/// The rows `idx` of the rollout, advantages normalised over them.
+fn gather(
+    d: &Rollout,
+    adv: &[f32],
+    ret: &[f32],
+    idx: &[usize],
+    obs_n: usize,
+    act_n: usize,
+) -> Gathered {
+    let mut o = Vec::with_capacity(idx.len() * obs_n);
+    let mut a = Vec::with_capacity(idx.len() * act_n);
+    let (mut lp, mut ad, mut rt) = (Vec::new(), Vec::new(), Vec::new());
+    for &i in idx {
+        o.extend_from_slice(&d.obs[i * obs_n..(i + 1) * obs_n]);
+        a.extend_from_slice(&d.actions[i * act_n..(i + 1) * act_n]);
+        lp.push(d.logp[i]);
+        ad.push(adv[i]);
+        rt.push(ret[i]);
+    }
+    let mean = ad.iter().map(|x| *x as f64).sum::<f64>() / ad.len() as f64;
+    let var = ad.iter().map(|x| (*x as f64 - mean).powi(2)).sum::<f64>() / ad.len() as f64;
+    let sd = var.sqrt() + 1e-8;
+    ad.iter_mut()
+        .for_each(|x| *x = ((*x as f64 - mean) / sd) as f32);
+    (o, a, lp, ad, rt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::demo;
+    use ppo::NetArch;
+
+    fn tiny(seed: u64) -> TrainConfig {
+        TrainConfig {
+            total_timesteps: 4 * 128 * 2,
+            seed,
+            eval_every: 1,
+            ppo: PpoConfig {
+                n_steps: 128,
+                batch_size: 64,
+                n_epochs: 2,
+                net_arch: NetArch {
+                    pi: vec![16],
+                    vf: vec![16],
+                },
+                action_head_gain: 0.01,
+                ..PpoConfig::default()
+            },
+            ..TrainConfig::default()
+        }
+    }
+
+    #[test]
+    fn a_seed_repeats_a_run_exactly_and_another_seed_does_not() {
+        let model = Model::signbot();
+        let clip = demo::wave(&model);
+        let run = |seed| {
+            train(
+                &model,
+                &SimConfig::default(),
+                &RewardConfig::default(),
+                &clip,
+                &tiny(seed),
+                |_| {},
+            )
+            .unwrap()
+        };
+        let (a, b, c) = (run(3), run(3), run(4));
+        assert_eq!(a.agent.policy, b.agent.policy);
+        assert_eq!(a.agent.log_std, b.agent.log_std);
+        let scores = |t: &Trained| {
+            t.curve
+                .iter()
+                .map(|p| (p.mean_reward, p.eval_score))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(scores(&a), scores(&b));
+        assert_ne!(scores(&a), scores(&c));
+        // Never more samples than asked for; the curve has one row per update.
+        assert_eq!(a.timesteps, 4 * 128 * 2);
+        assert_eq!(a.curve.len(), 3);
+    }
+
+    #[test]
+    fn bad_settings_are_refused_by_name() {
+        let mut c = TrainConfig::default();
+        c.ppo.learning_rate = -1.0;
+        assert!(c.validate().unwrap_err().contains("ppo.learning_rate"));
+        let c = TrainConfig {
+            n_envs: 0,
+            ..TrainConfig::default()
+        };
+        assert!(c.validate().unwrap_err().contains("n_envs"));
+        let mut c = TrainConfig::default();
+        c.env.policy_hz = -30.0;
+        let model = Model::signbot();
+        let clip = demo::wave(&model);
+        let e = train(
+            &model,
+            &SimConfig::default(),
+            &RewardConfig::default(),
+            &clip,
+            &c,
+            |_| {},
+        );
+        assert!(e.err().unwrap().contains("policy_hz"));
+    }
+}

@@ -1,0 +1,259 @@
+//! The learning curve as CSV and as a small PNG plot (no plotting library: a few lines,
+//! dots and a 3×5 digit font are all it needs).
+//!
+//! The plot shows, against environment samples, the deterministic evaluation score (blue
+//! dots and line), the rollout's mean per-step reward × 2000 (grey, the stochastic policy
+//! while exploring) and ideal retargeting's score (red dashes).
+
+use super::{CurvePoint, EVAL_STEPS};
+
+/// The curve as CSV, one row per update.
+pub fn csv(curve: &[CurvePoint]) -> String {
+    let mut s = String::from(
+        "update,timesteps,seconds,mean_reward,eval_score,policy_loss,value_loss,approx_kl,clip_fraction,std\n",
+    );
+    for p in curve {
+        s.push_str(&format!(
+            "{},{},{:.3},{:.6},{},{:.6},{:.6},{:.6},{:.4},{:.5}\n",
+            p.update,
+            p.timesteps,
+            p.seconds,
+            p.mean_reward,
+            p.eval_score.map(|v| format!("{v:.3}")).unwrap_or_default(),
+            p.policy_loss,
+            p.value_loss,
+            p.approx_kl,
+            p.clip_fraction,
+            p.std
+        ));
+    }
+    s
+}
+
+const W: usize = 720;
+const H: usize = 420;
+const LEFT: usize = 70;
+const RIGHT: usize = 20;
+const TOP: usize = 20;
+const BOTTOM: usize = 40;
+
+const WHITE: [u8; 3] = [255, 255, 255];
+const AXIS: [u8; 3] = [40, 40, 40];
+const GRID: [u8; 3] = [225, 225, 225];
+const BLUE: [u8; 3] = [31, 90, 200];
+const GREY: [u8; 3] = [150, 150, 150];
+const RED: [u8; 3] = [210, 40, 40];
+
+struct Canvas {
+    px: Vec<u8>,
+}
+
+impl Canvas {
+    fn new() -> Self {
+        Canvas {
+            px: WHITE.iter().copied().cycle().take(W * H * 3).collect(),
+        }
+    }
+
+    fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
+        if (0..W as i64).contains(&x) && (0..H as i64).contains(&y) {
+            let i = (y as usize * W + x as usize) * 3;
+            self.px[i..i + 3].copy_from_slice(&c);
+        }
+    }
+
+    fn line(&mut self, (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 3], dash: bool) {
+        let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
+        for i in 0..=n {
+            if dash && (i / 6) % 2 == 1 {
+                continue;
+            }
+            let u = i as f64 / n as f64;
+            self.set(
+                (x0 + (x1 - x0) * u).round() as i64,
+                (y0 + (y1 - y0) * u).round() as i64,
+                c,
+            );
+        }
+    }
+
+    fn dot(&mut self, (x, y): (f64, f64), c: [u8; 3]) {
+        for dx in -2..=2 {
+            for dy in -2..=2 {
+                if dx * dx + dy * dy <= 5 {
+                    self.set(x.round() as i64 + dx, y.round() as i64 + dy, c);
+                }
+            }
+        }
+    }
+
+    /// Draws `text` (digits, `.`, `-`, `k`, `M`) at 2× scale with its top left at (x, y).
+    fn text(&mut self, x: i64, y: i64, text: &str, c: [u8; 3]) {
+        for (k, ch) in text.chars().enumerate() {
+            let rows = glyph(ch);
+            for (r, bits) in rows.iter().enumerate() {
+                for col in 0..3 {
+                    if bits & (0b100 >> col) != 0 {
+                        for (sx, sy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                            self.set(x + (k as i64 * 4 + col) * 2 + sx, y + r as i64 * 2 + sy, c);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn glyph(c: char) -> [u8; 5] {
+    match c {
+        '0' => [7, 5, 5, 5, 7],
+        '1' => [2, 6, 2, 2, 7],
+        '2' => [7, 1, 7, 4, 7],
+        '3' => [7, 1, 7, 1, 7],
+        '4' => [5, 5, 7, 1, 1],
+        '5' => [7, 4, 7, 1, 7],
+        '6' => [7, 4, 7, 5, 7],
+        '7' => [7, 1, 1, 1, 1],
+        '8' => [7, 5, 7, 5, 7],
+        '9' => [7, 5, 7, 1, 7],
+        '.' => [0, 0, 0, 0, 2],
+        '-' => [0, 0, 7, 0, 0],
+        'k' => [4, 5, 6, 5, 5],
+        'M' => [5, 7, 7, 5, 5],
+        _ => [0; 5],
+    }
+}
+
+fn samples_label(v: f64) -> String {
+    if v >= 1e6 {
+        format!("{:.1}M", v / 1e6)
+    } else if v >= 1e3 {
+        format!("{:.0}k", v / 1e3)
+    } else {
+        format!("{v:.0}")
+    }
+}
+
+/// The plot as PNG bytes.
+pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
+    let mut c = Canvas::new();
+    let full = EVAL_STEPS as f64;
+    let evals: Vec<(f64, f64)> = curve
+        .iter()
+        .filter_map(|p| p.eval_score.map(|s| (p.timesteps as f64, s)))
+        .collect();
+    let rollouts: Vec<(f64, f64)> = curve
+        .iter()
+        .map(|p| (p.timesteps as f64, p.mean_reward * full))
+        .collect();
+    let ys = evals
+        .iter()
+        .chain(&rollouts)
+        .map(|p| p.1)
+        .chain([retarget])
+        .filter(|v| v.is_finite());
+    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, full);
+    }
+    let pad = ((hi - lo) * 0.08).max(0.5);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let xmax = curve
+        .last()
+        .map(|p| p.timesteps as f64)
+        .unwrap_or(1.0)
+        .max(1.0);
+    let (pw, ph) = ((W - LEFT - RIGHT) as f64, (H - TOP - BOTTOM) as f64);
+    let map = |(x, y): (f64, f64)| {
+        (
+            LEFT as f64 + x / xmax * pw,
+            TOP as f64 + (hi - y) / (hi - lo) * ph,
+        )
+    };
+    for i in 0..=5 {
+        let y = lo + (hi - lo) * i as f64 / 5.0;
+        let (_, py) = map((0.0, y));
+        c.line((LEFT as f64, py), ((W - RIGHT) as f64, py), GRID, false);
+        let label = if hi - lo < 20.0 {
+            format!("{y:.1}")
+        } else {
+            format!("{y:.0}")
+        };
+        c.text(4, py as i64 - 5, &label, AXIS);
+        let x = xmax * i as f64 / 5.0;
+        let (px, _) = map((x, lo));
+        c.line((px, TOP as f64), (px, (H - BOTTOM) as f64), GRID, false);
+        c.text(
+            px as i64 - 10,
+            (H - BOTTOM + 8) as i64,
+            &samples_label(x),
+            AXIS,
+        );
+    }
+    let origin = map((0.0, lo));
+    c.line(origin, map((xmax, lo)), AXIS, false);
+    c.line(origin, map((0.0, hi)), AXIS, false);
+    c.line(map((0.0, retarget)), map((xmax, retarget)), RED, true);
+    for w in rollouts.windows(2) {
+        c.line(map(w[0]), map(w[1]), GREY, false);
+    }
+    for w in evals.windows(2) {
+        c.line(map(w[0]), map(w[1]), BLUE, false);
+    }
+    for p in &evals {
+        c.dot(map(*p), BLUE);
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, W as u32, H as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().expect("in-memory PNG");
+        w.write_image_data(&c.px).expect("in-memory PNG");
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(update: usize, eval: Option<f64>) -> CurvePoint {
+        CurvePoint {
+            update,
+            timesteps: update as u64 * 1000,
+            seconds: update as f64,
+            mean_reward: 0.99,
+            eval_score: eval,
+            policy_loss: 0.0,
+            value_loss: 0.0,
+            approx_kl: 0.0,
+            clip_fraction: 0.0,
+            std: 0.05,
+        }
+    }
+
+    #[test]
+    fn csv_has_a_row_per_update_and_blank_scores_where_not_evaluated() {
+        let s = csv(&[point(1, None), point(2, Some(1995.5))]);
+        let lines: Vec<&str> = s.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[1].split(',').nth(4), Some(""));
+        assert_eq!(lines[2].split(',').nth(4), Some("1995.500"));
+    }
+
+    #[test]
+    fn plot_is_a_png_with_the_curve_drawn() {
+        let bytes = png(&[point(1, Some(1990.0)), point(2, Some(1996.0))], 1993.0);
+        let dec = png::Decoder::new(std::io::Cursor::new(&bytes));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size()];
+        r.next_frame(&mut buf).unwrap();
+        let count = |c: [u8; 3]| buf.chunks(3).filter(|p| *p == c).count();
+        assert!(count(BLUE) > 100, "evaluation line drawn");
+        assert!(count(RED) > 100, "retargeting line drawn");
+        assert!(count(GREY) > 100, "rollout line drawn");
+    }
+}

@@ -1,0 +1,139 @@
+//! Learning one sign end to end: train, export, verify the export in tract, score it the
+//! way the node will run it, and save the sign's policy folder.
+
+use super::export::{export, RunFacts};
+use super::plot;
+use super::{train, CurvePoint, TrainConfig, Trained, EVAL_STEPS};
+use crate::imitation::{evaluate, Retarget, Reward, RewardConfig};
+use crate::model::Model;
+use crate::motion::Clip;
+use crate::policy::contract::{Results, CONTRACT_FILE, ONNX_FILE};
+use crate::policy::{Contract, Policy};
+use crate::sim::{Sim, SimConfig};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The sign to learn.
+pub struct SignSource<'a> {
+    /// Its name.
+    pub name: &'a str,
+    /// The sign file's text.
+    pub text: &'a str,
+    /// The compiled clip.
+    pub clip: &'a Clip,
+}
+
+/// A learned sign.
+pub struct SignPolicy {
+    /// The ONNX file's bytes.
+    pub onnx: Vec<u8>,
+    /// Its contract (scores from the tract run of the exported file).
+    pub contract: Contract,
+    /// The training run.
+    pub trained: Trained,
+    /// The exported policy, loaded back and verified.
+    pub policy: Arc<Policy>,
+}
+
+/// Scores `controller`'s kind on `clip` the paper's way.
+fn score(
+    model: &Model,
+    sim: &SimConfig,
+    reward: &RewardConfig,
+    clip: &Clip,
+    controller: &mut dyn crate::imitation::Controller,
+) -> Result<f64, String> {
+    let mut s = Sim::new(model, sim).map_err(|e| e.to_string())?;
+    let r = Reward::new(model, reward).map_err(|e| e.to_string())?;
+    evaluate(&mut s, clip, controller, &r, EVAL_STEPS)
+        .map(|e| e.score)
+        .map_err(|e| e.to_string())
+}
+
+/// Trains a policy for `sign`, exports it and checks the export.
+pub fn learn_sign(
+    model: &Model,
+    sim: &SimConfig,
+    reward: &RewardConfig,
+    cfg: &TrainConfig,
+    sign: &SignSource,
+    progress: impl FnMut(&CurvePoint),
+) -> Result<SignPolicy, String> {
+    let trained = train(model, sim, reward, sign.clip, cfg, progress)?;
+    let retarget_score = score(model, sim, reward, sign.clip, &mut Retarget)?;
+    let facts = RunFacts {
+        sign: sign.name,
+        sign_text: sign.text,
+        sign_file: "sign.toml",
+        clip: sign.clip,
+        env: &cfg.env,
+        physics_hz: sim.physics_hz,
+        training: serde_yaml::to_value(cfg).map_err(|e| e.to_string())?,
+        results: Results {
+            score: trained.best_score,
+            retarget_score,
+            initial_score: trained.initial_score,
+            final_score: trained.final_score,
+            steps: EVAL_STEPS,
+            samples: trained.timesteps,
+            wall_s: trained.seconds,
+            best_update: trained.best_update,
+            seed: cfg.seed,
+        },
+    };
+    let (onnx, mut contract) = export(&trained.agent, model, facts);
+    let policy = Policy::from_parts(
+        contract.clone(),
+        &onnx,
+        model,
+        sim.physics_hz,
+        sign.text,
+        Path::new(CONTRACT_FILE),
+    )
+    .map_err(|e| format!("the exported policy does not load back: {e}"))?;
+    let policy = Arc::new(policy);
+    let mut controller = policy.controller(model, sim.physics_hz, 0.0)?;
+    // The contract states what the file scores when the node runs it, not the trainer's copy.
+    contract.results.score = score(model, sim, reward, sign.clip, &mut controller)?;
+    Ok(SignPolicy {
+        onnx,
+        contract,
+        trained,
+        policy,
+    })
+}
+
+impl SignPolicy {
+    /// Writes `policy.onnx`, `policy.yaml`, `training.csv` and `training.png` into `dir`
+    /// (created if needed), and the sign file as `sign.toml` if the folder has none.
+    pub fn save(&self, dir: &Path, sign_text: &str) -> Result<Vec<PathBuf>, String> {
+        let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        let mut written = Vec::new();
+        let mut put = |name: &str, bytes: &[u8]| -> Result<(), String> {
+            let p = dir.join(name);
+            std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
+            written.push(p);
+            Ok(())
+        };
+        put(ONNX_FILE, &self.onnx)?;
+        let header = format!(
+            "# The contract of policy.onnx, the learned policy for the sign `{}`.\n\
+             # Written by `signbot train`; the node checks every field when it loads the policy.\n",
+            self.contract.sign
+        );
+        put(
+            CONTRACT_FILE,
+            format!("{header}{}", self.contract.to_yaml()).as_bytes(),
+        )?;
+        put("training.csv", plot::csv(&self.trained.curve).as_bytes())?;
+        put(
+            "training.png",
+            &plot::png(&self.trained.curve, self.contract.results.retarget_score),
+        )?;
+        if !dir.join("sign.toml").exists() {
+            put("sign.toml", sign_text.as_bytes())?;
+        }
+        Ok(written)
+    }
+}

@@ -1,0 +1,319 @@
+//! Learned policies end to end: `signbot train` writes a policy and its contract, the
+//! contract refuses every kind of mismatch, onnxruntime agrees with tract on the file, and
+//! the performer (the node's loop) plays a sign through its policy.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+use signbot::config::Config;
+use signbot::model::Model;
+use signbot::motion::library;
+use signbot::perform::{Performer, Request};
+use signbot::policy::{Policy, PolicyError};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// A parameters file with a training budget of a few seconds and a signs folder of its own.
+fn quick_config(dir: &Path) -> PathBuf {
+    let signs = dir.join("signs");
+    std::fs::create_dir_all(&signs).unwrap();
+    let path = dir.join("quick.yaml");
+    std::fs::write(
+        &path,
+        format!(
+            "signbot:\n  ros__parameters:\n    perform: {{signs_dir: {}}}\n    train:\n      total_timesteps: 768\n      eval_every: 1\n      ppo: {{n_steps: 128, batch_size: 64, n_epochs: 2, net_arch: {{pi: [32], vf: [32]}}, action_head_gain: 0.5}}\n",
+            s(&signs)
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// Trains `yes` once through the CLI (shared by the tests); returns (config, signs dir).
+fn trained() -> &'static (PathBuf, PathBuf) {
+    static ONCE: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    ONCE.get_or_init(|| {
+        let dir = scratch("policy-train");
+        let config = quick_config(&dir);
+        let signs = dir.join("signs");
+        let out = signbot_ok(&[
+            "--config",
+            s(&config),
+            "train",
+            "--sign",
+            "yes",
+            "--signs",
+            s(&signs),
+            "--quiet",
+        ]);
+        assert!(out.contains("yes: policy"), "{out}");
+        (config, signs)
+    })
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+}
+
+#[test]
+fn train_writes_the_policy_its_contract_and_the_learning_curve() {
+    let (_, signs) = trained();
+    let dir = signs.join("yes");
+    for f in [
+        "policy.onnx",
+        "policy.yaml",
+        "training.csv",
+        "training.png",
+        "sign.toml",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} written");
+    }
+    let csv = std::fs::read_to_string(dir.join("training.csv")).unwrap();
+    assert!(csv.lines().count() >= 3, "one row per update:\n{csv}");
+    let contract: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(dir.join("policy.yaml")).unwrap()).unwrap();
+    assert_eq!(contract["sign"].as_str(), Some("yes"));
+    assert_eq!(contract["observation"]["size"].as_u64(), Some(2 + 4 * 58));
+    assert_eq!(
+        contract["action"]["joints"].as_sequence().unwrap().len(),
+        58
+    );
+    assert_eq!(contract["results"]["steps"].as_u64(), Some(2000));
+    assert_eq!(contract["training"]["ppo"]["n_steps"].as_u64(), Some(128));
+}
+
+#[test]
+fn evaluate_scores_the_file_as_the_contract_says() {
+    let (config, signs) = trained();
+    let out = signbot_ok(&[
+        "--config",
+        s(config),
+        "evaluate",
+        "--sign",
+        "yes",
+        "--signs",
+        s(signs),
+        "--controller",
+        "policy",
+        "--json",
+    ]);
+    let eval: Value = serde_json::from_str(&out).unwrap();
+    let text = std::fs::read_to_string(signs.join("yes/policy.yaml")).unwrap();
+    let contract: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+    assert_eq!(eval["controller"], "policy");
+    assert_eq!(eval["steps"], 2000);
+    // Same file, same simulator, no randomness: the same number (to float printing).
+    let (a, b) = (
+        eval["score"].as_f64().unwrap(),
+        contract["results"]["score"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-9 * b.abs(), "{a} vs {b}");
+}
+
+#[test]
+fn the_performer_plays_the_sign_through_its_policy() {
+    let (config, signs) = trained();
+    let cfg = Config::load(config).unwrap();
+    let model = Model::signbot();
+    let mut p = Performer::new(&model, &cfg.sim, &cfg.reward, &cfg.perform).unwrap();
+    p.request(&Request {
+        signs: vec!["yes".into(), "father".into()],
+        speed: 1.0,
+    })
+    .unwrap();
+    let ticks = p.run_to_idle(20_000).unwrap();
+    let outcome = p.take_finished().pop().expect("finished");
+    assert!(outcome.success, "{}", outcome.message);
+    let controllers: Vec<&str> = outcome
+        .signs
+        .iter()
+        .map(|s| s.controller.as_str())
+        .collect();
+    // `father` has no policy in this folder.
+    assert_eq!(controllers, ["policy", "retarget"]);
+    assert!(outcome.signs[0].mean_reward > 0.9, "{:?}", outcome.signs[0]);
+    let policy_ticks = ticks.iter().filter(|t| t.policy).count();
+    assert_eq!(policy_ticks as u64, outcome.signs[0].steps);
+    // Another speed is not the timing the policy learned: retargeting plays it.
+    p.request(&Request {
+        signs: vec!["yes".into()],
+        speed: 1.5,
+    })
+    .unwrap();
+    p.run_to_idle(20_000).unwrap();
+    assert_eq!(p.take_finished()[0].signs[0].controller, "retarget");
+    // And the CLI's offline performance reports it too.
+    let out = signbot_ok(&["--config", s(config), "perform", "yes", "--json"]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["signs"][0]["controller"], "policy", "{v}");
+    let _ = signs;
+}
+
+fn load(dir: &Path, physics_hz: f64, sign_text: &str) -> Result<Policy, PolicyError> {
+    Policy::load(dir, &Model::signbot(), physics_hz, sign_text)
+}
+
+#[test]
+fn every_mismatch_with_the_contract_is_refused_by_name() {
+    let (_, signs) = trained();
+    let (text, _) = library::source(signs, "yes").unwrap();
+    let good = signs.join("yes");
+    load(&good, 240.0, &text).expect("the trained policy loads");
+    let case = |name: &str, edit: &dyn Fn(&Path)| -> String {
+        let d = scratch(&format!("policy-bad-{name}"));
+        copy_dir(&good, &d);
+        edit(&d);
+        let e = load(&d, 240.0, &text).expect_err(name).to_string();
+        assert!(e.contains("policy"), "{e}: names the file");
+        e
+    };
+    let yaml_edit = |from: &'static str, to: &'static str| {
+        move |d: &Path| {
+            let p = d.join("policy.yaml");
+            let t = std::fs::read_to_string(&p).unwrap();
+            assert!(t.contains(from), "{from} in the contract");
+            std::fs::write(&p, t.replacen(from, to, 1)).unwrap();
+        }
+    };
+    let e = case("hash", &|d: &Path| {
+        let p = d.join("policy.onnx");
+        let mut b = std::fs::read(&p).unwrap();
+        let last = b.len() - 1;
+        b[last] ^= 1;
+        std::fs::write(&p, b).unwrap();
+    });
+    assert!(e.contains("onnx.sha256"), "{e}");
+    let e = case(
+        "joints",
+        &yaml_edit("- right_elbow_joint", "- right_knee_joint"),
+    );
+    assert!(
+        e.contains("action.joints[") && e.contains("right_knee_joint"),
+        "{e}"
+    );
+    let e = case("size", &yaml_edit("size: 234", "size: 230"));
+    assert!(e.contains("observation.size"), "{e}");
+    let e = case("mode", &yaml_edit("mode: residual", "mode: sideways"));
+    assert!(e.contains("mode") && e.contains("sideways"), "{e}");
+    let e = case(
+        "unknown",
+        &yaml_edit("format: signbot-policy", "format: signbot-policy\nsigns: 3"),
+    );
+    assert!(e.contains("unknown field `signs`"), "{e}");
+    let e = case("missing", &|d: &Path| {
+        std::fs::remove_file(d.join("policy.onnx")).unwrap()
+    });
+    assert!(e.contains("policy.onnx"), "{e}");
+    // The same files, checked against a different world.
+    let e = load(&good, 120.0, &text).unwrap_err().to_string();
+    assert!(e.contains("rates.physics_hz"), "{e}");
+    let e = load(&good, 240.0, &format!("{text}\n# edited\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("reference.sign_sha256"), "{e}");
+}
+
+#[test]
+fn a_broken_policy_makes_the_request_be_refused_and_the_performer_carries_on() {
+    let (config, signs) = trained();
+    let dir = scratch("policy-refused");
+    copy_dir(&signs.join("yes"), &dir.join("yes"));
+    let p = dir.join("yes/policy.onnx");
+    let mut b = std::fs::read(&p).unwrap();
+    b[10] ^= 0x55;
+    std::fs::write(&p, b).unwrap();
+    let mut cfg = Config::load(config).unwrap();
+    cfg.perform.signs_dir = dir.clone();
+    let model = Model::signbot();
+    let mut perf = Performer::new(&model, &cfg.sim, &cfg.reward, &cfg.perform).unwrap();
+    let e = perf
+        .request(&Request {
+            signs: vec!["yes".into()],
+            speed: 1.0,
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("yes") && e.contains("onnx.sha256"), "{e}");
+    assert!(!perf.busy());
+    perf.request(&Request {
+        signs: vec!["father".into()],
+        speed: 1.0,
+    })
+    .expect("other signs still play");
+    // With policies switched off, even the broken one plays (through retargeting).
+    cfg.perform.use_policies = false;
+    let mut perf = Performer::new(&model, &cfg.sim, &cfg.reward, &cfg.perform).unwrap();
+    perf.request(&Request {
+        signs: vec!["yes".into()],
+        speed: 1.0,
+    })
+    .expect("retargeting needs no policy");
+}
+
+/// pip's onnxruntime (independent of tract) runs the exported file to 1e-5 of tract.
+#[test]
+fn onnxruntime_agrees_with_tract() {
+    let (_, signs) = trained();
+    let probe = Command::new("python3")
+        .args(["-c", "import onnxruntime, numpy"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !probe {
+        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+            panic!("pip package onnxruntime is required; the README test command installs it");
+        }
+        eprintln!("skipping: onnxruntime not installed");
+        return;
+    }
+    let (text, _) = library::source(signs, "yes").unwrap();
+    let policy = load(&signs.join("yes"), 240.0, &text).unwrap();
+    let n = policy.contract().observation.size;
+    // Deterministic pseudo-random observations, large enough to hit both clips.
+    let mut x = 12345u64;
+    let mut rows = Vec::new();
+    for _ in 0..16 {
+        let row: Vec<f32> = (0..n)
+            .map(|_| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((x >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 6.0
+            })
+            .collect();
+        rows.push(row);
+    }
+    let dir = scratch("policy-ort");
+    let input = dir.join("rows.json");
+    std::fs::write(&input, serde_json::json!({ "rows": rows }).to_string()).unwrap();
+    let out = Command::new("python3")
+        .arg(root().join("tests/fixtures/onnx_check.py"))
+        .arg(signs.join("yes/policy.onnx"))
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["inputs"][0]["name"], "observation");
+    assert_eq!(v["outputs_meta"][0]["name"], "action");
+    let mut worst = 0.0f64;
+    for (r, row) in rows.iter().enumerate() {
+        let mut a = vec![0.0f32; 58];
+        policy.run(row, &mut a).unwrap();
+        for (i, want) in a.iter().enumerate() {
+            let got = v["outputs"][r][i].as_f64().unwrap();
+            worst = worst.max((got - *want as f64).abs());
+        }
+    }
+    assert!(worst < 1e-5, "largest difference {worst}");
+}
