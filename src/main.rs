@@ -102,6 +102,9 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Only redraw training.png from the folder's training.csv and policy.yaml.
+        #[arg(long)]
+        replot: bool,
     },
     /// Work with sign files.
     Sign {
@@ -514,7 +517,29 @@ fn run(cli: Cli) -> Result<()> {
             timesteps,
             out,
             quiet,
+            replot,
         } => {
+            let out = out.unwrap_or_else(|| signs.join(&sign));
+            if replot {
+                let csv = out.join("training.csv");
+                let text = std::fs::read_to_string(&csv)
+                    .with_context(|| format!("reading {}", csv.display()))?;
+                let curve = signbot::train::plot::read_csv(&text)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", csv.display()))?;
+                let card = out.join(policy::CONTRACT_FILE);
+                let contract = policy::Contract::from_yaml(
+                    &std::fs::read_to_string(&card)
+                        .with_context(|| format!("reading {}", card.display()))?,
+                )
+                .map_err(|e| anyhow::anyhow!("{}: {e}", card.display()))?;
+                let png = out.join("training.png");
+                std::fs::write(
+                    &png,
+                    signbot::train::plot::png(&curve, contract.results.retarget_score),
+                )?;
+                println!("wrote {}", png.display());
+                return Ok(());
+            }
             let mut cfg = config.train.clone();
             if let Some(s) = seed {
                 cfg.seed = s;
@@ -524,7 +549,6 @@ fn run(cli: Cli) -> Result<()> {
             }
             let (text, origin) = signbot::motion::library::source(&signs, &sign)?;
             let clip = sign_clip(&model, &signs, &sign)?;
-            let out = out.unwrap_or_else(|| signs.join(&sign));
             eprintln!(
                 "training `{sign}` ({origin}) for {} samples on {} worker(s), seed {}",
                 cfg.total_timesteps, cfg.n_envs, cfg.seed

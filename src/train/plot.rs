@@ -2,8 +2,8 @@
 //! dots and a 3×5 digit font are all it needs).
 //!
 //! The plot shows, against environment samples, the deterministic evaluation score (blue
-//! dots and line), the rollout's mean per-step reward × 2000 (grey, the stochastic policy
-//! while exploring) and ideal retargeting's score (red dashes).
+//! dots) beside ideal retargeting's score (red dashes), and below it the rollouts' mean
+//! per-step reward × 2000 (grey: the stochastic policy while it explores).
 
 use super::{CurvePoint, EVAL_STEPS};
 
@@ -31,10 +31,10 @@ pub fn csv(curve: &[CurvePoint]) -> String {
 }
 
 const W: usize = 720;
-const H: usize = 420;
+const H: usize = 560;
 const LEFT: usize = 70;
 const RIGHT: usize = 20;
-const TOP: usize = 20;
+const TOP: usize = 24;
 const BOTTOM: usize = 40;
 
 const WHITE: [u8; 3] = [255, 255, 255];
@@ -87,7 +87,7 @@ impl Canvas {
         }
     }
 
-    /// Draws `text` (digits, `.`, `-`, `k`, `M`) at 2× scale with its top left at (x, y).
+    /// Draws `text` (digits, letters, `.,-()`) at 2× scale with its top left at (x, y).
     fn text(&mut self, x: i64, y: i64, text: &str, c: [u8; 3]) {
         for (k, ch) in text.chars().enumerate() {
             let rows = glyph(ch);
@@ -119,10 +119,43 @@ fn glyph(c: char) -> [u8; 5] {
         '.' => [0, 0, 0, 0, 2],
         '-' => [0, 0, 7, 0, 0],
         'k' => [4, 5, 6, 5, 5],
-        'M' => [5, 7, 7, 5, 5],
+        '(' => [1, 2, 2, 2, 1],
+        ')' => [4, 2, 2, 2, 4],
+        ',' => [0, 0, 0, 2, 4],
+        c if c.is_ascii_alphabetic() => LETTERS[(c.to_ascii_uppercase() as u8 - b'A') as usize],
         _ => [0; 5],
     }
 }
+
+/// A to Z, 3 × 5 pixels, rows top to bottom, bit 2 the left column.
+const LETTERS: [[u8; 5]; 26] = [
+    [2, 5, 7, 5, 5],
+    [6, 5, 6, 5, 6],
+    [3, 4, 4, 4, 3],
+    [6, 5, 5, 5, 6],
+    [7, 4, 6, 4, 7],
+    [7, 4, 6, 4, 4],
+    [3, 4, 5, 5, 3],
+    [5, 5, 7, 5, 5],
+    [7, 2, 2, 2, 7],
+    [1, 1, 1, 5, 2],
+    [5, 5, 6, 5, 5],
+    [4, 4, 4, 4, 7],
+    [5, 7, 7, 5, 5],
+    [6, 5, 5, 5, 5],
+    [2, 5, 5, 5, 2],
+    [6, 5, 6, 4, 4],
+    [2, 5, 5, 6, 3],
+    [6, 5, 6, 5, 5],
+    [3, 4, 2, 1, 6],
+    [7, 2, 2, 2, 2],
+    [5, 5, 5, 5, 7],
+    [5, 5, 5, 5, 2],
+    [5, 5, 7, 7, 5],
+    [5, 5, 2, 5, 5],
+    [5, 5, 2, 2, 2],
+    [7, 1, 2, 4, 7],
+];
 
 fn samples_label(v: f64) -> String {
     if v >= 1e6 {
@@ -134,76 +167,141 @@ fn samples_label(v: f64) -> String {
     }
 }
 
-/// The plot as PNG bytes.
+/// One series of a panel.
+struct Series<'a> {
+    points: &'a [(f64, f64)],
+    color: [u8; 3],
+    dots: bool,
+}
+
+/// Draws a panel `top..top + height` pixels high: grid, labels, a dashed reference line
+/// and the series, all against the same x range.
+fn panel(
+    c: &mut Canvas,
+    top: usize,
+    height: usize,
+    series: &[Series],
+    reference: Option<f64>,
+    xmax: f64,
+) {
+    let ys = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .chain(reference)
+        .filter(|v| v.is_finite());
+    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, EVAL_STEPS as f64);
+    }
+    let pad = ((hi - lo) * 0.08).max(0.05);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let (pw, ph) = ((W - LEFT - RIGHT) as f64, height as f64);
+    let map = |(x, y): (f64, f64)| {
+        (
+            LEFT as f64 + x / xmax * pw,
+            top as f64 + (hi - y) / (hi - lo) * ph,
+        )
+    };
+    for i in 0..=4 {
+        let y = lo + (hi - lo) * i as f64 / 4.0;
+        let (_, py) = map((0.0, y));
+        c.line((LEFT as f64, py), ((W - RIGHT) as f64, py), GRID, false);
+        let label = if hi - lo < 2.0 {
+            format!("{y:.2}")
+        } else if hi - lo < 20.0 {
+            format!("{y:.1}")
+        } else {
+            format!("{y:.0}")
+        };
+        c.text(4, py as i64 - 5, &label, AXIS);
+    }
+    for i in 0..=5 {
+        let (px, _) = map((xmax * i as f64 / 5.0, lo));
+        c.line((px, top as f64), (px, (top + height) as f64), GRID, false);
+    }
+    let origin = map((0.0, lo));
+    c.line(origin, map((xmax, lo)), AXIS, false);
+    c.line(origin, map((0.0, hi)), AXIS, false);
+    if let Some(r) = reference {
+        c.line(map((0.0, r)), map((xmax, r)), RED, true);
+    }
+    for s in series {
+        for w in s.points.windows(2) {
+            c.line(map(w[0]), map(w[1]), s.color, false);
+        }
+        if s.dots {
+            for p in s.points {
+                c.dot(map(*p), s.color);
+            }
+        }
+    }
+}
+
+/// The plot as PNG bytes: the evaluation score beside retargeting's (top) and the rollouts'
+/// mean reward × 2000 (bottom), against samples.
 pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
     let mut c = Canvas::new();
-    let full = EVAL_STEPS as f64;
     let evals: Vec<(f64, f64)> = curve
         .iter()
         .filter_map(|p| p.eval_score.map(|s| (p.timesteps as f64, s)))
         .collect();
     let rollouts: Vec<(f64, f64)> = curve
         .iter()
-        .map(|p| (p.timesteps as f64, p.mean_reward * full))
+        .map(|p| (p.timesteps as f64, p.mean_reward * EVAL_STEPS as f64))
         .collect();
-    let ys = evals
-        .iter()
-        .chain(&rollouts)
-        .map(|p| p.1)
-        .chain([retarget])
-        .filter(|v| v.is_finite());
-    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    if !lo.is_finite() {
-        (lo, hi) = (0.0, full);
-    }
-    let pad = ((hi - lo) * 0.08).max(0.5);
-    let (lo, hi) = (lo - pad, hi + pad);
     let xmax = curve
         .last()
         .map(|p| p.timesteps as f64)
         .unwrap_or(1.0)
         .max(1.0);
-    let (pw, ph) = ((W - LEFT - RIGHT) as f64, (H - TOP - BOTTOM) as f64);
-    let map = |(x, y): (f64, f64)| {
-        (
-            LEFT as f64 + x / xmax * pw,
-            TOP as f64 + (hi - y) / (hi - lo) * ph,
-        )
-    };
+    let split = TOP + (H - TOP - BOTTOM) * 3 / 5;
+    c.text(
+        LEFT as i64,
+        4,
+        "EVALUATION SCORE (RETARGETING DASHED)",
+        AXIS,
+    );
+    c.text(
+        LEFT as i64,
+        split as i64 - 16,
+        "ROLLOUT MEAN REWARD x 2000",
+        AXIS,
+    );
+    panel(
+        &mut c,
+        TOP,
+        split - TOP - 30,
+        &[Series {
+            points: &evals,
+            color: BLUE,
+            dots: true,
+        }],
+        Some(retarget),
+        xmax,
+    );
+    panel(
+        &mut c,
+        split,
+        H - BOTTOM - split,
+        &[Series {
+            points: &rollouts,
+            color: GREY,
+            dots: false,
+        }],
+        None,
+        xmax,
+    );
     for i in 0..=5 {
-        let y = lo + (hi - lo) * i as f64 / 5.0;
-        let (_, py) = map((0.0, y));
-        c.line((LEFT as f64, py), ((W - RIGHT) as f64, py), GRID, false);
-        let label = if hi - lo < 20.0 {
-            format!("{y:.1}")
-        } else {
-            format!("{y:.0}")
-        };
-        c.text(4, py as i64 - 5, &label, AXIS);
         let x = xmax * i as f64 / 5.0;
-        let (px, _) = map((x, lo));
-        c.line((px, TOP as f64), (px, (H - BOTTOM) as f64), GRID, false);
+        let px = LEFT as f64 + x / xmax * (W - LEFT - RIGHT) as f64;
         c.text(
             px as i64 - 10,
             (H - BOTTOM + 8) as i64,
             &samples_label(x),
             AXIS,
         );
-    }
-    let origin = map((0.0, lo));
-    c.line(origin, map((xmax, lo)), AXIS, false);
-    c.line(origin, map((0.0, hi)), AXIS, false);
-    c.line(map((0.0, retarget)), map((xmax, retarget)), RED, true);
-    for w in rollouts.windows(2) {
-        c.line(map(w[0]), map(w[1]), GREY, false);
-    }
-    for w in evals.windows(2) {
-        c.line(map(w[0]), map(w[1]), BLUE, false);
-    }
-    for p in &evals {
-        c.dot(map(*p), BLUE);
     }
     let mut out = Vec::new();
     {
@@ -214,6 +312,35 @@ pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
         w.write_image_data(&c.px).expect("in-memory PNG");
     }
     out
+}
+
+/// Reads back a curve written by [`csv`] (to redraw a plot).
+pub fn read_csv(text: &str) -> Result<Vec<CurvePoint>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let bad = |what: &str| format!("line {}: {what}", i + 1);
+        if f.len() != 10 {
+            return Err(bad(&format!("{} fields, expected 10", f.len())));
+        }
+        let num = |k: usize| {
+            f[k].parse::<f64>()
+                .map_err(|_| bad(&format!("field {} is not a number", k + 1)))
+        };
+        out.push(CurvePoint {
+            update: num(0)? as usize,
+            timesteps: num(1)? as u64,
+            seconds: num(2)?,
+            mean_reward: num(3)?,
+            eval_score: if f[4].is_empty() { None } else { Some(num(4)?) },
+            policy_loss: num(5)?,
+            value_loss: num(6)?,
+            approx_kl: num(7)?,
+            clip_fraction: num(8)?,
+            std: num(9)?,
+        });
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -242,6 +369,16 @@ mod tests {
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[1].split(',').nth(4), Some(""));
         assert_eq!(lines[2].split(',').nth(4), Some("1995.500"));
+    }
+
+    #[test]
+    fn csv_reads_back() {
+        let curve = [point(1, None), point(2, Some(1995.5))];
+        let back = read_csv(&csv(&curve)).unwrap();
+        assert_eq!(back.len(), 2);
+        assert_eq!(back[1].eval_score, Some(1995.5));
+        assert_eq!(back[0].eval_score, None);
+        assert!(read_csv("h\n1,2,3\n").unwrap_err().contains("line 2"));
     }
 
     #[test]
