@@ -1028,7 +1028,7 @@ struct SeedTable {
 impl SeedTable {
     fn markdown(&self) -> String {
         let mut s = format!(
-            "| sign | retargeting | policy (mean ± std, {} seed(s)) | policy / retargeting | paper: retargeting | paper: policy | paper: ratio |\n|---|---:|---:|---:|---:|---:|---:|\n",
+            "| sign | retargeting | policy (mean ± std, {} seed(s)) | policy / retargeting | samples per run | paper: retargeting | paper: policy | paper: ratio |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
             self.seeds
         );
         for r in &self.rows {
@@ -1039,12 +1039,13 @@ impl SeedTable {
                 _ => "– | – | –".into(),
             };
             s.push_str(&format!(
-                "| {} | {:.1} | {:.1} ± {:.1} | {:.4} | {paper} |\n",
+                "| {} | {:.1} | {:.1} ± {:.1} | {:.4} | {} | {paper} |\n",
                 r.sign,
                 r.retarget,
                 r.mean,
                 r.std,
-                r.mean / r.retarget
+                r.mean / r.retarget,
+                r.samples
             ));
         }
         s

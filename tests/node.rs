@@ -103,6 +103,10 @@ fn performs_signs_lists_them_and_refuses_bad_requests() {
     assert_eq!(r.scores.len(), 1);
     assert!(r.score > 590.0 && r.scores[0].steps > 500, "{r:?}");
     assert!(r.duration > 2.5, "{r:?}");
+    // The node loaded the shipped policy at start and plays the sign with it.
+    let shipped = root().join("policies/father/policy.yaml").is_file();
+    let expected = if shipped { "policy" } else { "retarget" };
+    assert_eq!(r.scores[0].controller, expected, "{r:?}");
     let many: Vec<&str> = std::iter::repeat_n("yes", 10_000).collect();
     for (signs, speed, expect) in [
         (vec!["nosuchsign"], 1.0, "no sign `nosuchsign`"),
@@ -120,6 +124,8 @@ fn performs_signs_lists_them_and_refuses_bad_requests() {
     assert!(r.success, "{r:?}");
     let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
     assert_eq!(names, ["mother", "yes"]);
+    // Policies learned the sign at its own pace; other speeds are retargeted.
+    assert!(r.scores.iter().all(|s| s.controller == "retarget"), "{r:?}");
 }
 
 #[test]

@@ -317,3 +317,62 @@ fn onnxruntime_agrees_with_tract() {
     }
     assert!(worst < 1e-5, "largest difference {worst}");
 }
+
+#[test]
+fn the_seeds_table_trains_each_seed_and_reports_mean_and_spread() {
+    let (config, signs) = trained();
+    let out_dir = scratch("policy-seeds");
+    let out = signbot_ok(&[
+        "--config",
+        s(config),
+        "evaluate",
+        "--sign",
+        "yes",
+        "--signs",
+        s(signs),
+        "--controller",
+        "policy",
+        "--seeds",
+        "2",
+        "--out-dir",
+        s(&out_dir),
+        "--json",
+    ]);
+    let table: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(table["seeds"], 2);
+    let row = &table["rows"][0];
+    assert_eq!(row["sign"], "yes");
+    let scores: Vec<f64> = row["scores"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(scores.len(), 2);
+    // Seed 0 with the same settings is the run `trained()` shipped: training repeats exactly.
+    let contract: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(signs.join("yes/policy.yaml")).unwrap())
+            .unwrap();
+    let shipped = contract["results"]["score"].as_f64().unwrap();
+    assert!(
+        (scores[0] - shipped).abs() < 1e-9 * shipped,
+        "{scores:?} vs {shipped}"
+    );
+    assert_ne!(scores[0], scores[1], "another seed learns another policy");
+    let mean = (scores[0] + scores[1]) / 2.0;
+    let std = ((scores[0] - mean).powi(2) + (scores[1] - mean).powi(2)).sqrt();
+    assert!((row["mean"].as_f64().unwrap() - mean).abs() < 1e-9);
+    assert!((row["std"].as_f64().unwrap() - std).abs() < 1e-9);
+    assert_eq!(row["paper_policy_mean"].as_f64(), Some(1780.0));
+    let md = std::fs::read_to_string(out_dir.join("table.md")).unwrap();
+    let line = md.lines().find(|l| l.starts_with("| yes |")).unwrap();
+    assert!(line.contains(&format!("{mean:.1} ± {std:.1}")), "{md}");
+    assert!(
+        line.contains("1967"),
+        "paper's retargeting beside ours: {md}"
+    );
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("table.json")).unwrap())
+            .unwrap();
+    assert_eq!(json, table);
+}
