@@ -9,27 +9,13 @@ use signbot::interfaces::signbot::*;
 use signbot::interfaces::to_cdr;
 use std::process::Command;
 
-/// Debian's python3-rosidl lives in the system Python.
-fn system_python_with_rosidl() -> bool {
-    let ok = Command::new("/usr/bin/python3")
-        .args(["-c", "import rosidl_adapter.parser"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!(
-                "Debian package python3-rosidl is required; the README test command installs it"
-            );
-        }
-        eprintln!("skipping: python3-rosidl not installed");
-    }
-    ok
-}
-
 #[test]
 fn interface_files_parse_with_rosidl() {
-    if !system_python_with_rosidl() {
+    if !have_python_modules(
+        "/usr/bin/python3",
+        "rosidl_adapter.parser",
+        "Debian package python3-rosidl",
+    ) {
         return;
     }
     let script = r#"

@@ -221,24 +221,6 @@ fn list_parameters(domain: u16) -> Vec<String> {
     r.result.names
 }
 
-fn have_cyclone() -> bool {
-    if !have_tool("python3", "python3") {
-        return false;
-    }
-    let ok = Command::new("python3")
-        .args(["-c", "import cyclonedds"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("pip package cyclonedds is required; the README test command installs it");
-        }
-        eprintln!("skipping: cyclonedds not installed");
-    }
-    ok
-}
-
 fn cyclone(domain: u16, args: &[&str]) -> Value {
     let out = Command::new("python3")
         .arg(root().join("tests/fixtures/cyclone_peer.py"))
@@ -256,7 +238,7 @@ fn cyclone(domain: u16, args: &[&str]) -> Value {
 
 #[test]
 fn a_cyclone_dds_peer_reads_topics_and_calls_the_service() {
-    if !isolated() || !have_cyclone() {
+    if !isolated() || !have_python_modules("python3", "cyclonedds", "pip package cyclonedds") {
         return;
     }
     let dir = scratch("cyclone");

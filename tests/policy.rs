@@ -260,16 +260,7 @@ fn a_broken_policy_makes_the_request_be_refused_and_the_performer_carries_on() {
 #[test]
 fn onnxruntime_agrees_with_tract() {
     let (_, signs) = trained();
-    let probe = Command::new("python3")
-        .args(["-c", "import onnxruntime, numpy"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !probe {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("pip package onnxruntime is required; the README test command installs it");
-        }
-        eprintln!("skipping: onnxruntime not installed");
+    if !have_python_modules("python3", "onnxruntime, numpy", "pip package onnxruntime") {
         return;
     }
     let (text, _) = library::source(signs, "yes").unwrap();

@@ -8,24 +8,6 @@ use serde_json::Value;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn have_python_bag_readers() -> bool {
-    if !have_tool("python3", "python3") {
-        return false;
-    }
-    let ok = Command::new("python3")
-        .args(["-c", "import rosbags, mcap, mcap_ros2"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("pip packages rosbags, mcap and mcap-ros2-support are required; the README test command installs them");
-        }
-        eprintln!("skipping: rosbags / mcap python packages not installed");
-    }
-    ok
-}
-
 fn read(dir: &std::path::Path, distro: &str) -> Value {
     let out = Command::new("python3")
         .arg(root().join("tests/fixtures/read_bag.py"))
@@ -50,7 +32,7 @@ const TICK_TOPICS: [&str; 4] = [
 
 #[test]
 fn a_recorded_performance_has_one_message_per_tick_on_every_topic() {
-    if !have_python_bag_readers() {
+    if !have_bag_readers() {
         return;
     }
     for distro in ["jazzy", "humble"] {
@@ -114,7 +96,7 @@ fn a_recorded_performance_has_one_message_per_tick_on_every_topic() {
 
 #[test]
 fn a_killed_recorder_leaves_a_readable_bag() {
-    if !have_python_bag_readers() {
+    if !have_bag_readers() {
         return;
     }
     let dir = scratch("bag_killed").join("long");
@@ -188,4 +170,12 @@ fn recording_refuses_an_existing_bag_and_bad_requests_fail_cleanly() {
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
         assert!(err.contains(expect), "{args:?}: {err}");
     }
+}
+
+fn have_bag_readers() -> bool {
+    have_python_modules(
+        "python3",
+        "rosbags, mcap, mcap_ros2",
+        "pip packages rosbags, mcap and mcap-ros2-support",
+    )
 }

@@ -38,6 +38,23 @@ pub fn have_tool(tool: &str, package: &str) -> bool {
     found
 }
 
+/// True if `python` can run `import {modules}`. Skips or fails like [`have_tool`];
+/// `package` names what to install.
+pub fn have_python_modules(python: &str, modules: &str, package: &str) -> bool {
+    let ok = Command::new(python)
+        .args(["-c", &format!("import {modules}")])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+            panic!("{package} is required; the README test command installs it");
+        }
+        eprintln!("skipping: {package} not installed");
+    }
+    ok
+}
+
 /// Runs the signbot binary with `args`.
 pub fn signbot(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_signbot"))
