@@ -666,12 +666,12 @@ fn run(cli: Cli) -> Result<()> {
                     outcome.duration,
                     outcome.message
                 );
-                for s in &outcome.signs {
-                    println!(
-                        "  {:<10} score {:>8.1} over {} steps (mean reward {:.4})",
-                        s.sign, s.score, s.steps, s.mean_reward
-                    );
-                }
+                print_sign_scores(
+                    outcome
+                        .signs
+                        .iter()
+                        .map(|s| (s.sign.as_str(), s.score, s.steps, s.mean_reward)),
+                );
             }
             if !outcome.success {
                 std::process::exit(1);
@@ -720,12 +720,9 @@ fn run(cli: Cli) -> Result<()> {
                             r.score,
                             r.duration
                         );
-                        for s in &r.scores {
-                            println!(
-                                "  {:<10} score {:>8.1} over {} steps (mean reward {:.4})",
-                                s.sign, s.score, s.steps, s.mean_reward
-                            );
-                        }
+                        print_sign_scores(r.scores.iter().map(|s| {
+                            (s.sign.as_str(), s.score, u64::from(s.steps), s.mean_reward)
+                        }));
                     }
                     if !r.success {
                         std::process::exit(1);
@@ -1113,6 +1110,15 @@ fn seeds_table(
         seeds,
         rows,
     })
+}
+
+/// One line per sign of a performance: name, score, steps, mean reward.
+fn print_sign_scores<'a>(rows: impl Iterator<Item = (&'a str, f64, u64, f64)>) {
+    for (sign, score, steps, mean_reward) in rows {
+        println!(
+            "  {sign:<10} score {score:>8.1} over {steps} steps (mean reward {mean_reward:.4})"
+        );
+    }
 }
 
 fn distro_of(d: DistroArg) -> Distro {
