@@ -144,12 +144,7 @@ pub fn inference(
 ) -> Result<InferenceBench, String> {
     use tract_onnx::prelude::*;
     let e = |e: TractError| format!("{e:#}");
-    let plan = tract_onnx::onnx()
-        .model_for_read(&mut std::io::Cursor::new(bytes))
-        .and_then(|m| m.with_input_fact(0, f32::fact([1, inputs]).into()))
-        .and_then(|m| m.into_optimized())
-        .and_then(|m| m.into_runnable())
-        .map_err(e)?;
+    let plan = crate::policy::tract_plan(bytes, 1, inputs).map_err(e)?;
     let x: Vec<f32> = (0..inputs)
         .map(|i| ((i * 7919) % 100) as f32 * 0.01)
         .collect();

@@ -16,6 +16,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tract_onnx::prelude::*;
 
+/// An ONNX policy file compiled by tract for a fixed input of `batch` × `inputs` values.
+pub fn tract_plan(onnx: &[u8], batch: usize, inputs: usize) -> TractResult<Arc<TypedSimplePlan>> {
+    tract_onnx::onnx()
+        .model_for_read(&mut std::io::Cursor::new(onnx))?
+        .with_input_fact(0, f32::fact([batch, inputs]).into())?
+        .into_optimized()?
+        .into_runnable()
+}
+
 /// Errors loading or running a policy.
 #[derive(Debug, thiserror::Error)]
 pub enum PolicyError {
@@ -182,12 +191,7 @@ impl Policy {
             path: origin.with_file_name(&contract.onnx.file),
             message: format!("{e:#}"),
         };
-        let plan = tract_onnx::onnx()
-            .model_for_read(&mut std::io::Cursor::new(onnx))
-            .and_then(|m| m.with_input_fact(0, f32::fact([1, n_obs]).into()))
-            .and_then(|m| m.into_optimized())
-            .and_then(|m| m.into_runnable())
-            .map_err(onnx_error)?;
+        let plan = tract_plan(onnx, 1, n_obs).map_err(onnx_error)?;
         let policy = Policy {
             contract,
             plan,

@@ -246,15 +246,7 @@ mod tests {
             .collect();
         agent.normalizer.update(&data, 200);
         let bytes = onnx_bytes(&agent, "test");
-        let plan = tract_onnx::onnx()
-            .model_for_read(&mut std::io::Cursor::new(&bytes))
-            .unwrap()
-            .with_input_fact(0, f32::fact([rows, n_obs]).into())
-            .unwrap()
-            .into_optimized()
-            .unwrap()
-            .into_runnable()
-            .unwrap();
+        let plan = crate::policy::tract_plan(&bytes, rows, n_obs).unwrap();
         let obs: Vec<f32> = (0..rows * n_obs)
             .map(|_| (rng.normal() * 8.0) as f32)
             .collect();
