@@ -15,7 +15,7 @@ use signbot::record::{Distro, Recorder, TopicNames};
 use signbot::render::Renderer;
 use signbot::ros::{self, ClientOptions, ServeOptions, SystemClock};
 use signbot::sim::{Engine, Sim};
-use signbot::train::sign::{learn_sign, SignPolicy, SignSource};
+use signbot::train::sign::{learn_sign, SignPolicy};
 use signbot::train::TrainConfig;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -547,15 +547,16 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(t) = timesteps {
                 cfg.total_timesteps = t;
             }
-            let (text, origin) = signbot::motion::library::source(&signs, &sign)?;
+            let source = signbot::motion::library::source(&signs, &sign)?;
+            let origin = source.origin.clone();
             let clip = sign_clip(&model, &signs, &sign)?;
             eprintln!(
                 "training `{sign}` ({origin}) for {} samples on {} worker(s), seed {}",
                 cfg.total_timesteps, cfg.n_envs, cfg.seed
             );
-            let learned = learn_with_progress(&model, &config, &cfg, &sign, &text, &clip, quiet)?;
+            let learned = learn_with_progress(&model, &config, &cfg, &sign, &source, &clip, quiet)?;
             let files = learned
-                .save(&out, &text)
+                .save(&out, &source)
                 .map_err(anyhow::Error::msg)
                 .context("saving the policy")?;
             let r = &learned.contract.results;
@@ -643,7 +644,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             let distro = distro_of(distro);
             let signs = if signs.is_empty() {
-                ["above", "snow", "father", "mother", "yes"]
+                signbot::motion::library::PAPER_SIGNS
                     .map(String::from)
                     .to_vec()
             } else {
@@ -820,9 +821,9 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
                 out["inference"] = serde_json::to_value(&i)?;
-                let five: Vec<String> = signbot::motion::library::BUILTIN
+                let five: Vec<String> = signbot::motion::library::PAPER_SIGNS
                     .iter()
-                    .map(|(n, _)| n.to_string())
+                    .map(|n| n.to_string())
                     .collect();
                 let mut perform = config.perform.clone();
                 perform.signs_dir = signs.clone();
@@ -935,7 +936,7 @@ fn perform_offline(
 }
 
 fn load_policy(model: &Model, config: &Config, signs: &Path, name: &str) -> Result<Arc<Policy>> {
-    let (text, _) = signbot::motion::library::source(signs, name)?;
+    let source = signbot::motion::library::source(signs, name)?;
     let dir = signs.join(name);
     if !policy::exists(&dir) {
         bail!(
@@ -947,7 +948,7 @@ fn load_policy(model: &Model, config: &Config, signs: &Path, name: &str) -> Resu
         &dir,
         model,
         config.sim.physics_hz,
-        &text,
+        &source.text,
     )?))
 }
 
@@ -957,7 +958,7 @@ fn learn_with_progress(
     config: &Config,
     cfg: &TrainConfig,
     name: &str,
-    text: &str,
+    source: &signbot::motion::library::SignSource,
     clip: &Clip,
     quiet: bool,
 ) -> Result<SignPolicy> {
@@ -975,8 +976,7 @@ fn learn_with_progress(
     );
     bar.set_prefix(name.to_string());
     let mut last_eval = String::new();
-    let source = SignSource { name, text, clip };
-    let learned = learn_sign(model, &config.sim, &config.reward, cfg, &source, |p| {
+    let learned = learn_sign(model, &config.sim, &config.reward, cfg, source, clip, |p| {
         if let Some(s) = p.eval_score {
             last_eval = format!(" eval {s:.1}");
         }
@@ -1058,7 +1058,7 @@ fn seeds_table(
 ) -> Result<SeedTable> {
     let mut rows = Vec::new();
     for name in names {
-        let (text, _) = signbot::motion::library::source(signs, name)?;
+        let source = signbot::motion::library::source(signs, name)?;
         let clip = sign_clip(model, signs, name)?;
         let (mut scores, mut walls, mut retarget, mut samples) = (Vec::new(), Vec::new(), 0.0, 0);
         for seed in 0..seeds {
@@ -1069,7 +1069,7 @@ fn seeds_table(
                 config,
                 &cfg,
                 &format!("{name} seed {seed}"),
-                &text,
+                &source,
                 &clip,
                 false,
             )?;
@@ -1129,11 +1129,11 @@ fn distro_of(d: DistroArg) -> Distro {
 }
 
 fn sign_clip(model: &Model, dir: &Path, name: &str) -> Result<Clip> {
-    let (sign, origin) = signbot::motion::library::find(dir, name)?;
-    let (clip, report) = sign
-        .compile(model, &origin)
-        .with_context(|| format!("compiling sign `{name}`"))?;
-    report_residuals(&report);
+    let (clip, report) = signbot::motion::library::clip(dir, name, model)
+        .with_context(|| format!("loading sign `{name}`"))?;
+    if let Some(report) = report {
+        report_residuals(&report);
+    }
     Ok(clip)
 }
 

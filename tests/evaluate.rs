@@ -69,7 +69,10 @@ fn import_and_evaluate(columns: usize) -> Value {
     assert!(msg.contains("60 frames"), "{msg}");
     let saved: Value = serde_json::from_str(&std::fs::read_to_string(&clip).unwrap()).unwrap();
     assert_eq!(saved["format"], "signbot-clip");
-    assert_eq!(saved["joints"].as_array().unwrap().len(), 58);
+    assert_eq!(
+        saved["joints"].as_array().unwrap().len(),
+        signbot::model::Model::signbot().ndofs()
+    );
     let out = signbot_ok(&[
         "evaluate",
         "--motion",
@@ -215,7 +218,7 @@ fn bench_reports_the_physics_rate() {
     let out = signbot_ok(&["bench", "--steps", "200", "--updates", "1", "--json"]);
     let b: Value = serde_json::from_str(&out).unwrap();
     assert!(b["physics_steps_per_s"].as_f64().unwrap() > 0.0);
-    assert_eq!(b["dofs"], 58);
+    assert_eq!(b["dofs"], signbot::model::Model::signbot().ndofs());
     assert_eq!(b["steps"], 200);
     assert!(
         b["training"]["samples_per_s"].as_f64().unwrap() > 0.0,

@@ -161,9 +161,9 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
     let m = signbot::model::Model::signbot();
     for js in &got {
         assert_eq!(js.name, m.dof_names());
-        assert_eq!(js.position.len(), 58);
-        assert_eq!(js.velocity.len(), 58);
-        assert_eq!(js.effort.len(), 58);
+        assert_eq!(js.position.len(), m.ndofs());
+        assert_eq!(js.velocity.len(), m.ndofs());
+        assert_eq!(js.effort.len(), m.ndofs());
     }
     let t = |js: &signbot::interfaces::JointState| {
         js.header.stamp.sec as f64 + js.header.stamp.nanosec as f64 * 1e-9
@@ -252,7 +252,7 @@ fn a_cyclone_dds_peer_reads_topics_and_calls_the_service() {
     let js = cyclone(node.domain, &["joint_states"]);
     let names: Vec<String> = serde_json::from_value(js["names"].clone()).unwrap();
     assert_eq!(names, signbot::model::Model::signbot().dof_names());
-    assert_eq!(js["positions"], 58);
+    assert_eq!(js["positions"], names.len());
     // A late joiner still gets the latched description.
     let d = cyclone(node.domain, &["description"]);
     assert_eq!(d["robot"], true);

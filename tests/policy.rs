@@ -79,11 +79,12 @@ fn train_writes_the_policy_its_contract_and_the_learning_curve() {
     let contract: serde_yaml::Value =
         serde_yaml::from_str(&std::fs::read_to_string(dir.join("policy.yaml")).unwrap()).unwrap();
     assert_eq!(contract["sign"].as_str(), Some("yes"));
-    assert_eq!(contract["observation"]["size"].as_u64(), Some(2 + 4 * 58));
+    let n = Model::signbot().ndofs();
     assert_eq!(
-        contract["action"]["joints"].as_sequence().unwrap().len(),
-        58
+        contract["observation"]["size"].as_u64(),
+        Some(2 + 4 * n as u64)
     );
+    assert_eq!(contract["action"]["joints"].as_sequence().unwrap().len(), n);
     assert_eq!(contract["results"]["steps"].as_u64(), Some(2000));
     assert_eq!(contract["training"]["ppo"]["n_steps"].as_u64(), Some(128));
 }
@@ -162,7 +163,7 @@ fn load(dir: &Path, physics_hz: f64, sign_text: &str) -> Result<Policy, PolicyEr
 #[test]
 fn every_mismatch_with_the_contract_is_refused_by_name() {
     let (_, signs) = trained();
-    let (text, _) = library::source(signs, "yes").unwrap();
+    let text = library::source(signs, "yes").unwrap().text;
     let good = signs.join("yes");
     load(&good, 240.0, &text).expect("the trained policy loads");
     let case = |name: &str, edit: &dyn Fn(&Path)| -> String {
@@ -263,7 +264,7 @@ fn onnxruntime_agrees_with_tract() {
     if !have_python_modules("python3", "onnxruntime, numpy", "pip package onnxruntime") {
         return;
     }
-    let (text, _) = library::source(signs, "yes").unwrap();
+    let text = library::source(signs, "yes").unwrap().text;
     let policy = load(&signs.join("yes"), 240.0, &text).unwrap();
     let n = policy.contract().observation.size;
     // Deterministic pseudo-random observations, large enough to hit both clips.
@@ -299,7 +300,7 @@ fn onnxruntime_agrees_with_tract() {
     assert_eq!(v["outputs_meta"][0]["name"], "action");
     let mut worst = 0.0f64;
     for (r, row) in rows.iter().enumerate() {
-        let mut a = vec![0.0f32; 58];
+        let mut a = vec![0.0f32; Model::signbot().ndofs()];
         policy.run(row, &mut a).unwrap();
         for (i, want) in a.iter().enumerate() {
             let got = v["outputs"][r][i].as_f64().unwrap();

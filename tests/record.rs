@@ -77,7 +77,10 @@ fn a_recorded_performance_has_one_message_per_tick_on_every_topic() {
             assert_eq!(bag["mcap"][topic], ticks, "{distro} {topic} (mcap)");
         }
         assert_eq!(bag["rosbags"]["/robot_description"], 1);
-        assert_eq!(bag["names"].as_array().unwrap().len(), 58);
+        assert_eq!(
+            bag["names"].as_array().unwrap().len(),
+            signbot::model::Model::signbot().ndofs()
+        );
         assert_eq!(bag["first_command"]["label"], "joints");
         // Stamps advance by exactly one physics step (1/240 s) per tick.
         let stamps: Vec<u64> = bag["stamps"]

@@ -60,6 +60,7 @@ LIMITS = {
     "neck_yaw": (-1.3, 1.3), "neck_pitch": (-0.9, 1.0), "neck_roll": (-0.7, 0.7),
     "shoulder_flexion": (-1.2, 3.1), "shoulder_abduction": (-0.8, 1.6),
     "shoulder_rotation": (-1.6, 1.6), "elbow": (0.0, 2.7),
+    "forearm_roll": (-1.57, 1.57),
     "wrist_flexion": (-1.2, 1.3), "wrist_deviation": (-0.6, 0.35),
     "finger_abduction": (-0.2, 0.4), "finger_prox": (-0.3, 1.7),
     "finger_inter": (0.0, 1.9), "finger_dist": (0.0, 1.6),
@@ -67,8 +68,9 @@ LIMITS = {
     "thumb_inter": (-0.2, 1.3), "thumb_dist": (-0.3, 1.5),
 }
 # Effort follows DeepMimic's torque limits (body) and the authors' hand limit of 50.
-EFFORT = {"chest": 200.0, "neck": 50.0, "shoulder": 100.0, "elbow": 60.0, "hand": 50.0}
-VELOCITY = {"chest": 3.0, "neck": 5.0, "shoulder": 8.0, "elbow": 10.0, "hand": 20.0}
+# The forearm roll (not in the paper's model) turns only the light hand and distal forearm.
+EFFORT = {"chest": 200.0, "neck": 50.0, "shoulder": 100.0, "elbow": 60.0, "forearm": 50.0, "hand": 50.0}
+VELOCITY = {"chest": 3.0, "neck": 5.0, "shoulder": 8.0, "elbow": 10.0, "forearm": 10.0, "hand": 20.0}
 
 # ---------------------------------------------------------------------------------------
 # Shapes and inertia
@@ -274,14 +276,21 @@ def arm(u, side):
            ((0, 0, -UPPER_ARM / 2), geo_cyl(UPPER_ARM_R, UPPER_ARM)))
     u.revolute(n("elbow_joint"), n("upper_arm_link"), n("forearm_link"), (0, 0, -UPPER_ARM),
                (0, -1, 0), LIMITS["elbow"], EFFORT["elbow"], VELOCITY["elbow"])
-    m = MASS["forearm"]
-    u.link(n("forearm_link"), m, (0, 0, -0.11), cylinder_z(m, FOREARM_R, FOREARM),
-           ((0, 0, -FOREARM / 2), geo_cyl(FOREARM_R, FOREARM)))
+    # The forearm in two halves: the radius turns about the ulna (pronation, + on both
+    # sides: the hanging palm turns backward), so the roll joint sits mid-forearm, on the
+    # forearm's axis, as on humanoid robots' wrist-roll joints.
+    m, half = MASS["forearm"] / 2, FOREARM / 2
+    u.link(n("forearm_link"), m, (0, 0, -half / 2), cylinder_z(m, FOREARM_R, half),
+           ((0, 0, -half / 2), geo_cyl(FOREARM_R, half)))
+    u.revolute(n("forearm_roll_joint"), n("forearm_link"), n("forearm_roll_link"), (0, 0, -half),
+               A((0, 0, 1)), LIMITS["forearm_roll"], EFFORT["forearm"], VELOCITY["forearm"])
+    u.link(n("forearm_roll_link"), m, (0, 0, -half / 2), cylinder_z(m, FOREARM_R, half),
+           ((0, 0, -half / 2), geo_cyl(FOREARM_R, half)))
 
     eh, vh = EFFORT["hand"], VELOCITY["hand"]
     # Wrist: flexion toward the palm, then radial deviation toward the thumb.
     housing(u, n("wrist_flexion_link"), MASS["housing_wrist"], 0.015)
-    u.revolute(n("wrist_flexion_joint"), n("forearm_link"), n("wrist_flexion_link"), (0, 0, -FOREARM),
+    u.revolute(n("wrist_flexion_joint"), n("forearm_roll_link"), n("wrist_flexion_link"), (0, 0, -half),
                A((1, 0, 0)), LIMITS["wrist_flexion"], eh, vh)
     u.revolute(n("wrist_deviation_joint"), n("wrist_flexion_link"), n("hand_link"), (0, 0, 0),
                (0, -1, 0), LIMITS["wrist_deviation"], eh, vh)

@@ -368,18 +368,41 @@
   </joint>
   <link name="right_forearm_link">
     <inertial>
-      <origin xyz="0 0 -0.11" rpy="0 0 0"/>
-      <mass value="0.72"/>
-      <inertia ixx="0.0036765" ixy="0" ixz="0" iyy="0.0036765" iyz="0" izz="0.000441"/>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <mass value="0.36"/>
+      <inertia ixx="0.00054225" ixy="0" ixz="0" iyy="0.00054225" iyz="0" izz="0.0002205"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.12" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.24"/></geometry>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.12" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.24"/></geometry>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
+    </collision>
+  </link>
+  <joint name="right_forearm_roll_joint" type="revolute">
+    <parent link="right_forearm_link"/>
+    <child link="right_forearm_roll_link"/>
+    <origin xyz="0 0 -0.12" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1.57" upper="1.57" effort="50" velocity="10"/>
+  </joint>
+  <link name="right_forearm_roll_link">
+    <inertial>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <mass value="0.36"/>
+      <inertia ixx="0.00054225" ixy="0" ixz="0" iyy="0.00054225" iyz="0" izz="0.0002205"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
+      <material name="skin"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
     </collision>
   </link>
   <link name="right_wrist_flexion_link">
@@ -390,9 +413,9 @@
     </inertial>
   </link>
   <joint name="right_wrist_flexion_joint" type="revolute">
-    <parent link="right_forearm_link"/>
+    <parent link="right_forearm_roll_link"/>
     <child link="right_wrist_flexion_link"/>
-    <origin xyz="0 0 -0.24" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.12" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
     <limit lower="-1.2" upper="1.3" effort="50" velocity="20"/>
   </joint>
@@ -933,18 +956,41 @@
   </joint>
   <link name="left_forearm_link">
     <inertial>
-      <origin xyz="0 0 -0.11" rpy="0 0 0"/>
-      <mass value="0.72"/>
-      <inertia ixx="0.0036765" ixy="0" ixz="0" iyy="0.0036765" iyz="0" izz="0.000441"/>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <mass value="0.36"/>
+      <inertia ixx="0.00054225" ixy="0" ixz="0" iyy="0.00054225" iyz="0" izz="0.0002205"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.12" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.24"/></geometry>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
       <material name="skin"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.12" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.24"/></geometry>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
+    </collision>
+  </link>
+  <joint name="left_forearm_roll_joint" type="revolute">
+    <parent link="left_forearm_link"/>
+    <child link="left_forearm_roll_link"/>
+    <origin xyz="0 0 -0.12" rpy="0 0 0"/>
+    <axis xyz="0 0 -1"/>
+    <limit lower="-1.57" upper="1.57" effort="50" velocity="10"/>
+  </joint>
+  <link name="left_forearm_roll_link">
+    <inertial>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <mass value="0.36"/>
+      <inertia ixx="0.00054225" ixy="0" ixz="0" iyy="0.00054225" iyz="0" izz="0.0002205"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
+      <material name="skin"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.12"/></geometry>
     </collision>
   </link>
   <link name="left_wrist_flexion_link">
@@ -955,9 +1001,9 @@
     </inertial>
   </link>
   <joint name="left_wrist_flexion_joint" type="revolute">
-    <parent link="left_forearm_link"/>
+    <parent link="left_forearm_roll_link"/>
     <child link="left_wrist_flexion_link"/>
-    <origin xyz="0 0 -0.24" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.12" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="-1.2" upper="1.3" effort="50" velocity="20"/>
   </joint>

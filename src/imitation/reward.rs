@@ -365,7 +365,7 @@ mod tests {
     proptest! {
         /// The reward never exceeds 1 and never goes negative.
         #[test]
-        fn reward_is_within_zero_and_one(seed in prop::collection::vec(-2.0f64..2.0, 116)) {
+        fn reward_is_within_zero_and_one(seed in prop::collection::vec(-2.0f64..2.0, 120)) {
             let m = Model::signbot();
             let r = Reward::new(&m, &RewardConfig::default()).unwrap();
             let n = m.ndofs();

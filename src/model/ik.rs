@@ -3,10 +3,10 @@
 //!
 //! Damped least squares on the analytic Jacobian (a revolute joint with world axis `s` at
 //! `o` moves a point `p` at `s × (p − o)` and turns everything below it at `s`). The arm has
-//! exactly six DoF (shoulder 3, elbow, wrist 2), so a pose is generally reachable, but signbot's
-//! arm has no forearm rotation: some palm orientations are reachable only approximately. Position
-//! therefore weighs more than orientation, and limits are enforced by clamping each iterate, so
-//! the result is the nearest reachable pose in the weighted sense. Chosen over the `k` crate to
+//! seven DoF (shoulder 3, elbow, forearm roll, wrist 2), one more than a pose needs, but joint
+//! limits still make some palm orientations reachable only approximately. Position therefore
+//! weighs more than orientation, and limits are enforced by clamping each iterate, so the
+//! result is the nearest reachable pose in the weighted sense. Chosen over the `k` crate to
 //! work directly on [`Model`] (same joint order, same frames) without a second model to keep
 //! in sync.
 
@@ -177,9 +177,9 @@ pub fn solve(
     result
 }
 
-/// The arm chain of one side: shoulder (3), elbow, wrist (2), parent first.
+/// The arm chain of one side: shoulder (3), elbow, forearm roll, wrist (2), parent first.
 pub fn arm_chain(model: &Model, side: &str) -> Vec<usize> {
-    ["shoulder", "elbow", "wrist"]
+    ["shoulder", "elbow", "forearm", "wrist"]
         .iter()
         .flat_map(|part| {
             let prefix = format!("{side}_{part}_");
@@ -202,10 +202,10 @@ mod tests {
     fn reaches_a_pose_it_was_shown() {
         let m = Model::signbot();
         let chain = arm_chain(&m, "right");
-        assert_eq!(chain.len(), 6);
+        assert_eq!(chain.len(), 7);
         // A pose of the arm, and where it put the palm: the solver must find its way back.
         let mut shown = m.zero_pose();
-        for (&d, v) in chain.iter().zip([1.0, 0.3, -0.4, 1.2, 0.3, -0.1]) {
+        for (&d, v) in chain.iter().zip([1.0, 0.3, -0.4, 1.2, 0.6, 0.3, -0.1]) {
             shown[d] = v;
         }
         let poses = m.link_poses(&shown);

@@ -49,9 +49,21 @@ impl GroupKinematics {
             });
             axes.push(j.axis);
         }
+        Self::from_parts(group.name.clone(), group.dofs.clone(), pre, axes)
+    }
+
+    /// Orientation kinematics of a chain of revolutes that need not meet at one point (for
+    /// example forearm roll and the two wrist joints): `pre` holds the fixed rotation from each
+    /// joint's predecessor to it, with every joint outside the chain at zero.
+    pub(super) fn from_parts(
+        name: String,
+        dofs: Vec<usize>,
+        pre: Vec<UnitQuaternion<f64>>,
+        axes: Vec<Unit<Vector3<f64>>>,
+    ) -> Self {
         let mut g = GroupKinematics {
-            name: group.name.clone(),
-            dofs: group.dofs.clone(),
+            name,
+            dofs,
             pre,
             axes,
             split: None,

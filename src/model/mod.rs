@@ -76,7 +76,7 @@ pub enum ModelError {
         problem: String,
     },
     /// The joint name does not say which actuator class it belongs to.
-    #[error("joint `{0}`: cannot tell its class (chest, neck, shoulder, elbow, wrist or a finger) from its name")]
+    #[error("joint `{0}`: cannot tell its class (chest, neck, shoulder, elbow, forearm, wrist or a finger) from its name")]
     UnknownClass(String),
     /// A name that the caller asked for is not in the model.
     #[error("no {kind} named `{name}` in the model")]
@@ -92,7 +92,7 @@ pub enum ModelError {
 /// into body (torso, neck, arms) and hands (wrists and fingers).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Region {
-    /// Chest, neck, shoulders, elbows.
+    /// Chest, neck, shoulders, elbows, forearm rotation.
     Body,
     /// Wrists and fingers.
     Hand,
@@ -110,6 +110,8 @@ pub enum JointClass {
     Shoulder,
     /// Elbow flexion.
     Elbow,
+    /// Forearm rotation (pronation and supination).
+    Forearm,
     /// Wrist flexion and deviation.
     Wrist,
     /// Finger and thumb flexion (the paper's 15 joints per hand).
@@ -122,11 +124,12 @@ pub enum JointClass {
 
 impl JointClass {
     /// All classes, in configuration order.
-    pub const ALL: [JointClass; 8] = [
+    pub const ALL: [JointClass; 9] = [
         JointClass::Chest,
         JointClass::Neck,
         JointClass::Shoulder,
         JointClass::Elbow,
+        JointClass::Forearm,
         JointClass::Wrist,
         JointClass::Finger,
         JointClass::FingerAbduction,
@@ -149,6 +152,8 @@ impl JointClass {
             JointClass::Wrist
         } else if has("elbow") {
             JointClass::Elbow
+        } else if has("forearm") {
+            JointClass::Forearm
         } else if has("shoulder") {
             JointClass::Shoulder
         } else if has("neck") {
@@ -163,9 +168,11 @@ impl JointClass {
     /// The reward region of this class.
     pub fn region(self) -> Region {
         match self {
-            JointClass::Chest | JointClass::Neck | JointClass::Shoulder | JointClass::Elbow => {
-                Region::Body
-            }
+            JointClass::Chest
+            | JointClass::Neck
+            | JointClass::Shoulder
+            | JointClass::Elbow
+            | JointClass::Forearm => Region::Body,
             _ => Region::Hand,
         }
     }
@@ -177,6 +184,7 @@ impl JointClass {
             JointClass::Neck => "neck",
             JointClass::Shoulder => "shoulder",
             JointClass::Elbow => "elbow",
+            JointClass::Forearm => "forearm",
             JointClass::Wrist => "wrist",
             JointClass::Finger => "finger",
             JointClass::FingerAbduction => "finger_abduction",
@@ -585,6 +593,29 @@ impl Model {
         poses
     }
 
+    /// Orientation kinematics of a chain of DoFs, parent first, each joint below the one
+    /// before it (other joints taken at zero): the rotation of the last joint's child link
+    /// relative to the first joint's frame. Used to split a wanted orientation over joints of
+    /// different groups, such as forearm roll, wrist flexion and deviation.
+    pub fn chain_kinematics(&self, name: &str, chain: &[usize]) -> GroupKinematics {
+        let zero = self.link_poses(&vec![0.0; self.ndofs()]);
+        let mut pre = Vec::with_capacity(chain.len());
+        let mut axes = Vec::with_capacity(chain.len());
+        let mut above: Option<UnitQuaternion<f64>> = None;
+        for &d in chain {
+            let j = &self.joints[self.dofs[d].joint];
+            // The joint's frame at zero is its child link's frame.
+            let frame = zero[j.child].rotation;
+            pre.push(match above {
+                Some(a) => a.inverse() * frame,
+                None => UnitQuaternion::identity(),
+            });
+            axes.push(j.axis);
+            above = Some(frame);
+        }
+        GroupKinematics::from_parts(name.to_owned(), chain.to_vec(), pre, axes)
+    }
+
     /// Total mass (kg).
     pub fn mass(&self) -> f64 {
         self.links.iter().map(|l| l.mass).sum()
@@ -725,8 +756,8 @@ mod tests {
     #[test]
     fn builtin_model_has_the_expected_structure() {
         let m = Model::signbot();
-        // chest 3 + neck 3 + 2 × (shoulder 3 + elbow 1 + wrist 2 + hand 20)
-        assert_eq!(m.ndofs(), 58);
+        // chest 3 + neck 3 + 2 × (shoulder 3 + elbow 1 + forearm roll 1 + wrist 2 + hand 20)
+        assert_eq!(m.ndofs(), 60);
         let hand: usize = m
             .dofs()
             .iter()
@@ -745,6 +776,7 @@ mod tests {
         assert_eq!(sizes["neck"], 3);
         assert_eq!(sizes["right_shoulder"], 3);
         assert_eq!(sizes["left_elbow"], 1);
+        assert_eq!(sizes["right_forearm_roll"], 1);
         assert_eq!(sizes["left_wrist"], 2);
         assert_eq!(sizes["right_index"], 2, "knuckle: abduction + flexion");
         assert_eq!(
@@ -778,6 +810,7 @@ mod tests {
             ("shoulder_flexion_joint", "hand_link"),
             ("shoulder_abduction_joint", "hand_link"),
             ("elbow_joint", "hand_link"),
+            ("forearm_roll_joint", "thumb_tip"),
             ("wrist_flexion_joint", "index_tip"),
             ("index_prox_joint", "index_tip"),
             ("thumb_opposition_joint", "thumb_tip"),
@@ -813,6 +846,9 @@ mod tests {
         assert!(tip_after("right_elbow_joint", 1.5, "right_hand_link").x > 0.2);
         let tip = tip_after("right_index_prox_joint", 1.2, "right_index_tip");
         assert!(tip.y > at("right_index_tip").y + 0.03);
+        // Forearm pronation turns the hanging palm backward (REP-103: −X).
+        let palm = tip_after("right_forearm_roll_joint", 1.0, "right_palm");
+        assert!(palm.x < at("right_palm").x - 0.008, "{palm:?}");
         // Chest pitch bends forward, neck yaw turns the head left (+Y).
         assert!(tip_after("chest_pitch_joint", 0.5, "forehead").x > at("forehead").x + 0.1);
         assert!(tip_after("neck_yaw_joint", 0.8, "nose").y > 0.05);
@@ -840,6 +876,7 @@ mod tests {
             ("right_thumb_opposition_joint", ThumbOpposition),
             ("left_little_dist_joint", Finger),
             ("right_wrist_deviation_joint", Wrist),
+            ("left_forearm_roll_joint", Forearm),
         ] {
             assert_eq!(JointClass::from_joint_name(name), Some(class), "{name}");
         }

@@ -9,9 +9,8 @@
 //!   (the camera's view of the body) is dropped, since our root is fixed;
 //! - arms by direction matching: the upper arm (Collar·Shoulder) and forearm directions fix our
 //!   shoulder's three angles and the elbow flexion (the angle between them); the elbow's bend
-//!   plane fixes the upper-arm twist (SMPL's own twist when the arm is straight); the wrist
-//!   takes what is left of the hand's orientation in flexion and deviation (our arm has no
-//!   forearm rotation, so that part is dropped);
+//!   plane fixes the upper-arm twist (SMPL's own twist when the arm is straight); forearm roll
+//!   and the wrist's flexion and deviation take what is left of the hand's orientation;
 //! - fingers: the component of each joint's rotation about its flexion axis (abduction about the
 //!   palm normal at the knuckles, opposition about the hand's long axis at the thumb base), plus
 //!   MANO's mean hand, which FrankMocap adds and does not store. MANO's exact mean is licensed
@@ -343,6 +342,28 @@ impl<'a> Mapping<'a> {
         }
     }
 
+    /// Splits the hand's orientation relative to the forearm over forearm roll, wrist
+    /// flexion and deviation (only the wrist's two, on a body without forearm roll).
+    fn set_forearm_and_wrist(&self, side: &str, r: &Matrix3<f64>, q: &mut [f64]) {
+        let chain: Vec<usize> = ["forearm_roll", "wrist_flexion", "wrist_deviation"]
+            .iter()
+            .filter_map(|j| self.model.dof(&format!("{side}_{j}_joint")).ok())
+            .collect();
+        if chain.len() < 3 {
+            self.set_group(&format!("{side}_wrist"), r, q);
+            return;
+        }
+        let kin = self
+            .model
+            .chain_kinematics(&format!("{side}_forearm"), &chain);
+        let target = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+        if let Ok(angles) = kin.decompose(&target) {
+            for (&d, a) in kin.dofs().iter().zip(angles) {
+                q[d] = a;
+            }
+        }
+    }
+
     /// Body joints from the 72 SMPL pose values.
     fn body(&self, pose: &[f64], q: &mut [f64]) {
         let j = |i: usize| rot(&pose[3 * i..3 * i + 3]);
@@ -381,10 +402,11 @@ impl<'a> Mapping<'a> {
             if let Ok(d) = self.model.dof(&format!("{side}_elbow_joint")) {
                 q[d] = bend;
             }
-            // What the wrist must add: the hand orientation relative to our forearm.
+            // What forearm roll and wrist must add: the hand orientation relative to our
+            // forearm (SMPL's elbow twist included).
             let r_fore = r_sh * Rotation3::from_axis_angle(&-Vector3::y_axis(), bend).matrix();
             let w = r_fore.transpose() * hand;
-            self.set_group(&format!("{side}_wrist"), &w, q);
+            self.set_forearm_and_wrist(side, &w, q);
         }
     }
 
@@ -489,7 +511,8 @@ mod tests {
     }
 
     #[test]
-    fn arm_directions_are_reproduced() {
+    fn arm_and_hand_directions_are_reproduced() {
+        use std::f64::consts::FRAC_PI_2;
         let m = Model::signbot();
         let map = Mapping::new(&m);
         // A few right-arm poses (shoulder, elbow axis-angles in SMPL's frame) whose result
@@ -520,6 +543,13 @@ mod tests {
             let of = (at("right_hand_link") - at("right_forearm_link")).normalize();
             assert!((ou - u).norm() < 1e-6, "upper arm {ou:?} vs {u:?}");
             assert!((of - f).norm() < 1e-6, "forearm {of:?} vs {f:?}");
+            // With forearm roll the hand's orientation is reproduced too (SMPL's elbow twist
+            // lands on the roll), not only the arm's directions.
+            let offset = Rotation3::from_axis_angle(&Vector3::x_axis(), -FRAC_PI_2);
+            let hand = upper * rot(&elbow) * offset.matrix();
+            let ours = poses[m.link("right_hand_link").unwrap()].rotation;
+            let err = (ours.to_rotation_matrix().matrix() - hand).norm();
+            assert!(err < 1e-6, "hand orientation off by {err}");
         }
     }
 

@@ -1,16 +1,62 @@
-//! Finding signs by name: `<dir>/<name>/sign.toml`, else the copies built into the binary
-//! (the five signs of the paper, from `policies/`).
+//! Finding signs by name. A sign is a folder `<dir>/<name>/` holding either a sign file
+//! (`sign.toml`, compiled from its phonology) or a recorded clip (`clip.json`, for example
+//! made by an importer), never both; else the copy built into the binary (the paper's five
+//! signs and the fingerspelled alphabet, from `policies/`).
 
-use super::sign::{Sign, SignError};
+use super::sign::{CompileReport, Sign, SignError};
+use super::{Clip, MotionError};
+use crate::model::Model;
 use std::path::Path;
 
+/// The file a sign is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignKind {
+    /// `sign.toml`: keyframes in ASL phonology, compiled by [`Sign::compile`].
+    Toml,
+    /// `clip.json`: a recorded [`Clip`], played as it is.
+    Clip,
+}
+
+impl SignKind {
+    /// The file name in a sign's folder.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            SignKind::Toml => "sign.toml",
+            SignKind::Clip => "clip.json",
+        }
+    }
+}
+
+/// The paper's five signs, in the paper's order.
+pub const PAPER_SIGNS: [&str; 5] = ["above", "snow", "father", "mother", "yes"];
+
 /// The signs shipped in `policies/`, built in so the binary runs from any directory.
-pub const BUILTIN: [(&str, &str); 5] = [
-    ("above", include_str!("../../policies/above/sign.toml")),
-    ("father", include_str!("../../policies/father/sign.toml")),
-    ("mother", include_str!("../../policies/mother/sign.toml")),
-    ("snow", include_str!("../../policies/snow/sign.toml")),
-    ("yes", include_str!("../../policies/yes/sign.toml")),
+pub const BUILTIN: &[(&str, SignKind, &str)] = &[
+    (
+        "above",
+        SignKind::Toml,
+        include_str!("../../policies/above/sign.toml"),
+    ),
+    (
+        "father",
+        SignKind::Toml,
+        include_str!("../../policies/father/sign.toml"),
+    ),
+    (
+        "mother",
+        SignKind::Toml,
+        include_str!("../../policies/mother/sign.toml"),
+    ),
+    (
+        "snow",
+        SignKind::Toml,
+        include_str!("../../policies/snow/sign.toml"),
+    ),
+    (
+        "yes",
+        SignKind::Toml,
+        include_str!("../../policies/yes/sign.toml"),
+    ),
 ];
 
 /// Errors finding a sign.
@@ -29,9 +75,50 @@ pub enum LibraryError {
         /// Signs available.
         known: String,
     },
+    /// A folder holds both kinds of sign file, so which one is meant is unclear.
+    #[error("{dir}: holds both sign.toml and clip.json; a sign folder holds one of them")]
+    Ambiguous {
+        /// The sign's folder.
+        dir: String,
+    },
     /// The sign file is broken.
     #[error(transparent)]
     Sign(#[from] SignError),
+    /// The clip file is broken or does not fit the body.
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+}
+
+/// A sign's file: its kind, text and where it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SignSource {
+    /// The sign's name.
+    pub name: String,
+    /// Sign file or clip.
+    pub kind: SignKind,
+    /// The file's text (hashed into a policy's contract).
+    pub text: String,
+    /// Path, or `built-in policies/<name>/<file>`.
+    pub origin: String,
+}
+
+impl SignSource {
+    /// The reference clip for `model`: a sign file compiled (with its report), or a clip
+    /// checked and put into the model's joint order.
+    pub fn clip(&self, model: &Model) -> Result<(Clip, Option<CompileReport>), LibraryError> {
+        match self.kind {
+            SignKind::Toml => {
+                let sign = Sign::from_toml(&self.text, &self.origin)?;
+                let (clip, report) = sign.compile(model, &self.origin)?;
+                Ok((clip, Some(report)))
+            }
+            SignKind::Clip => {
+                let clip =
+                    Clip::from_json(&self.text, &self.origin)?.conform(model, &self.origin)?;
+                Ok((clip, None))
+            }
+        }
+    }
 }
 
 /// True for names made only of lowercase letters, digits, `-` and `_` (so a name is never a
@@ -44,31 +131,45 @@ pub fn valid_name(name: &str) -> bool {
             .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-' || b == b'_')
 }
 
-/// The sign called `name` and where it came from.
-pub fn find(dir: &Path, name: &str) -> Result<(Sign, String), LibraryError> {
-    let (text, origin) = source(dir, name)?;
-    Ok((Sign::from_toml(&text, &origin)?, origin))
-}
-
-/// The text of the sign file called `name` and where it came from: `<dir>/<name>/sign.toml`,
-/// else the built-in copy.
-pub fn source(dir: &Path, name: &str) -> Result<(String, String), LibraryError> {
+/// The sign file of `name`: `<dir>/<name>/sign.toml` or `<dir>/<name>/clip.json`, else the
+/// built-in copy.
+pub fn source(dir: &Path, name: &str) -> Result<SignSource, LibraryError> {
     if !valid_name(name) {
         return Err(LibraryError::BadName(name.into()));
     }
-    let path = dir.join(name).join("sign.toml");
-    if path.is_file() {
-        let text = std::fs::read_to_string(&path).map_err(|source| SignError::Io {
-            path: path.clone(),
-            source,
-        })?;
-        return Ok((text, path.display().to_string()));
+    let folder = dir.join(name);
+    let present: Vec<SignKind> = [SignKind::Toml, SignKind::Clip]
+        .into_iter()
+        .filter(|k| folder.join(k.file_name()).is_file())
+        .collect();
+    match present.as_slice() {
+        [kind] => {
+            let path = folder.join(kind.file_name());
+            let text = std::fs::read_to_string(&path).map_err(|source| MotionError::Io {
+                path: path.clone(),
+                source,
+            })?;
+            return Ok(SignSource {
+                name: name.into(),
+                kind: *kind,
+                text,
+                origin: path.display().to_string(),
+            });
+        }
+        [_, _] => {
+            return Err(LibraryError::Ambiguous {
+                dir: folder.display().to_string(),
+            })
+        }
+        _ => {}
     }
-    if let Some((_, text)) = BUILTIN.iter().find(|(n, _)| *n == name) {
-        return Ok((
-            text.to_string(),
-            format!("built-in policies/{name}/sign.toml"),
-        ));
+    if let Some((_, kind, text)) = BUILTIN.iter().find(|(n, _, _)| *n == name) {
+        return Ok(SignSource {
+            name: name.into(),
+            kind: *kind,
+            text: text.to_string(),
+            origin: format!("built-in policies/{name}/{}", kind.file_name()),
+        });
     }
     Err(LibraryError::Unknown {
         name: name.into(),
@@ -81,19 +182,35 @@ pub fn source(dir: &Path, name: &str) -> Result<(String, String), LibraryError> 
     })
 }
 
+/// The reference clip of the sign `name` for `model`, and the compile report of a sign file.
+pub fn clip(
+    dir: &Path,
+    name: &str,
+    model: &Model,
+) -> Result<(Clip, Option<CompileReport>), LibraryError> {
+    source(dir, name)?.clip(model)
+}
+
 /// Every sign available: (name, where from), sorted by name; a folder's copy wins.
 pub fn list(dir: &Path) -> Vec<(String, String)> {
     let mut out: Vec<(String, String)> = Vec::new();
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            let file = e.path().join("sign.toml");
-            if valid_name(&name) && file.is_file() {
-                out.push((name, file.display().to_string()));
+            if !valid_name(&name) {
+                continue;
+            }
+            let files: Vec<_> = [SignKind::Toml, SignKind::Clip]
+                .into_iter()
+                .map(|k| e.path().join(k.file_name()))
+                .filter(|p| p.is_file())
+                .collect();
+            if let Some(first) = files.first() {
+                out.push((name, first.display().to_string()));
             }
         }
     }
-    for (name, _) in BUILTIN {
+    for &(name, _, _) in BUILTIN {
         if !out.iter().any(|(n, _)| n == name) {
             out.push((name.into(), "built in".into()));
         }
@@ -120,7 +237,7 @@ mod tests {
         ] {
             assert!(!valid_name(bad), "{bad:?}");
             assert!(matches!(
-                find(Path::new("policies"), bad),
+                source(Path::new("policies"), bad),
                 Err(LibraryError::BadName(_))
             ));
         }
@@ -130,12 +247,57 @@ mod tests {
     #[test]
     fn built_in_signs_are_found_anywhere() {
         let nowhere = Path::new("/nonexistent");
-        for (name, _) in BUILTIN {
-            let (sign, origin) = find(nowhere, name).unwrap();
-            assert_eq!(sign.gloss.to_lowercase(), name);
-            assert!(origin.contains("built-in"));
+        let m = Model::signbot();
+        for &(name, kind, _) in BUILTIN {
+            let s = source(nowhere, name).unwrap();
+            assert_eq!(s.kind, kind);
+            assert!(s.origin.contains("built-in"), "{}", s.origin);
+            let (clip, report) = s.clip(&m).unwrap();
+            assert!(clip.matches(&m), "{name}");
+            assert_eq!(report.is_some(), kind == SignKind::Toml);
         }
-        let e = find(nowhere, "hello").unwrap_err().to_string();
+        let e = source(nowhere, "hello").unwrap_err().to_string();
         assert!(e.contains("no sign `hello`") && e.contains("father"), "{e}");
+    }
+
+    #[test]
+    fn a_folder_with_a_clip_is_a_sign_and_one_with_both_files_is_refused() {
+        let dir = std::env::temp_dir().join(format!("signbot-library-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let m = Model::signbot();
+        let wave = crate::motion::demo::wave(&m);
+        std::fs::create_dir_all(dir.join("wave")).unwrap();
+        wave.save(&dir.join("wave/clip.json")).unwrap();
+        let s = source(&dir, "wave").unwrap();
+        assert_eq!(s.kind, SignKind::Clip);
+        assert!(s.origin.ends_with("wave/clip.json"), "{}", s.origin);
+        let (loaded, report) = s.clip(&m).unwrap();
+        assert!(report.is_none());
+        let worst = loaded
+            .frames
+            .iter()
+            .flatten()
+            .zip(wave.frames.iter().flatten())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-12,
+            "clip changed by {worst} on the way through the file"
+        );
+        assert!(list(&dir)
+            .iter()
+            .any(|(n, from)| n == "wave" && from.ends_with("clip.json")));
+        std::fs::write(dir.join("wave/sign.toml"), BUILTIN[0].2).unwrap();
+        let e = source(&dir, "wave").unwrap_err().to_string();
+        assert!(
+            e.contains("both sign.toml and clip.json") && e.contains("wave"),
+            "{e}"
+        );
+        // A broken clip names its file.
+        std::fs::remove_file(dir.join("wave/sign.toml")).unwrap();
+        std::fs::write(dir.join("wave/clip.json"), "{\"format\": 1").unwrap();
+        let e = clip(&dir, "wave", &m).unwrap_err().to_string();
+        assert!(e.contains("wave/clip.json"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

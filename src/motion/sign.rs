@@ -680,8 +680,8 @@ fn pose_hand(
             position,
             orientation,
         };
-        // Position first: if the orientation cannot be met exactly (the arm has no forearm
-        // rotation), give it less weight until the point lands.
+        // Position first: if the orientation cannot be met exactly (joint limits), give it
+        // less weight until the point lands.
         for weight in [0.1, 0.03, 0.01, 0.003] {
             let opts = IkOptions {
                 orientation_weight: weight,

@@ -458,8 +458,7 @@ impl Performer {
         if let Some(c) = self.clips.get(name) {
             return Ok(c.clone());
         }
-        let (sign, origin) = library::find(&self.config.signs_dir, name)?;
-        let (clip, _) = sign.compile(&self.model, &origin)?;
+        let (clip, _) = library::clip(&self.config.signs_dir, name, &self.model)?;
         self.clips.insert(name.to_owned(), clip.clone());
         Ok(clip)
     }
@@ -475,10 +474,15 @@ impl Performer {
         }
         let dir = self.config.signs_dir.join(name);
         let loaded = if policy::exists(&dir) {
-            let (text, _) =
+            let source =
                 library::source(&self.config.signs_dir, name).map_err(|e| e.to_string())?;
-            let p = Policy::load(&dir, &self.model, self.sim.config().physics_hz, &text)
-                .map_err(|e| e.to_string())?;
+            let p = Policy::load(
+                &dir,
+                &self.model,
+                self.sim.config().physics_hz,
+                &source.text,
+            )
+            .map_err(|e| e.to_string())?;
             tracing::info!(
                 "sign `{name}` plays through its policy {}",
                 p.origin().display()

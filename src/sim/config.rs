@@ -39,6 +39,8 @@ pub struct PdGains {
     pub shoulder: Pd,
     /// Elbows.
     pub elbow: Pd,
+    /// Forearm rotation.
+    pub forearm: Pd,
     /// Wrist flexion and deviation.
     pub wrist: Pd,
     /// Finger and thumb flexion.
@@ -56,6 +58,7 @@ impl Default for PdGains {
             neck: Pd::new(100.0, 10.0, 50.0),
             shoulder: Pd::new(400.0, 8.0, 100.0),
             elbow: Pd::new(300.0, 6.0, 60.0),
+            forearm: Pd::new(50.0, 0.5, 50.0),
             wrist: Pd::new(50.0, 0.5, 50.0),
             finger: Pd::new(50.0, 0.5, 50.0),
             finger_abduction: Pd::new(50.0, 0.5, 50.0),
@@ -72,6 +75,7 @@ impl PdGains {
             JointClass::Neck => self.neck,
             JointClass::Shoulder => self.shoulder,
             JointClass::Elbow => self.elbow,
+            JointClass::Forearm => self.forearm,
             JointClass::Wrist => self.wrist,
             JointClass::Finger => self.finger,
             JointClass::FingerAbduction => self.finger_abduction,

@@ -6,22 +6,13 @@ use super::plot;
 use super::{train, CurvePoint, TrainConfig, Trained, EVAL_STEPS};
 use crate::imitation::{evaluate, Retarget, Reward, RewardConfig};
 use crate::model::Model;
+use crate::motion::library::{SignKind, SignSource};
 use crate::motion::Clip;
 use crate::policy::contract::{Results, CONTRACT_FILE, ONNX_FILE};
 use crate::policy::{Contract, Policy};
 use crate::sim::{Sim, SimConfig};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-
-/// The sign to learn.
-pub struct SignSource<'a> {
-    /// Its name.
-    pub name: &'a str,
-    /// The sign file's text.
-    pub text: &'a str,
-    /// The compiled clip.
-    pub clip: &'a Clip,
-}
 
 /// A learned sign.
 pub struct SignPolicy {
@@ -50,22 +41,24 @@ fn score(
         .map_err(|e| e.to_string())
 }
 
-/// Trains a policy for `sign`, exports it and checks the export.
+/// Trains a policy for the sign `sign` (its file, and `clip`, the reference it gives),
+/// exports it and checks the export.
 pub fn learn_sign(
     model: &Model,
     sim: &SimConfig,
     reward: &RewardConfig,
     cfg: &TrainConfig,
     sign: &SignSource,
+    clip: &Clip,
     progress: impl FnMut(&CurvePoint),
 ) -> Result<SignPolicy, String> {
-    let trained = train(model, sim, reward, sign.clip, cfg, progress)?;
-    let retarget_score = score(model, sim, reward, sign.clip, &mut Retarget)?;
+    let trained = train(model, sim, reward, clip, cfg, progress)?;
+    let retarget_score = score(model, sim, reward, clip, &mut Retarget)?;
     let facts = RunFacts {
-        sign: sign.name,
-        sign_text: sign.text,
-        sign_file: "sign.toml",
-        clip: sign.clip,
+        sign: &sign.name,
+        sign_text: &sign.text,
+        sign_file: sign.kind.file_name(),
+        clip,
         env: &cfg.env,
         physics_hz: sim.physics_hz,
         training: serde_yaml::to_value(cfg).map_err(|e| e.to_string())?,
@@ -87,14 +80,14 @@ pub fn learn_sign(
         &onnx,
         model,
         sim.physics_hz,
-        sign.text,
+        &sign.text,
         Path::new(CONTRACT_FILE),
     )
     .map_err(|e| format!("the exported policy does not load back: {e}"))?;
     let policy = Arc::new(policy);
     let mut controller = policy.controller(model, sim.physics_hz, 0.0)?;
     // The contract states what the file scores when the node runs it, not the trainer's copy.
-    contract.results.score = score(model, sim, reward, sign.clip, &mut controller)?;
+    contract.results.score = score(model, sim, reward, clip, &mut controller)?;
     Ok(SignPolicy {
         onnx,
         contract,
@@ -105,8 +98,9 @@ pub fn learn_sign(
 
 impl SignPolicy {
     /// Writes `policy.onnx`, `policy.yaml`, `training.csv` and `training.png` into `dir`
-    /// (created if needed), and the sign file as `sign.toml` if the folder has none.
-    pub fn save(&self, dir: &Path, sign_text: &str) -> Result<Vec<PathBuf>, String> {
+    /// (created if needed), and the sign's file (`sign.toml` or `clip.json`) if the folder
+    /// has neither.
+    pub fn save(&self, dir: &Path, sign: &SignSource) -> Result<Vec<PathBuf>, String> {
         let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
         let mut written = Vec::new();
@@ -131,8 +125,11 @@ impl SignPolicy {
             "training.png",
             &plot::png(&self.trained.curve, self.contract.results.retarget_score),
         )?;
-        if !dir.join("sign.toml").exists() {
-            put("sign.toml", sign_text.as_bytes())?;
+        let has_one = [SignKind::Toml, SignKind::Clip]
+            .iter()
+            .any(|k| dir.join(k.file_name()).exists());
+        if !has_one {
+            put(sign.kind.file_name(), sign.text.as_bytes())?;
         }
         Ok(written)
     }
