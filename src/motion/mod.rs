@@ -12,6 +12,7 @@ pub mod frankmocap;
 pub mod handshape;
 pub mod library;
 pub mod pickle;
+pub mod pose;
 pub mod sign;
 
 use crate::model::Model;
