@@ -166,16 +166,19 @@ impl PoseFile {
             origin,
         };
         let raw = r.f32(|| "header.version".into())?;
-        let version = match (raw as f64 * 1000.0).round() {
-            v if v == 0.0 => Version::V0_0,
-            v if v == 100.0 => Version::V0_1,
-            v if v == 200.0 => Version::V0_2,
-            _ => {
-                return Err(PoseError::UnknownVersion {
-                    origin: origin.into(),
-                    found: raw,
-                })
-            }
+        // A float compare, not an integer cast: NaN would cast to 0.
+        let milli = (raw as f64 * 1000.0).round();
+        let version = if milli == 0.0 {
+            Version::V0_0
+        } else if milli == 100.0 {
+            Version::V0_1
+        } else if milli == 200.0 {
+            Version::V0_2
+        } else {
+            return Err(PoseError::UnknownVersion {
+                origin: origin.into(),
+                found: raw,
+            });
         };
         let width = r.u16(|| "header.width".into())?;
         let height = r.u16(|| "header.height".into())?;
@@ -595,7 +598,7 @@ fn read_body_dense(r: &mut Reader, pose: &mut PoseFile) -> Result<(), PoseError>
         ));
     };
     pose.frames = field_frames;
-    if pose.version == Version::V0_1 && frame_bytes > 0 && r.left() % frame_bytes == 0 {
+    if pose.version == Version::V0_1 && frame_bytes > 0 && r.left().is_multiple_of(frame_bytes) {
         // The u16 field wraps for recordings over 65535 frames.
         let fit = r.left() / frame_bytes;
         if fit % 65536 == field_frames {
@@ -739,7 +742,7 @@ mod tests {
     }
 
     fn conf(f: usize, p: usize, i: usize) -> f32 {
-        if (f + p + i) % 3 == 0 {
+        if (f + p + i).is_multiple_of(3) {
             0.0
         } else {
             0.25 * (i + 1) as f32
