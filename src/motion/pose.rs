@@ -956,8 +956,8 @@ mod tests {
                             "{msg}"
                         );
                     }
-                    // A cut v0.1 body is a whole number of frames short; with 2 frames
-                    // of 2 people it can only come out as truncated.
+                    // Even v0.1, whose frame count may come from the bytes left: a cut
+                    // body never holds 2 frames modulo 2¹⁶, so the field is trusted.
                     other => panic!("{name} at {len}: {other}"),
                 }
             }
