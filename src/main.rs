@@ -8,7 +8,7 @@ use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
 use signbot::interfaces::convert::{LoopStats, TickMessages};
 use signbot::model::Model;
 use signbot::motion::sign::Sign;
-use signbot::motion::{self, deepmimic, frankmocap, Clip};
+use signbot::motion::{self, deepmimic, frankmocap, holistic, Clip};
 use signbot::perform::{Outcome, Performer, Request};
 use signbot::policy::{self, Policy};
 use signbot::record::{Distro, Recorder, TopicNames};
@@ -115,12 +115,20 @@ enum Command {
     Render {
         /// Motion: a signbot clip or DeepMimic file (or use --sign).
         clip: Option<PathBuf>,
-        /// A sign by name, from --signs (default: policies/) or the built-in set.
-        #[arg(long, conflicts_with = "clip")]
-        sign: Option<String>,
-        /// Folder of signs, one sub-folder per sign holding sign.toml.
+        /// A sign by name, from --signs (default: policies/) or the built-in set; several
+        /// (comma-separated) only with --close-up.
+        #[arg(long, conflicts_with = "clip", value_delimiter = ',')]
+        sign: Vec<String>,
+        /// Folder of signs, one sub-folder per sign holding sign.toml or clip.json.
         #[arg(long, default_value = "policies")]
         signs: PathBuf,
+        /// Instead of the body: a close-up of this hand at each sign's middle moment, one
+        /// picture per sign on the --sheet (with the path of a fingertip that moves).
+        #[arg(long, value_enum)]
+        close_up: Option<SideArg>,
+        /// Pictures per row of the sheet.
+        #[arg(long, default_value_t = 4)]
+        columns: usize,
         /// Animated GIF to write.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -308,6 +316,44 @@ enum ImportFormat {
         #[arg(long = "loop", value_enum, default_value_t = LoopArg::None)]
         loop_mode: LoopArg,
     },
+    /// MediaPipe Holistic keypoints in a `.pose` file (pose-format v0.0-0.2): real signers'
+    /// hands and arms retargeted onto the body.
+    Pose {
+        /// The .pose file.
+        file: PathBuf,
+        /// Output clip.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Which hands to import (auto: every hand the file has data for).
+        #[arg(long, value_enum, default_value_t = HandArg::Auto)]
+        hand: HandArg,
+        /// Frame rate (default: the file's).
+        #[arg(long)]
+        fps: Option<f64>,
+        /// Gaussian smoothing in frames (0: none).
+        #[arg(long, default_value_t = 1.0)]
+        smooth: f64,
+        /// Which person of the file.
+        #[arg(long, default_value_t = 0)]
+        person: usize,
+        /// How far in front of the shoulders the wrist goes (m); a camera does not tell.
+        #[arg(long, default_value_t = 0.30)]
+        depth: f64,
+        /// Where the wrist goes: the signer's position relative to the shoulders, or the
+        /// clip's mean moved in front of the shoulder at shoulder height.
+        #[arg(long, value_enum, default_value_t = PlaceArg::Recorded)]
+        place: PlaceArg,
+        /// Clip name (default: the file name).
+        #[arg(long)]
+        name: Option<String>,
+        /// Loop mode of the clip.
+        #[arg(long = "loop", value_enum, default_value_t = LoopArg::None)]
+        loop_mode: LoopArg,
+        /// Cut the hand's approach and departure: keep the frames from when the wrist
+        /// first slows down to when it last moves slowly (for recordings of one sign).
+        #[arg(long)]
+        trim: bool,
+    },
     /// A DeepMimic motion file (44-value body or the authors' 76-value whole body).
     Deepmimic {
         /// The DeepMimic JSON file.
@@ -319,6 +365,34 @@ enum ImportFormat {
         #[arg(long)]
         name: Option<String>,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum HandArg {
+    /// Every hand the file has data for.
+    Auto,
+    /// The right hand.
+    Right,
+    /// The left hand.
+    Left,
+    /// Both hands.
+    Both,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SideArg {
+    /// The right hand.
+    Right,
+    /// The left hand.
+    Left,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PlaceArg {
+    /// The signer's wrist position relative to the shoulders.
+    Recorded,
+    /// The clip's mean wrist position in front of the shoulder at shoulder height.
+    Neutral,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -417,6 +491,73 @@ fn run(cli: Cli) -> Result<()> {
                     fps,
                     output.display()
                 );
+            }
+            ImportFormat::Pose {
+                file,
+                output,
+                hand,
+                fps,
+                smooth,
+                person,
+                depth,
+                place,
+                name,
+                loop_mode,
+                trim,
+            } => {
+                if !(smooth.is_finite() && (0.0..=20.0).contains(&smooth)) {
+                    bail!("--smooth must be between 0 and 20 frames");
+                }
+                let opts = holistic::Options {
+                    trim,
+                    hands: match hand {
+                        HandArg::Auto => holistic::Hands::Auto,
+                        HandArg::Right => holistic::Hands::Right,
+                        HandArg::Left => holistic::Hands::Left,
+                        HandArg::Both => holistic::Hands::Both,
+                    },
+                    fps,
+                    smooth,
+                    person,
+                    depth,
+                    placement: match place {
+                        PlaceArg::Recorded => holistic::Placement::Recorded,
+                        PlaceArg::Neutral => holistic::Placement::Neutral,
+                    },
+                    loop_mode: match loop_mode {
+                        LoopArg::None => motion::LoopMode::None,
+                        LoopArg::Wrap => motion::LoopMode::Wrap,
+                    },
+                };
+                let (mut clip, report) = holistic::import_file(&model, &file, &opts)?;
+                if let Some(n) = name {
+                    clip.name = n;
+                }
+                warn_clamped(&deepmimic::ImportReport {
+                    frames: report.frames,
+                    columns: 0,
+                    clamped: report.clamped.clone(),
+                });
+                clip.save(&output)?;
+                println!(
+                    "{}: {} frames at {} fps -> {}",
+                    file.display(),
+                    report.frames,
+                    report.fps,
+                    output.display()
+                );
+                if trim {
+                    println!(
+                        "  trimmed {} frame(s) of approach and {} of departure",
+                        report.trimmed.0, report.trimmed.1
+                    );
+                }
+                for h in &report.hands {
+                    println!(
+                        "  {} hand: detected in {} frames, depth x{:.0}; fingers within {:.1}° per bone (mean), wrist within {:.1} mm, hand orientation within {:.1}°",
+                        h.side, h.detected, h.depth_scale, h.bone_error_deg, h.wrist_error_m * 1000.0, h.orientation_error_deg
+                    );
+                }
             }
             ImportFormat::Deepmimic { file, output, name } => {
                 let (mut clip, report) = deepmimic::import_file(&model, &file)?;
@@ -600,6 +741,8 @@ fn run(cli: Cli) -> Result<()> {
             clip,
             sign,
             signs,
+            close_up,
+            columns,
             out,
             sheet,
             fps,
@@ -611,18 +754,47 @@ fn run(cli: Cli) -> Result<()> {
             if !(fps.is_finite() && fps > 0.0 && fps <= 100.0) {
                 bail!("--fps must be in (0, 100]");
             }
-            let clip = match (sign, clip) {
-                (Some(name), _) => sign_clip(&model, &signs, &name)?,
+            let r = Renderer::new(&model);
+            if let Some(side) = close_up {
+                let Some(path) = sheet else {
+                    bail!("--close-up draws a --sheet FILE.png");
+                };
+                let clips = if sign.is_empty() {
+                    match clip {
+                        Some(p) => vec![load_motion(&model, Some(&p))?],
+                        None => bail!("give a clip file or --sign NAME[,NAME...]"),
+                    }
+                } else {
+                    sign.iter()
+                        .map(|n| sign_clip(&model, &signs, n))
+                        .collect::<Result<Vec<_>>>()?
+                };
+                let side = match side {
+                    SideArg::Right => "right",
+                    SideArg::Left => "left",
+                };
+                r.write_hand_sheet(&clips, side, &path, columns)?;
+                println!(
+                    "{} close-up(s) of the {side} hand -> {}",
+                    clips.len(),
+                    path.display()
+                );
+                return Ok(());
+            }
+            if sign.len() > 1 {
+                bail!("several signs only with --close-up");
+            }
+            let clip = match (sign.first(), clip) {
+                (Some(name), _) => sign_clip(&model, &signs, name)?,
                 (None, Some(path)) => load_motion(&model, Some(&path))?,
                 (None, None) => bail!("give a clip file or --sign NAME"),
             };
-            let r = Renderer::new(&model);
             if let Some(path) = out {
                 let n = r.write_gif(&clip, &path, fps)?;
                 println!("{}: {n} frames -> {}", clip.name, path.display());
             }
             if let Some(path) = sheet {
-                r.write_sheet(&clip, &path, frames, 4)?;
+                r.write_sheet(&clip, &path, frames, columns)?;
                 println!(
                     "{}: contact sheet of {frames} -> {}",
                     clip.name,

@@ -261,7 +261,6 @@ impl Renderer {
         let rows = count.div_ceil(columns);
         let (cw, ch) = (self.width + GAP, self.height + GAP);
         let (w, h) = (columns * cw, rows * ch);
-        let palette = Self::palette();
         let mut indexed = vec![BACKGROUND; w * h];
         let duration = clip.duration();
         for i in 0..count {
@@ -274,15 +273,144 @@ impl Renderer {
                     .copy_from_slice(&f.pixels[y * f.width..(y + 1) * f.width]);
             }
         }
-        let file = std::fs::File::create(path).map_err(|e| err(&e))?;
-        let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, h as u32);
-        enc.set_color(png::ColorType::Indexed);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_palette(palette);
-        let mut writer = enc.write_header().map_err(|e| err(&e))?;
-        writer.write_image_data(&indexed).map_err(|e| err(&e))?;
-        writer.finish().map_err(|e| err(&e))
+        write_png(path, w, h, &indexed).map_err(|e| err(&e))
     }
+}
+
+/// Pixels per metre of a hand close-up.
+const HAND_SCALE: f64 = 1400.0;
+/// Side of a hand close-up (m).
+const HAND_WINDOW: f64 = 0.25;
+
+impl Renderer {
+    /// A close-up of one hand seen from the front (the viewer facing the signer, the
+    /// signer's right on the left of the picture), centred on the palm, with `trace` (world
+    /// points, e.g. a fingertip's path) drawn as dots.
+    pub fn draw_hand(&self, q: &[f64], side: &str, trace: &[Vector3<f64>]) -> Frame {
+        let n = (HAND_WINDOW * HAND_SCALE) as usize;
+        let (w, h) = (n, n);
+        let mut pixels = vec![BACKGROUND; w * h];
+        let mut depth = vec![f64::NEG_INFINITY; w * h];
+        let poses = self.model.link_poses(q);
+        let centre = self
+            .model
+            .link(&format!("{side}_palm"))
+            .map(|l| poses[l].translation.vector)
+            .unwrap_or_else(|_| Vector3::zeros());
+        let project = |p: &Vector3<f64>| {
+            (
+                (p.y - centre.y + HAND_WINDOW / 2.0) * HAND_SCALE,
+                (centre.z + HAND_WINDOW / 2.0 - p.z) * HAND_SCALE,
+            )
+        };
+        for mesh in &self.meshes {
+            let pose: Isometry3<f64> = poses[mesh.link];
+            for t in &mesh.triangles {
+                let world = t.map(|p| pose * p);
+                let mut sc = [(0.0, 0.0); 3];
+                let mut d = [0.0; 3];
+                for (i, p) in world.iter().enumerate() {
+                    sc[i] = project(&p.coords);
+                    d[i] = p.x;
+                }
+                let normal = (world[1] - world[0]).cross(&(world[2] - world[0]));
+                if normal.norm() < 1e-12 {
+                    continue;
+                }
+                let light = 0.35 + 0.65 * normal.normalize().dot(&Vector3::x()).abs();
+                let level = (light.clamp(0.0, 1.0) * (LEVELS - 1) as f64).round() as usize;
+                let colour = (mesh.paint as usize * LEVELS + level) as u8;
+                fill(&mut pixels, &mut depth, w, 0, w, h, sc, d, colour);
+            }
+        }
+        for p in trace {
+            let (x, y) = project(p);
+            for dy in -2i64..=2 {
+                for dx in -2i64..=2 {
+                    let (px, py) = (x as i64 + dx, y as i64 + dy);
+                    if px >= 0 && py >= 0 && (px as usize) < w && (py as usize) < h {
+                        pixels[py as usize * w + px as usize] = INK;
+                    }
+                }
+            }
+        }
+        Frame {
+            pixels,
+            width: w,
+            height: h,
+        }
+    }
+
+    /// Writes a PNG sheet of hand close-ups, one per clip, `columns` per row: the clip's
+    /// middle moment, with the path of the fingertip that moves most drawn over it when it
+    /// moves more than 5 cm (J and Z keep their movement on paper).
+    pub fn write_hand_sheet(
+        &self,
+        clips: &[Clip],
+        side: &str,
+        path: &Path,
+        columns: usize,
+    ) -> Result<(), RenderError> {
+        let err = |e: &dyn std::fmt::Display| RenderError::Write {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let count = clips.len().max(1);
+        let columns = columns.clamp(1, count);
+        let rows = count.div_ceil(columns);
+        let n = (HAND_WINDOW * HAND_SCALE) as usize;
+        let (cw, ch) = (n + GAP, n + GAP);
+        let (w, h) = (columns * cw, rows * ch);
+        let mut indexed = vec![BACKGROUND; w * h];
+        let tips: Vec<usize> = crate::motion::handshape::FINGER_NAMES
+            .iter()
+            .filter_map(|f| self.model.link(&format!("{side}_{f}_tip")).ok())
+            .collect();
+        for (i, clip) in clips.iter().enumerate() {
+            let duration = clip.duration();
+            let samples: Vec<Vec<Isometry3<f64>>> = (0..=24)
+                .map(|k| {
+                    self.model
+                        .link_poses(&clip.pose(duration * k as f64 / 24.0))
+                })
+                .collect();
+            let mut trace = Vec::new();
+            let mut most = 0.05;
+            for &t in &tips {
+                let path: Vec<Vector3<f64>> =
+                    samples.iter().map(|p| p[t].translation.vector).collect();
+                let span = path
+                    .iter()
+                    .flat_map(|a| path.iter().map(move |b| (a - b).norm()))
+                    .fold(0.0, f64::max);
+                if span > most {
+                    most = span;
+                    trace = path;
+                }
+            }
+            let f = self.draw_hand(&clip.pose(duration / 2.0), side, &trace);
+            let (ox, oy) = ((i % columns) * cw, (i / columns) * ch);
+            for y in 0..f.height {
+                let row = (oy + y) * w + ox;
+                indexed[row..row + f.width]
+                    .copy_from_slice(&f.pixels[y * f.width..(y + 1) * f.width]);
+            }
+        }
+        write_png(path, w, h, &indexed).map_err(|e| err(&e))
+    }
+}
+
+fn write_png(path: &Path, w: usize, h: usize, indexed: &[u8]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut enc = png::Encoder::new(BufWriter::new(file), w as u32, h as u32);
+    enc.set_color(png::ColorType::Indexed);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_palette(Renderer::palette());
+    let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+    writer
+        .write_image_data(indexed)
+        .map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())
 }
 
 fn is_hand(name: &str) -> bool {

@@ -62,7 +62,8 @@ LIMITS = {
     "shoulder_rotation": (-1.6, 1.6), "elbow": (0.0, 2.7),
     "forearm_roll": (-1.57, 1.57),
     "wrist_flexion": (-1.2, 1.3), "wrist_deviation": (-0.6, 0.35),
-    "finger_abduction": (-0.2, 0.4), "finger_prox": (-0.3, 1.7),
+    # The index can cross over the middle finger (ASL R): adduction to 26°.
+    "finger_abduction": (-0.2, 0.4), "index_abduction": (-0.45, 0.4), "finger_prox": (-0.3, 1.7),
     "finger_inter": (0.0, 1.9), "finger_dist": (0.0, 1.6),
     "thumb_opposition": (-0.2, 2.2), "thumb_prox": (-0.5, 1.2),
     "thumb_inter": (-0.2, 1.3), "thumb_dist": (-0.3, 1.5),
@@ -306,7 +307,7 @@ def arm(u, side):
         abd_axis = (0, -1, 0) if finger in ("index", "middle") else (0, 1, 0)
         housing(u, f("knuckle_link"), MASS["housing_knuckle"], 0.006)
         u.revolute(f("abduction_joint"), n("hand_link"), f("knuckle_link"), P((kx, 0, kz)),
-                   abd_axis, LIMITS["finger_abduction"], eh, vh)
+                   abd_axis, LIMITS.get(f"{finger}_abduction", LIMITS["finger_abduction"]), eh, vh)
         chain(u, side, f, f("knuckle_link"), (0, 0, 0), (0, 0, 0), A((1, 0, 0)), lengths, radii, "finger")
 
     # Thumb: opposition swings it from beside the palm to in front of it, then three flexions.

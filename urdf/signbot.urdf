@@ -462,7 +462,7 @@
     <child link="right_index_knuckle_link"/>
     <origin xyz="0.027 0 -0.09" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.2" upper="0.4" effort="50" velocity="20"/>
+    <limit lower="-0.45" upper="0.4" effort="50" velocity="20"/>
   </joint>
   <joint name="right_index_prox_joint" type="revolute">
     <parent link="right_index_knuckle_link"/>
@@ -1050,7 +1050,7 @@
     <child link="left_index_knuckle_link"/>
     <origin xyz="0.027 0 -0.09" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.2" upper="0.4" effort="50" velocity="20"/>
+    <limit lower="-0.45" upper="0.4" effort="50" velocity="20"/>
   </joint>
   <joint name="left_index_prox_joint" type="revolute">
     <parent link="left_index_knuckle_link"/>

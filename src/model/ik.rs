@@ -149,11 +149,12 @@ pub fn solve(
                 break;
             }
         }
-        // Backtrack: take the step only if it lowers the error, shrinking it until it does.
+        // Backtrack: take the step only if it lowers the error, halving it until it does
+        // (from the trust-region length, or the full step if that is shorter).
         let mut accepted = false;
-        for _ in 0..8 {
-            let largest = dq.amax();
-            let scale = if largest > step { step / largest } else { 1.0 };
+        let largest = dq.amax();
+        let mut scale = if largest > step { step / largest } else { 1.0 };
+        for _ in 0..12 {
             let trial: Vec<f64> = (0..q.len())
                 .map(|i| match chain.iter().position(|&d| d == i) {
                     Some(c) => model.dofs()[i].clamp(q[i] + dq[c] * scale),
@@ -164,11 +165,11 @@ pub fn solve(
             if tcost < cost {
                 q.copy_from_slice(&trial);
                 (poses, ep, eo, cost) = (tp, tep, teo, tcost);
-                step = (step * 1.5).min(opts.max_step);
+                step = (largest * scale * 1.5).clamp(1e-4, opts.max_step);
                 accepted = true;
                 break;
             }
-            step *= 0.5;
+            scale *= 0.5;
         }
         if !accepted {
             break;

@@ -10,6 +10,7 @@ pub mod deepmimic;
 pub mod demo;
 pub mod frankmocap;
 pub mod handshape;
+pub mod holistic;
 pub mod library;
 pub mod pickle;
 pub mod pose;
