@@ -131,7 +131,8 @@ impl GroupKinematics {
     /// an XYZ split (the remaining rotation about the missing axes is dropped).
     ///
     /// The middle angle lies in [-π/2, π/2]; the others in (-π, π]. Callers that need
-    /// continuity across frames unwrap the result.
+    /// continuity across frames unwrap the result. At the singularity (middle angle ±π/2) only
+    /// the sum or difference of the outer angles is defined: the first is then 0.
     pub fn decompose(&self, target: &UnitQuaternion<f64>) -> Result<Vec<f64>, DecomposeError> {
         let s = self
             .split
@@ -140,9 +141,17 @@ impl GroupKinematics {
         let r = (target * s.tail.inverse()).to_rotation_matrix();
         // In the basis of the axes, R is Rx(a) Ry(b) Rz(c).
         let m = s.basis.transpose() * r.matrix() * s.basis;
-        let b = m[(0, 2)].clamp(-1.0, 1.0).asin();
-        let a = (-m[(1, 2)]).atan2(m[(2, 2)]);
-        let c = (-m[(0, 1)]).atan2(m[(0, 0)]);
+        // cos b from the whole column: asin loses precision near ±π/2. Below 1e-8 the outer
+        // angles' atan2 of tiny entries is less accurate (1e-16 / cos b) than dropping the
+        // first angle (an error of cos b).
+        let cos_b = m[(1, 2)].hypot(m[(2, 2)]);
+        let b = m[(0, 2)].atan2(cos_b);
+        let (a, c) = if cos_b > 1e-8 {
+            ((-m[(1, 2)]).atan2(m[(2, 2)]), (-m[(0, 1)]).atan2(m[(0, 0)]))
+        } else {
+            // Rx(0) Ry(±π/2) Rz(c) has sin c, cos c in its second row.
+            (0.0, m[(1, 0)].atan2(m[(1, 1)]))
+        };
         let angles = [a, b, c * s.third_sign];
         Ok(angles[..self.dofs.len()].to_vec())
     }
@@ -206,6 +215,21 @@ mod tests {
             let mut q = vec![0.0; m.ndofs()];
             for (&d, v) in g.dofs().iter().zip(&angles) { q[d] = *v; }
             prop_assert!(g.rotation(&q).angle_to(&target) < 1e-9);
+        }
+
+        /// At the middle-axis singularity the split still reproduces the rotation.
+        #[test]
+        fn singular_rotation_round_trip(g_pick in 0usize..6, a in -3.0f64..3.0, c in -3.0f64..3.0, up in proptest::bool::ANY) {
+            let m = Model::signbot();
+            let gs = groups_of(&m, 3);
+            let g = &m.group_kinematics()[gs[g_pick % gs.len()]];
+            let b = if up { std::f64::consts::FRAC_PI_2 } else { -std::f64::consts::FRAC_PI_2 };
+            let mut q = vec![0.0; m.ndofs()];
+            for (&d, v) in g.dofs().iter().zip([a, b, c]) { q[d] = v; }
+            let target = g.rotation(&q);
+            let angles = g.decompose(&target).unwrap();
+            for (&d, v) in g.dofs().iter().zip(&angles) { q[d] = *v; }
+            prop_assert!(g.rotation(&q).angle_to(&target) < 1e-7, "{:?}", angles);
         }
 
         /// Two-DoF groups (wrists, knuckles, thumb base) also round-trip.
