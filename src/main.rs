@@ -406,8 +406,8 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 warn_clamped(&deepmimic::ImportReport {
                     frames: report.frames,
-                    columns: 0,
                     clamped: report.clamped.clone(),
+                    ..Default::default()
                 });
                 clip.save(&output)?;
                 println!(
@@ -423,7 +423,7 @@ fn run(cli: Cli) -> Result<()> {
                 if let Some(n) = name {
                     clip.name = n;
                 }
-                warn_clamped(&report);
+                log_deepmimic(&report);
                 clip.save(&output)?;
                 println!(
                     "{}: {} frames at {:.1} fps ({}-value DeepMimic) -> {}",
@@ -856,7 +856,7 @@ fn load_motion(model: &Model, path: Option<&Path>) -> Result<Clip> {
         Some(p) => {
             let (clip, report) = motion::load_any(model, p)?;
             if let Some(r) = report {
-                warn_clamped(&r);
+                log_deepmimic(&r);
             }
             Ok(clip)
         }
@@ -1164,6 +1164,36 @@ fn warn_clamped(report: &deepmimic::ImportReport) {
         report.frames,
         list.join(", ")
     );
+}
+
+/// What a DeepMimic import repaired or had to compromise on, then the clamped joints.
+fn log_deepmimic(report: &deepmimic::ImportReport) {
+    if report.normalised > 0 {
+        tracing::info!(
+            "normalised {} quaternion(s) whose norm was off by up to {:.4}",
+            report.normalised,
+            report.max_norm_error
+        );
+    }
+    if let Some((shortest, longest)) = report.resampled {
+        tracing::info!(
+            "frame durations vary from {shortest:.4} to {longest:.4} s: resampled at the median, {} frames -> {}",
+            report.source_frames,
+            report.frames
+        );
+    }
+    if !report.jumps.is_empty() {
+        let list: Vec<String> = report
+            .jumps
+            .iter()
+            .map(|(joint, n)| format!("{joint} ({n})"))
+            .collect();
+        tracing::warn!(
+            "joint limits force jumps between equivalent angles: {}",
+            list.join(", ")
+        );
+    }
+    warn_clamped(report);
 }
 
 fn print_model(model: &Model) {

@@ -5,9 +5,28 @@
 //! w first and give each joint's rotation relative to its parent, all frames aligned in the
 //! rest pose (arms hanging). Ours is Z up, X forward, Y left, so a DeepMimic vector
 //! (x, y, z) is our (x, −z, y). The root (position and rotation) and the legs are dropped:
-//! our signer stands fixed. Each 3-DoF quaternion is split into the model's three revolutes,
-//! picking per frame the equivalent angle set nearest the previous frame, so angles never
-//! jump by 2π. Values outside the model's joint limits are clamped and counted.
+//! our signer stands fixed.
+//!
+//! Quaternions are normalised, as DeepMimic does (its own clips have norms from 0.8 to 1.12);
+//! one whose norm is off by more than 0.5 is refused as broken. Each frame's first value is
+//! its duration (the last frame's is unused); where durations vary, the clip is resampled at
+//! the median duration.
+//!
+//! Each 3-DoF quaternion is split into the model's three revolutes. A rotation has two Euler
+//! solutions, (a, b, c) and (a + π, π − b, c + π), each angle also shifted by any multiple of
+//! 2π; the limits rarely admit more than one, and often none (the model's shoulder twist
+//! spans ±1.6 rad where a dancer's arm overhead needs about π). Per joint the importer picks
+//! one candidate per frame minimising, over the whole clip,
+//! `Σ_frames W·dt·|excess|² + Σ_steps |Δ|²`: the excess over the limits, and the step between
+//! consecutive frames' clamped angles (including last → first for a looping clip), with
+//! W = 100 /s. Where an in-limit, continuous path exists it costs next to nothing and is
+//! taken. Where they conflict, a switch to another solution is a jump (about π in two angles,
+//! |Δ|² ≈ 20) that the clip interpolates through wrong poses and differentiates into a
+//! velocity spike, and the servos need a good part of a second to cross: so a brief or small
+//! excursion past a limit is clamped, and only a long or large one (1 rad beyond for 0.2 s)
+//! switches. W was chosen on pybullet's clips as the value at which the retargeted robot
+//! scores best against the source motion; remaining jumps are counted in the report. Values
+//! outside the limits are then clamped and counted.
 //!
 //! Whole-body specifics (the authors' `whole_upper_humanoid.urdf`): the wrist value is
 //! flexion; the right wrist and all fingers flex for positive values, but the left wrist
@@ -19,7 +38,7 @@ use super::{Clip, LoopMode, MotionError};
 use crate::model::Model;
 use nalgebra::{Quaternion, UnitQuaternion};
 use serde::Deserialize;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::path::Path;
 
 /// Columns of the body format.
@@ -104,7 +123,8 @@ fn layout(columns: usize) -> Vec<Field> {
     f
 }
 
-/// Joints clamped into their limits during an import.
+/// What an import changed or found: clamped joints, normalised quaternions, resampling and
+/// jumps between equivalent joint angles.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ImportReport {
     /// Frames imported.
@@ -113,6 +133,19 @@ pub struct ImportReport {
     pub columns: usize,
     /// Per joint: how many frames were clamped and the largest excess (rad).
     pub clamped: Vec<(String, usize, f64)>,
+    /// Quaternions of the joints used whose norm differed from 1 by more than rounding
+    /// (1e-6); all are normalised, as DeepMimic does.
+    pub normalised: usize,
+    /// The largest |norm − 1| of those quaternions.
+    pub max_norm_error: f64,
+    /// Frames in the source; differs from `frames` where the clip was resampled.
+    pub source_frames: usize,
+    /// Shortest and longest source frame duration (s) where they differ and the clip was
+    /// resampled to a constant rate.
+    pub resampled: Option<(f64, f64)>,
+    /// Per 3-DoF joint: steps between frames where an angle jumps by more than π/2, because
+    /// the joint limits forced a switch to another equivalent solution.
+    pub jumps: Vec<(String, usize)>,
 }
 
 #[derive(Deserialize)]
@@ -241,18 +274,33 @@ pub fn import_str(
         return Err(bad(
             "frame 0".into(),
             format!(
-                "has {columns} values; expected {BODY_COLUMNS} (DeepMimic body) or \
-                 {WHOLE_BODY_COLUMNS} (whole body with hands)"
+                "has {columns} values; expected {BODY_COLUMNS} (DeepMimic humanoid) or \
+                 {WHOLE_BODY_COLUMNS} (humanoid with hands): not a humanoid motion"
             ),
         ));
     }
     let fields = layout(columns);
-    let dt = rows[0][0];
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(bad(
-            "frame 0, column 0 (dt)".into(),
-            format!("{dt} is not a frame duration"),
-        ));
+    let n_rows = rows.len();
+    for (fi, row) in rows.iter().enumerate() {
+        if row.len() != columns {
+            return Err(bad(
+                format!("frame {fi}"),
+                format!("has {} values; frame 0 has {columns}", row.len()),
+            ));
+        }
+        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+            return Err(bad(
+                format!("frame {fi}, column {c} ({})", column_name(&fields, c)),
+                format!("{} is not a finite number", row[c]),
+            ));
+        }
+        // The last frame's duration is unused (DeepMimic often writes 0 there).
+        if (fi == 0 || fi + 1 < n_rows) && row[0] <= 0.0 {
+            return Err(bad(
+                format!("frame {fi}, column 0 (dt)"),
+                format!("{} is not a frame duration", row[0]),
+            ));
+        }
     }
 
     let groups: Vec<usize> = fields
@@ -275,29 +323,45 @@ pub fn import_str(
             ),
         ));
     }
+
+    let mut report = ImportReport {
+        columns,
+        source_frames: n_rows,
+        ..ImportReport::default()
+    };
+    normalise_quaternions(&mut rows, &fields, &mut report).map_err(|(place, p)| bad(place, p))?;
+    let (rows, dt) = match frame_duration(&rows) {
+        Ok(dt) => (rows, dt),
+        Err((dt, shortest, longest)) => {
+            let starts: Vec<f64> = rows
+                .iter()
+                .scan(0.0, |t, r| {
+                    let start = *t;
+                    *t += r[0];
+                    Some(start)
+                })
+                .collect();
+            let n = (starts[n_rows - 1] / dt + 1e-6).floor() as usize + 1;
+            if n > 10 * n_rows {
+                let fi = rows.iter().position(|r| r[0] == longest).unwrap_or(0);
+                return Err(bad(
+                    format!("frame {fi}, column 0 (dt)"),
+                    format!(
+                        "frame duration {longest} is too long beside the typical {dt}: \
+                         resampling would make {n} frames of {n_rows}"
+                    ),
+                ));
+            }
+            let out = resample(&rows, &starts, &fields, dt, n);
+            report.resampled = Some((shortest, longest));
+            (out, dt)
+        }
+    };
+
+    // Scalars go straight in; each quaternion becomes its set of equivalent angle triples.
     let mut frames = Vec::with_capacity(rows.len());
-    let mut prev: Option<Vec<f64>> = None;
-    let n_rows = rows.len();
+    let mut candidates: Vec<Vec<Vec<Candidate>>> = vec![Vec::with_capacity(rows.len()); n_quat];
     for (fi, row) in rows.iter().enumerate() {
-        if row.len() != columns {
-            return Err(bad(
-                format!("frame {fi}"),
-                format!("has {} values; frame 0 has {columns}", row.len()),
-            ));
-        }
-        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
-            return Err(bad(
-                format!("frame {fi}, column {c} ({})", column_name(&fields, c)),
-                format!("{} is not a finite number", row[c]),
-            ));
-        }
-        // The last frame's duration is unused (DeepMimic often writes 0 there).
-        if fi + 1 < n_rows && (row[0] - dt).abs() > 1e-3 * dt {
-            return Err(bad(
-                format!("frame {fi}, column 0 (dt)"),
-                format!("frame duration {} differs from the first frame's {dt}; only constant frame rates are supported", row[0]),
-            ));
-        }
         let mut q = model.zero_pose();
         let mut c = 0;
         let mut g = 0;
@@ -306,24 +370,18 @@ pub fn import_str(
                 Field::Dt | Field::Ignored(..) => {}
                 Field::Quat(label, _) => {
                     let v = &row[c..c + 4];
-                    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    if (norm - 1.0).abs() > 1e-3 {
-                        return Err(bad(
-                            format!("frame {fi}, columns {c}..{} ({label})", c + 3),
-                            format!("quaternion has norm {norm:.4}, expected 1"),
-                        ));
-                    }
                     // DeepMimic (x, y, z) is our (x, −z, y).
                     let r = UnitQuaternion::new_normalize(Quaternion::new(v[0], v[1], -v[3], v[2]));
                     let kin = &model.group_kinematics()[groups[g]];
                     let angles = kin
                         .decompose(&r)
                         .map_err(|e| bad(format!("frame {fi} ({label})"), e.to_string()))?;
-                    let dofs = kin.dofs();
-                    let chosen = choose_branch(&angles, dofs, prev.as_deref(), model);
-                    for (&d, a) in dofs.iter().zip(chosen) {
-                        q[d] = a;
-                    }
+                    let limits: Vec<(f64, f64)> = kin
+                        .dofs()
+                        .iter()
+                        .map(|&d| (model.dofs()[d].lower, model.dofs()[d].upper))
+                        .collect();
+                    candidates[g].push(equivalents(&angles, &limits));
                     g += 1;
                 }
                 Field::Scalar(_, joint, sign) => {
@@ -335,15 +393,30 @@ pub fn import_str(
             }
             c += field.width();
         }
-        prev = Some(q.clone());
         frames.push(q);
     }
+    for (g, cands) in candidates.iter().enumerate() {
+        let kin = &model.group_kinematics()[groups[g]];
+        let path = choose_path(cands, dt, loop_mode == LoopMode::Wrap);
+        let mut jumps = 0;
+        for (f, &k) in path.iter().enumerate() {
+            for (&d, &a) in kin.dofs().iter().zip(&cands[f][k].angles) {
+                frames[f][d] = a;
+            }
+            if f > 0 {
+                let prev = &cands[f - 1][path[f - 1]].clamped;
+                let mut step = prev.iter().zip(&cands[f][k].clamped);
+                if step.any(|(a, b)| (a - b).abs() > FRAC_PI_2) {
+                    jumps += 1;
+                }
+            }
+        }
+        if jumps > 0 {
+            report.jumps.push((kin.name().to_string(), jumps));
+        }
+    }
 
-    let mut report = ImportReport {
-        frames: frames.len(),
-        columns,
-        clamped: Vec::new(),
-    };
+    report.frames = frames.len();
     for (d, dof) in model.dofs().iter().enumerate() {
         let mut count = 0;
         let mut worst: f64 = 0.0;
@@ -370,6 +443,107 @@ pub fn import_str(
     Ok((clip, report))
 }
 
+/// How far a quaternion's norm may be from 1 and still be normalised rather than refused: a
+/// norm off by half is a broken value, not a rounding or authoring slip.
+const MAX_NORM_ERROR: f64 = 0.5;
+/// Norm errors up to this are print rounding, not counted as normalised.
+const NORM_ROUNDING: f64 = 1e-6;
+
+/// Normalises every quaternion the import uses, in place, counting those that were off.
+/// Errors are (place, problem).
+fn normalise_quaternions(
+    rows: &mut [Vec<f64>],
+    fields: &[Field],
+    report: &mut ImportReport,
+) -> Result<(), (String, String)> {
+    for (fi, row) in rows.iter_mut().enumerate() {
+        let mut c = 0;
+        for field in fields {
+            if let Field::Quat(label, _) = field {
+                let v = &mut row[c..c + 4];
+                let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let error = (norm - 1.0).abs();
+                if error > MAX_NORM_ERROR {
+                    return Err((
+                        format!("frame {fi}, columns {c}..{} ({label})", c + 3),
+                        format!(
+                            "quaternion has norm {norm:.4}; expected 1 (within {MAX_NORM_ERROR} \
+                             it would be normalised)"
+                        ),
+                    ));
+                }
+                if error > NORM_ROUNDING {
+                    report.normalised += 1;
+                }
+                report.max_norm_error = report.max_norm_error.max(error);
+                v.iter_mut().for_each(|x| *x /= norm);
+            }
+            c += field.width();
+        }
+    }
+    Ok(())
+}
+
+/// The file's frame duration if every frame but the last has it (within 0.1 %); otherwise
+/// `Err((typical, shortest, longest))`, the typical being the median.
+fn frame_duration(rows: &[Vec<f64>]) -> Result<f64, (f64, f64, f64)> {
+    let first = rows[0][0];
+    let timed = &rows[..rows.len().saturating_sub(1).max(1)];
+    if timed.iter().all(|r| (r[0] - first).abs() <= 1e-3 * first) {
+        return Ok(first);
+    }
+    let mut d: Vec<f64> = timed.iter().map(|r| r[0]).collect();
+    d.sort_by(f64::total_cmp);
+    Err((d[d.len() / 2], d[0], d[d.len() - 1]))
+}
+
+/// `n` rows at a constant frame duration `dt`, from rows whose durations (column 0) vary and
+/// which start at `starts`: each multiple of `dt` is interpolated between the source frames
+/// around it, quaternions along the shorter arc (normalised linear interpolation), other
+/// values linearly.
+fn resample(
+    rows: &[Vec<f64>],
+    starts: &[f64],
+    fields: &[Field],
+    dt: f64,
+    n: usize,
+) -> Vec<Vec<f64>> {
+    let last = rows.len() - 1;
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    for k in 0..n {
+        let t = k as f64 * dt;
+        while i + 1 < last && starts[i + 1] <= t {
+            i += 1;
+        }
+        let j = (i + 1).min(last);
+        let (a, b) = (&rows[i], &rows[j]);
+        let span = starts[j] - starts[i];
+        let w = if span > 0.0 {
+            ((t - starts[i]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut row: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + (y - x) * w).collect();
+        row[0] = dt;
+        let mut c = 0;
+        for field in fields {
+            if matches!(field, Field::Quat(..)) {
+                let dot: f64 = (c..c + 4).map(|m| a[m] * b[m]).sum();
+                let s = if dot < 0.0 { -1.0 } else { 1.0 };
+                let v: Vec<f64> = (c..c + 4).map(|m| a[m] + (s * b[m] - a[m]) * w).collect();
+                let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                for (m, x) in v.iter().enumerate() {
+                    row[c + m] = x / norm;
+                }
+            }
+            c += field.width();
+        }
+        out.push(row);
+    }
+    out
+}
+
 fn column_name(fields: &[Field], column: usize) -> String {
     let mut c = 0;
     for f in fields {
@@ -385,47 +559,144 @@ fn column_name(fields: &[Field], column: usize) -> String {
     "?".into()
 }
 
-/// Of the two angle triples that give the same rotation, (a, b, c) and (a+π, π−b, c+π), the
-/// one nearest the previous frame (after unwrapping by 2π), or on the first frame the one
-/// that needs less clamping.
-fn choose_branch(angles: &[f64], dofs: &[usize], prev: Option<&[f64]>, model: &Model) -> Vec<f64> {
-    let mut candidates = vec![angles.to_vec()];
-    if angles.len() == 3 {
-        candidates.push(vec![angles[0] + PI, PI - angles[1], angles[2] + PI]);
-    }
-    let score = |cand: &mut Vec<f64>| -> f64 {
-        match prev {
-            Some(p) => {
-                let mut dist = 0.0;
-                for (a, &d) in cand.iter_mut().zip(dofs) {
-                    *a = unwrap_near(*a, p[d]);
-                    dist += (*a - p[d]).powi(2);
-                }
-                dist
-            }
-            None => {
-                for a in cand.iter_mut() {
-                    *a = unwrap_near(*a, 0.0);
-                }
-                cand.iter()
-                    .zip(dofs)
-                    .map(|(a, &d)| (model.dofs()[d].clamp(*a) - a).powi(2) + 1e-6 * a * a)
-                    .sum()
-            }
-        }
-    };
-    let mut best = None;
-    for mut c in candidates {
-        let s = score(&mut c);
-        if best.as_ref().is_none_or(|(bs, _)| s < *bs) {
-            best = Some((s, c));
-        }
-    }
-    best.expect("one candidate").1
+/// One way of writing a joint group's rotation as angles.
+#[derive(Clone, Debug)]
+struct Candidate {
+    /// One angle per DoF of the group (rad).
+    angles: Vec<f64>,
+    /// The same, clamped into the limits: what the clip will hold.
+    clamped: Vec<f64>,
+    /// Sum of squared excesses over the limits (rad²).
+    excess: f64,
 }
 
-fn unwrap_near(a: f64, reference: f64) -> f64 {
-    a + (2.0 * PI) * ((reference - a) / (2.0 * PI)).round()
+/// Every angle set near the limits that gives the same rotation as `angles` (from
+/// `decompose`): for three DoF both Euler branches, (a, b, c) and (a + π, π − b, c + π);
+/// each angle shifted by every multiple of 2π that lands within π of its limits (further out,
+/// another shift is always nearer the range).
+fn equivalents(angles: &[f64], limits: &[(f64, f64)]) -> Vec<Candidate> {
+    let mut branches = vec![angles.to_vec()];
+    if angles.len() == 3 {
+        branches.push(vec![angles[0] + PI, PI - angles[1], angles[2] + PI]);
+    }
+    let mut out = Vec::new();
+    for branch in branches {
+        let mut sets: Vec<Vec<f64>> = vec![vec![]];
+        for (&x, &(lo, hi)) in branch.iter().zip(limits) {
+            // A very wide range would allow many turns: keep three either side of zero.
+            let (from, to) = if hi - lo > 4.0 * PI {
+                let m = 0.0f64.clamp(lo, hi);
+                (m - 3.0 * PI, m + 3.0 * PI)
+            } else {
+                (lo - PI, hi + PI)
+            };
+            let mut options = Vec::new();
+            let mut k = ((from - x) / TAU).ceil();
+            while x + k * TAU <= to {
+                options.push(x + k * TAU);
+                k += 1.0;
+            }
+            sets = sets
+                .into_iter()
+                .flat_map(|s| {
+                    options.iter().map(move |&o| {
+                        let mut s = s.clone();
+                        s.push(o);
+                        s
+                    })
+                })
+                .collect();
+        }
+        for angles in sets {
+            let clamped: Vec<f64> = angles
+                .iter()
+                .zip(limits)
+                .map(|(a, &(lo, hi))| a.clamp(lo, hi))
+                .collect();
+            let excess = angles
+                .iter()
+                .zip(&clamped)
+                .map(|(a, c)| (a - c).powi(2))
+                .sum();
+            out.push(Candidate {
+                angles,
+                clamped,
+                excess,
+            });
+        }
+    }
+    out
+}
+
+/// Weight of clamping against continuity (1/s): a path pays `CLAMP_WEIGHT · dt · excess` per
+/// frame and the squared step of the clamped angles between frames.
+const CLAMP_WEIGHT: f64 = 100.0;
+
+/// One candidate per frame: the path of least total cost (frames' clamping plus steps), by
+/// dynamic programming; for a looping clip the step from the last frame to the first counts
+/// too.
+fn choose_path(cands: &[Vec<Candidate>], dt: f64, wrap: bool) -> Vec<usize> {
+    let n = cands.len();
+    // The tiny pull toward zero only breaks exact ties (a single frame, the singularity).
+    let node = |c: &Candidate| {
+        CLAMP_WEIGHT * dt * c.excess + 1e-9 * c.angles.iter().map(|a| a * a).sum::<f64>()
+    };
+    let step = |a: &Candidate, b: &Candidate| -> f64 {
+        a.clamped
+            .iter()
+            .zip(&b.clamped)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum()
+    };
+    let argmin = |v: &mut dyn Iterator<Item = (usize, f64)>| {
+        v.min_by(|a, b| a.1.total_cmp(&b.1)).expect("candidates")
+    };
+    let starts: Vec<Option<usize>> = if wrap && n > 1 {
+        (0..cands[0].len()).map(Some).collect()
+    } else {
+        vec![None]
+    };
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    for start in starts {
+        let mut cost: Vec<f64> = cands[0]
+            .iter()
+            .enumerate()
+            .map(|(k, c)| match start {
+                Some(s) if s != k => f64::INFINITY,
+                _ => node(c),
+            })
+            .collect();
+        let mut back: Vec<Vec<usize>> = Vec::with_capacity(n);
+        for f in 1..n {
+            let mut next = Vec::with_capacity(cands[f].len());
+            let mut from = Vec::with_capacity(cands[f].len());
+            for c in &cands[f] {
+                let (j, v) = argmin(
+                    &mut cost
+                        .iter()
+                        .enumerate()
+                        .map(|(j, &p)| (j, p + step(&cands[f - 1][j], c))),
+                );
+                next.push(v + node(c));
+                from.push(j);
+            }
+            cost = next;
+            back.push(from);
+        }
+        let (last, total) = argmin(&mut cost.iter().enumerate().map(|(k, &v)| {
+            let close = start.map_or(0.0, |s| step(&cands[n - 1][k], &cands[0][s]));
+            (k, v + close)
+        }));
+        if best.as_ref().is_none_or(|(b, _)| total < *b) {
+            let mut path = vec![last];
+            for from in back.iter().rev() {
+                path.push(from[*path.last().expect("non-empty")]);
+            }
+            path.reverse();
+            best = Some((total, path));
+        }
+    }
+    best.expect("one start").1
 }
 
 #[cfg(test)]
@@ -542,15 +813,16 @@ mod tests {
         let e = import_str(&m, &file(&[good.clone(), short]), "w.txt", "w").unwrap_err();
         assert!(e.to_string().contains("w.txt: frame 1"), "{e}");
         let mut q = good.clone();
-        q[8] = 0.5;
+        q[8] = 0.3;
         let e = import_str(&m, &file(&[good.clone(), q]), "w.txt", "w").unwrap_err();
         assert!(
             e.to_string().contains("frame 1, columns 8..11 (chest)"),
             "{e}"
         );
         assert!(e.to_string().contains("norm"), "{e}");
-        let e = import_str(&m, &file(&[vec![0.0; 10]]), "w.txt", "w").unwrap_err();
-        assert!(e.to_string().contains("44"), "{e}");
+        let e = import_str(&m, &file(&[vec![0.0; 20]]), "w.txt", "w").unwrap_err();
+        assert!(e.to_string().contains("has 20 values; expected 44"), "{e}");
+        assert!(e.to_string().contains("not a humanoid"), "{e}");
         let e = import_str(&m, "{\"Loop\": \"wrap\", \"Frames\": []}", "w.txt", "w").unwrap_err();
         assert!(e.to_string().contains("no frames"), "{e}");
         let e = import_str(&m, "{\"Frames\": [[1, 2,]]}", "w.txt", "w").unwrap_err();
@@ -559,5 +831,225 @@ mod tests {
         let text = file(std::slice::from_ref(&good)).replacen("0.9", "1e999", 1);
         let e = import_str(&m, &text, "w.txt", "w").unwrap_err();
         assert!(e.to_string().contains("w.txt"), "{e}");
+    }
+
+    /// DeepMimic's (w, x, y, z) for our rotation: our (x, y, z) is their (x, −z, y).
+    fn to_deepmimic(r: &UnitQuaternion<f64>) -> [f64; 4] {
+        let q = r.quaternion();
+        [q.w, q.i, q.k, -q.j]
+    }
+
+    /// The right shoulder's kinematics and the model's rotation for angles (a, b, c).
+    fn shoulder(m: &Model, side: &str, abc: [f64; 3]) -> UnitQuaternion<f64> {
+        let g = m.groups().iter().position(|g| g.name == side).unwrap();
+        let kin = &m.group_kinematics()[g];
+        let mut q = m.zero_pose();
+        for (&d, v) in kin.dofs().iter().zip(abc) {
+            q[d] = v;
+        }
+        kin.rotation(&q)
+    }
+
+    /// The right shoulder's rotation in an imported frame.
+    fn shoulder_of(m: &Model, side: &str, frame: &[f64]) -> UnitQuaternion<f64> {
+        let g = m.groups().iter().position(|g| g.name == side).unwrap();
+        m.group_kinematics()[g].rotation(frame)
+    }
+
+    fn shoulder_angles(m: &Model, frame: &[f64]) -> [f64; 3] {
+        ["flexion", "abduction", "rotation"]
+            .map(|j| frame[m.dof(&format!("right_shoulder_{j}_joint")).unwrap()])
+    }
+
+    #[test]
+    fn off_unit_quaternions_are_normalised_and_counted() {
+        let m = Model::signbot();
+        let mut unit = identity_frame(BODY_COLUMNS);
+        let r = to_deepmimic(&shoulder(&m, "right_shoulder", [0.7, 0.3, -0.4]));
+        unit[25..29].copy_from_slice(&r);
+        let mut off = unit.clone();
+        off[25..29].iter_mut().for_each(|x| *x *= 0.9859);
+        off[12..16].iter_mut().for_each(|x| *x *= 1.008);
+        let (a, ra) = import_str(&m, &file(&[unit.clone(), unit]), "t", "t").unwrap();
+        let (b, rb) = import_str(&m, &file(&[off.clone(), off]), "t", "t").unwrap();
+        assert_eq!(ra.normalised, 0);
+        assert_eq!(rb.normalised, 4, "two quaternions in each of two frames");
+        assert!((rb.max_norm_error - 0.0141).abs() < 1e-9, "{rb:?}");
+        for (fa, fb) in a.frames.iter().zip(&b.frames) {
+            for (x, y) in fa.iter().zip(fb) {
+                assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+            }
+        }
+        let angles = shoulder_angles(&m, &b.frames[0]);
+        assert!((angles[0] - 0.7).abs() < 1e-9 && (angles[2] + 0.4).abs() < 1e-9);
+    }
+
+    #[test]
+    fn broken_quaternions_are_refused() {
+        let m = Model::signbot();
+        let good = identity_frame(BODY_COLUMNS);
+        for (scale, shown) in [
+            (0.0, "norm 0.0000"),
+            (1e-9, "norm 0.0000"),
+            (1.6, "norm 1.6000"),
+        ] {
+            let mut bad = good.clone();
+            bad[12..16].iter_mut().for_each(|x| *x *= scale);
+            let e = import_str(&m, &file(&[good.clone(), bad]), "z.txt", "z").unwrap_err();
+            let e = e.to_string();
+            assert!(e.contains("z.txt: frame 1, columns 12..15 (neck)"), "{e}");
+            assert!(e.contains(shown), "{e}");
+        }
+    }
+
+    #[test]
+    fn varying_frame_durations_are_resampled() {
+        let m = Model::signbot();
+        let elbow = m.dof("right_elbow_joint").unwrap();
+        let frames: Vec<Vec<f64>> = [
+            (1.0 / 30.0, 0.0),
+            (2.0 / 30.0, 0.3),
+            (1.0 / 30.0, 0.9),
+            (0.0, 1.2),
+        ]
+        .iter()
+        .map(|&(dt, e)| {
+            let mut f = identity_frame(BODY_COLUMNS);
+            f[0] = dt;
+            f[29] = e;
+            let r = to_deepmimic(&shoulder(&m, "right_shoulder", [e, 0.0, 0.0]));
+            f[25..29].copy_from_slice(&r);
+            f
+        })
+        .collect();
+        let (clip, report) = import_str(&m, &file(&frames), "t", "t").unwrap();
+        assert_eq!(report.source_frames, 4);
+        assert_eq!(report.resampled, Some((1.0 / 30.0, 2.0 / 30.0)));
+        assert!((clip.fps - 30.0).abs() < 1e-9, "the median duration");
+        // Starts 0, 1/30, 3/30, 4/30 s become 0..=4/30 in steps of 1/30.
+        let got: Vec<f64> = clip.frames.iter().map(|f| f[elbow]).collect();
+        for (g, w) in got.iter().zip([0.0, 0.3, 0.6, 0.9, 1.2]) {
+            assert!((g - w).abs() < 1e-9, "{got:?}");
+        }
+        // The shoulder turns at a steady rate, so the interpolated rotation is exact.
+        let flex = shoulder_angles(&m, &clip.frames[2])[0];
+        assert!((flex - 0.6).abs() < 1e-3, "{flex}");
+        let mut zero = frames.clone();
+        zero[1][0] = 0.0;
+        let e = import_str(&m, &file(&zero), "d.txt", "d").unwrap_err();
+        assert!(
+            e.to_string().contains("d.txt: frame 1, column 0 (dt)"),
+            "{e}"
+        );
+        // One absurd duration would make thousands of frames: refused, naming it.
+        let mut long = frames.clone();
+        long[2][0] = 100.0;
+        let e = import_str(&m, &file(&long), "d.txt", "d").unwrap_err();
+        assert!(
+            e.to_string().contains("d.txt: frame 2, column 0 (dt)"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("too long"), "{e}");
+    }
+
+    #[test]
+    fn arm_overhead_returns_to_in_limit_angles_after_a_full_twist() {
+        // Arm overhead (flexion 2.8), twisting a full turn about its own axis: the twist
+        // passes the ±1.6 rad limit, and the continuous angles would end 2π from the start.
+        let m = Model::signbot();
+        let n = 61;
+        let twist = |i: usize| TAU * i as f64 / (n - 1) as f64;
+        let targets: Vec<UnitQuaternion<f64>> = (0..n)
+            .map(|i| shoulder(&m, "right_shoulder", [2.8, 0.2, twist(i)]))
+            .collect();
+        let frames: Vec<Vec<f64>> = targets
+            .iter()
+            .map(|r| {
+                let mut f = identity_frame(BODY_COLUMNS);
+                f[25..29].copy_from_slice(&to_deepmimic(r));
+                f
+            })
+            .collect();
+        let text = serde_json::json!({"Loop": "none", "Frames": frames}).to_string();
+        let (clip, report) = import_str(&m, &text, "t", "t").unwrap();
+        for (i, (f, r)) in clip.frames.iter().zip(&targets).enumerate() {
+            for (d, dof) in m.dofs().iter().enumerate() {
+                assert!(
+                    f[d] >= dof.lower && f[d] <= dof.upper,
+                    "frame {i}: {}",
+                    dof.name
+                );
+            }
+            // Where the twist is within its limits (mod 2π) the rotation is exact; elsewhere
+            // it is off by no more than the twist's excess.
+            let wrapped = twist(i) - TAU * (twist(i) / TAU).round();
+            let excess = (wrapped.abs() - 1.6).max(0.0);
+            let err = shoulder_of(&m, "right_shoulder", f).angle_to(r);
+            assert!(
+                err <= excess + 1e-9,
+                "frame {i}: error {err}, excess {excess}"
+            );
+        }
+        let last = shoulder_angles(&m, &clip.frames[n - 1]);
+        assert!(
+            (last[0] - 2.8).abs() < 1e-9 && last[2].abs() < 1e-9,
+            "{last:?}"
+        );
+        assert_eq!(report.jumps, vec![("right_shoulder".to_string(), 1)]);
+    }
+
+    #[test]
+    fn a_small_excursion_is_clamped_rather_than_switched() {
+        // Abduction 1.56 is within 0.04 of the singularity, where the other Euler solution,
+        // (a + π, π − b, c − π), is also within the abduction limit: when the twist briefly
+        // passes 1.6 that solution fits, but switching to it and back is two jumps of π.
+        let m = Model::signbot();
+        let n = 30;
+        let c = |i: usize| 1.0 + 0.7 * (PI * i as f64 / (n - 1) as f64).sin();
+        let frames: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let mut f = identity_frame(BODY_COLUMNS);
+                let r = shoulder(&m, "right_shoulder", [-1.0, 1.56, c(i)]);
+                f[25..29].copy_from_slice(&to_deepmimic(&r));
+                f
+            })
+            .collect();
+        let text = serde_json::json!({"Loop": "none", "Frames": frames}).to_string();
+        let (clip, report) = import_str(&m, &text, "t", "t").unwrap();
+        assert!(report.jumps.is_empty(), "{report:?}");
+        for w in clip.frames.windows(2) {
+            let (a, b) = (shoulder_angles(&m, &w[0]), shoulder_angles(&m, &w[1]));
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 0.1),
+                "{a:?} -> {b:?}"
+            );
+        }
+        let rot = m.dof("right_shoulder_rotation_joint").unwrap();
+        let worst = report
+            .clamped
+            .iter()
+            .find(|(j, ..)| j == &m.dofs()[rot].name);
+        assert!(
+            worst.is_some_and(|(_, _, e)| *e <= 0.1 + 1e-9),
+            "{report:?}"
+        );
+    }
+
+    proptest::proptest! {
+        /// Any in-limit shoulder pose imports without clamping and with its exact rotation.
+        #[test]
+        fn in_limit_shoulders_import_exactly(
+            a in -1.2f64..3.1, b in -0.8f64..1.6, c in -1.6f64..1.6, left in proptest::bool::ANY,
+        ) {
+            let m = Model::signbot();
+            let side = if left { "left_shoulder" } else { "right_shoulder" };
+            let r = shoulder(&m, side, [a, b, c]);
+            let mut f = identity_frame(BODY_COLUMNS);
+            let col = if left { 39 } else { 25 };
+            f[col..col + 4].copy_from_slice(&to_deepmimic(&r));
+            let (clip, report) = import_str(&m, &file(&[f]), "t", "t").unwrap();
+            proptest::prop_assert!(report.clamped.is_empty(), "{:?}", report);
+            proptest::prop_assert!(shoulder_of(&m, side, &clip.frames[0]).angle_to(&r) < 1e-9);
+        }
     }
 }
