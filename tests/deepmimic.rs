@@ -6,8 +6,8 @@
 //! shoulders (twist ±1.6 rad, abduction up to 1.6) or chest cannot follow: arms overhead
 //! with the palms turned, a roll, a cartwheel. There even the best equivalent joint angles
 //! miss by up to 0.9 rad (dance_a's left shoulder), and the importer accepts up to about
-//! 1.3 rad for a while rather than jump between solutions; elsewhere nothing beyond
-//! 0.05 rad is clamped.
+//! 1.3 rad for a while rather than jump between solutions; so a bound like 0.1 rad holds
+//! only for the other clips, where nothing beyond 0.05 rad is clamped.
 
 mod common;
 
@@ -19,19 +19,22 @@ use signbot::motion::deepmimic;
 use std::path::{Path, PathBuf};
 
 /// Clips that reach beyond the model's limits, with the lowest retargeting score accepted
-/// (measured: backflip 1684, cartwheel 1929, dance_a 1370, dance_b 1703, punch 1987, roll
-/// 1796, spin 1952, spinkick 1354; the bounds leave room for the physics' sensitivity).
+/// (measured: backflip 1684, cartwheel 1929, dance_a 1617, dance_b 1945, punch 1988, roll
+/// 1796, spin 1952, spinkick 1538; before branch choice and ramps dance_a scored 1416,
+/// dance_b 1785, spinkick 1585). The bounds leave room for the physics' sensitivity: a
+/// change in the last bit of a value moves these scores by up to 25.
 const BEYOND_LIMITS: [(&str, f64); 8] = [
     ("humanoid3d_backflip", 1600.0),
     ("humanoid3d_cartwheel", 1850.0),
-    ("humanoid3d_dance_a", 1300.0),
-    ("humanoid3d_dance_b", 1625.0),
+    ("humanoid3d_dance_a", 1525.0),
+    ("humanoid3d_dance_b", 1850.0),
     ("humanoid3d_punch", 1900.0),
     ("humanoid3d_roll", 1700.0),
     ("humanoid3d_spin", 1875.0),
-    ("humanoid3d_spinkick", 1275.0),
+    ("humanoid3d_spinkick", 1450.0),
 ];
-/// Largest clamp and rotation error there (measured 1.335 rad, dance_a's right shoulder).
+/// Largest clamp and rotation error there (measured: clamp 1.335 rad, dance_a's left
+/// shoulder twist; rotation 1.171 rad, dance_a's left shoulder; before, 7.1 and 3.1).
 const BEYOND_BOUND: f64 = 1.4;
 /// Largest clamp and rotation error in the other clips (measured 0.043 rad, crawl's chest).
 const WITHIN_BOUND: f64 = 0.05;
@@ -136,10 +139,11 @@ fn every_pybullet_motion_imports_or_is_refused_clearly() {
             "{name}: clamped up to {clamp} rad: {report:?}"
         );
         // Resampled clips have other frame times than their source: compared where not.
+        let mut rotation = f64::NAN;
         if report.resampled.is_none() {
             assert_eq!(report.frames, frames.len(), "{name}");
-            let err = worst_rotation_error(&model, frames, &clip);
-            assert!(err < bound, "{name}: rotations off by up to {err} rad");
+            rotation = worst_rotation_error(&model, frames, &clip);
+            assert!(rotation < bound, "{name}: rotations off by {rotation} rad");
         }
         let out = signbot_ok(&[
             "evaluate",
@@ -153,8 +157,9 @@ fn every_pybullet_motion_imports_or_is_refused_clearly() {
         let score = e["score"].as_f64().unwrap();
         let floor = beyond.map_or(WITHIN_SCORE, |b| b.1);
         eprintln!(
-            "{name}: {} frames at {:.1} fps, {} normalised, clamp {clamp:.3}, score {score:.1}",
-            report.frames, clip.fps, report.normalised
+            "{name}: {} frames at {:.1} fps, {} normalised, clamp {clamp:.3}, rotation error \
+             {rotation:.3}, jumps {:?}, score {score:.1}",
+            report.frames, clip.fps, report.normalised, report.jumps
         );
         assert!(score >= floor && score <= 2000.0, "{name}: score {score}");
         humanoids.push(name);

@@ -14,19 +14,22 @@
 //!
 //! Each 3-DoF quaternion is split into the model's three revolutes. A rotation has two Euler
 //! solutions, (a, b, c) and (a + π, π − b, c + π), each angle also shifted by any multiple of
-//! 2π; the limits rarely admit more than one, and often none (the model's shoulder twist
-//! spans ±1.6 rad where a dancer's arm overhead needs about π). Per joint the importer picks
-//! one candidate per frame minimising, over the whole clip,
+//! 2π; the limits rarely admit more than one, and for some poses none (the model's shoulder
+//! twist spans ±1.6 rad where a dancer's arm overhead needs about π). Per joint the importer
+//! picks one candidate per frame minimising, over the whole clip,
 //! `Σ_frames W·dt·|excess|² + Σ_steps |Δ|²`: the excess over the limits, and the step between
 //! consecutive frames' clamped angles (including last → first for a looping clip), with
 //! W = 100 /s. Where an in-limit, continuous path exists it costs next to nothing and is
 //! taken. Where they conflict, a switch to another solution is a jump (about π in two angles,
 //! |Δ|² ≈ 20) that the clip interpolates through wrong poses and differentiates into a
-//! velocity spike, and the servos need a good part of a second to cross: so a brief or small
-//! excursion past a limit is clamped, and only a long or large one (1 rad beyond for 0.2 s)
-//! switches. W was chosen on pybullet's clips as the value at which the retargeted robot
-//! scores best against the source motion; remaining jumps are counted in the report. Values
-//! outside the limits are then clamped and counted.
+//! velocity spike, and the servos take a while to cross: so a brief or small excursion past a
+//! limit is clamped, and only a long or large one (1 rad beyond for 0.2 s) switches. W was
+//! chosen on pybullet's clips as the value at which the retargeted robot scores best against
+//! the source motion. Values outside the limits are then clamped and counted. A remaining
+//! jump (angles changing π/2 more than the source rotation does) is counted and spread
+//! linearly over about 0.1 s around it, so the reference stays trackable: on pybullet's
+//! arms-overhead clips that raised both the retargeting score and the score against the
+//! source.
 //!
 //! Whole-body specifics (the authors' `whole_upper_humanoid.urdf`): the wrist value is
 //! flexion; the right wrist and all fingers flex for positive values, but the left wrist
@@ -143,8 +146,9 @@ pub struct ImportReport {
     /// Shortest and longest source frame duration (s) where they differ and the clip was
     /// resampled to a constant rate.
     pub resampled: Option<(f64, f64)>,
-    /// Per 3-DoF joint: steps between frames where an angle jumps by more than π/2, because
-    /// the joint limits forced a switch to another equivalent solution.
+    /// Per 3-DoF joint: steps between frames (the seam included for a looping clip) where an
+    /// angle changes by π/2 more than the source's rotation does: a switch to another
+    /// equivalent solution that the joint limits forced. Each is spread over about 0.1 s.
     pub jumps: Vec<(String, usize)>,
 }
 
@@ -361,6 +365,7 @@ pub fn import_str(
     // Scalars go straight in; each quaternion becomes its set of equivalent angle triples.
     let mut frames = Vec::with_capacity(rows.len());
     let mut candidates: Vec<Vec<Vec<Candidate>>> = vec![Vec::with_capacity(rows.len()); n_quat];
+    let mut rotations: Vec<Vec<UnitQuaternion<f64>>> = vec![Vec::with_capacity(rows.len()); n_quat];
     for (fi, row) in rows.iter().enumerate() {
         let mut q = model.zero_pose();
         let mut c = 0;
@@ -382,6 +387,7 @@ pub fn import_str(
                         .map(|&d| (model.dofs()[d].lower, model.dofs()[d].upper))
                         .collect();
                     candidates[g].push(equivalents(&angles, &limits));
+                    rotations[g].push(r);
                     g += 1;
                 }
                 Field::Scalar(_, joint, sign) => {
@@ -395,27 +401,34 @@ pub fn import_str(
         }
         frames.push(q);
     }
+    let wrap = loop_mode == LoopMode::Wrap;
+    let mut ramps: Vec<(&[usize], Vec<usize>)> = Vec::new();
     for (g, cands) in candidates.iter().enumerate() {
         let kin = &model.group_kinematics()[groups[g]];
-        let path = choose_path(cands, dt, loop_mode == LoopMode::Wrap);
-        let mut jumps = 0;
+        let path = choose_path(cands, dt, wrap);
+        let n = path.len();
         for (f, &k) in path.iter().enumerate() {
             for (&d, &a) in kin.dofs().iter().zip(&cands[f][k].angles) {
                 frames[f][d] = a;
             }
-            if f > 0 {
-                let prev = &cands[f - 1][path[f - 1]].clamped;
-                let mut step = prev.iter().zip(&cands[f][k].clamped);
-                if step.any(|(a, b)| (a - b).abs() > FRAC_PI_2) {
-                    jumps += 1;
-                }
-            }
         }
-        if jumps > 0 {
-            report.jumps.push((kin.name().to_string(), jumps));
+        // A jump into frame f (f = 0: the seam of a looping clip): the angles change far more
+        // than the source's rotation does, which a switch of solution does and motion does not.
+        let jumps: Vec<usize> = (if wrap && n > 1 { 0 } else { 1 }..n)
+            .filter(|&f| {
+                let p = (f + n - 1) % n;
+                let (a, b) = (&cands[p][path[p]].clamped, &cands[f][path[f]].clamped);
+                let turn = rotations[g][p].angle_to(&rotations[g][f]);
+                a.iter()
+                    .zip(b)
+                    .any(|(x, y)| (x - y).abs() > turn + FRAC_PI_2)
+            })
+            .collect();
+        if !jumps.is_empty() {
+            report.jumps.push((kin.name().to_string(), jumps.len()));
+            ramps.push((kin.dofs(), jumps));
         }
     }
-
     report.frames = frames.len();
     for (d, dof) in model.dofs().iter().enumerate() {
         let mut count = 0;
@@ -432,6 +445,12 @@ pub fn import_str(
             report.clamped.push((dof.name.clone(), count, worst));
         }
     }
+    let half = (RAMP_HALF_WIDTH / dt).round() as usize;
+    for (dofs, jumps) in ramps {
+        for f in jumps {
+            ramp(&mut frames, dofs, f, half, wrap);
+        }
+    }
     let clip = Clip::new(
         name,
         1.0 / dt,
@@ -441,6 +460,32 @@ pub fn import_str(
         &format!("deepmimic {columns}-value file {origin}"),
     )?;
     Ok((clip, report))
+}
+
+/// Half the time (s) over which a jump between equivalent solutions is spread.
+const RAMP_HALF_WIDTH: f64 = 0.05;
+
+/// Spreads the jump into frame `f` of the `dofs` over `half` frames either side: the frames
+/// between `f − half` and `f + half − 1` (around the seam for a looping clip) are replaced by
+/// the straight line between those two, which stays within the limits when they are.
+fn ramp(frames: &mut [Vec<f64>], dofs: &[usize], f: usize, half: usize, wrap: bool) {
+    let n = frames.len();
+    if half < 2 || 2 * half >= n {
+        return;
+    }
+    let (start, len) = if wrap {
+        ((f + n - half) % n, 2 * half - 1)
+    } else {
+        let start = f.saturating_sub(half);
+        (start, (f + half - 1).min(n - 1) - start)
+    };
+    let end = (start + len) % n;
+    for &d in dofs {
+        let (a, b) = (frames[start][d], frames[end][d]);
+        for i in 1..len {
+            frames[(start + i) % n][d] = a + (b - a) * i as f64 / len as f64;
+        }
+    }
 }
 
 /// How far a quaternion's norm may be from 1 and still be normalised rather than refused: a
@@ -792,7 +837,9 @@ mod tests {
                 f
             })
             .collect();
-        let (clip, _) = import_str(&m, &file(&frames), "t", "t").unwrap();
+        let (clip, report) = import_str(&m, &file(&frames), "t", "t").unwrap();
+        // The loop's seam is a jump in the source itself, not a switch of solution.
+        assert!(report.jumps.is_empty(), "{report:?}");
         let d = m.dof("neck_yaw_joint").unwrap();
         for w in clip.frames.windows(2) {
             assert!(
@@ -954,8 +1001,9 @@ mod tests {
 
     #[test]
     fn arm_overhead_returns_to_in_limit_angles_after_a_full_twist() {
-        // Arm overhead (flexion 2.8), twisting a full turn about its own axis: the twist
-        // passes the ±1.6 rad limit, and the continuous angles would end 2π from the start.
+        // Arm overhead (flexion 2.8), twisting a full turn about its own axis in 1 s: the
+        // twist passes the ±1.6 rad limit, and the continuous angles would end 2π from the
+        // start.
         let m = Model::signbot();
         let n = 61;
         let twist = |i: usize| TAU * i as f64 / (n - 1) as f64;
@@ -966,12 +1014,14 @@ mod tests {
             .iter()
             .map(|r| {
                 let mut f = identity_frame(BODY_COLUMNS);
+                f[0] = 1.0 / 60.0;
                 f[25..29].copy_from_slice(&to_deepmimic(r));
                 f
             })
             .collect();
         let text = serde_json::json!({"Loop": "none", "Frames": frames}).to_string();
         let (clip, report) = import_str(&m, &text, "t", "t").unwrap();
+        let mut ramped = 0;
         for (i, (f, r)) in clip.frames.iter().zip(&targets).enumerate() {
             for (d, dof) in m.dofs().iter().enumerate() {
                 assert!(
@@ -981,13 +1031,23 @@ mod tests {
                 );
             }
             // Where the twist is within its limits (mod 2π) the rotation is exact; elsewhere
-            // it is off by no more than the twist's excess.
+            // it is off by no more than the twist's excess, but for the ramp over the jump.
             let wrapped = twist(i) - TAU * (twist(i) / TAU).round();
             let excess = (wrapped.abs() - 1.6).max(0.0);
             let err = shoulder_of(&m, "right_shoulder", f).angle_to(r);
+            if err > excess + 1e-9 {
+                ramped += 1;
+            }
+        }
+        // The one jump, 1.6 to −1.6 rad of twist, spread over 0.05 s either side: the 4
+        // frames inside the ramp differ from the source, and no step exceeds a fifth of it.
+        assert_eq!(report.jumps, vec![("right_shoulder".to_string(), 1)]);
+        assert_eq!(ramped, 4);
+        for w in clip.frames.windows(2) {
+            let (a, b) = (shoulder_angles(&m, &w[0]), shoulder_angles(&m, &w[1]));
             assert!(
-                err <= excess + 1e-9,
-                "frame {i}: error {err}, excess {excess}"
+                a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 0.65),
+                "{a:?} -> {b:?}"
             );
         }
         let last = shoulder_angles(&m, &clip.frames[n - 1]);
@@ -995,7 +1055,6 @@ mod tests {
             (last[0] - 2.8).abs() < 1e-9 && last[2].abs() < 1e-9,
             "{last:?}"
         );
-        assert_eq!(report.jumps, vec![("right_shoulder".to_string(), 1)]);
     }
 
     #[test]
@@ -1033,6 +1092,47 @@ mod tests {
             worst.is_some_and(|(_, _, e)| *e <= 0.1 + 1e-9),
             "{report:?}"
         );
+    }
+
+    #[test]
+    fn ramps_span_the_seam_of_a_loop() {
+        let line = |n: usize| (0..n).map(|i| vec![i as f64, 7.0]).collect::<Vec<_>>();
+        // A jump into frame 0 of a 10-frame loop, two frames either side: 8 .. 1 around
+        // the seam, so frames 9 and 0 move onto the line from 8.0 to 1.0; DoF 1 untouched.
+        let mut f = line(10);
+        ramp(&mut f, &[0], 0, 2, true);
+        let got: Vec<f64> = f.iter().map(|r| r[0]).collect();
+        let want = [
+            8.0 - 14.0 / 3.0,
+            1.0,
+            2.0,
+            3.0,
+            4.0,
+            5.0,
+            6.0,
+            7.0,
+            8.0,
+            8.0 - 7.0 / 3.0,
+        ];
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
+        assert!(f.iter().all(|r| r[1] == 7.0));
+        // Without a loop the window stops at the first frame; too short a clip is left alone.
+        let mut f = line(10);
+        f.iter_mut().skip(1).for_each(|r| r[0] += 10.0);
+        ramp(&mut f, &[0], 1, 3, false);
+        let got: Vec<f64> = f.iter().map(|r| r[0]).collect();
+        assert_eq!(
+            got[..5],
+            [0.0, 13.0 / 3.0, 26.0 / 3.0, 13.0, 14.0],
+            "{got:?}"
+        );
+        let mut f = line(4);
+        f[2][0] = 9.0;
+        let before = f.clone();
+        ramp(&mut f, &[0], 2, 2, true);
+        assert_eq!(f, before);
     }
 
     proptest::proptest! {
