@@ -535,8 +535,8 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 warn_clamped(&deepmimic::ImportReport {
                     frames: report.frames,
-                    columns: 0,
                     clamped: report.clamped.clone(),
+                    ..Default::default()
                 });
                 clip.save(&output)?;
                 println!(
