@@ -41,6 +41,8 @@ signbot:
       max_speed: 3.0               # largest playback speed
       fault_margin: 0.5            # a target this far (rad) outside a joint's limits is a fault
       use_policies: true           # play a sign through <signs_dir>/<sign>/policy.onnx when it has one
+      fingerspelling_rate: 2.5     # letters per second of a spelled word (J-O-H-N or fs-JOHN) at speed 1
+      fingerspelling_transition: 0.35  # share of each letter's time spent moving into it
     # The ROS 2 node.
     node:
       joint_state_rate: 60.0       # /joint_states (Hz); bags record every tick

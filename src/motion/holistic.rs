@@ -328,7 +328,7 @@ pub fn import(
         let metres = scale.metres_per_unit;
         found
             .iter()
-            .map(|(_, _, raw, _)| still_span(raw, metres, fps))
+            .map(|(_, _, raw, depth)| still_span(raw, *depth, metres, fps))
             .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
             .expect("a hand")
     } else {
@@ -399,15 +399,22 @@ fn hand_points(pose: &PoseFile, component: &str) -> Option<Vec<usize>> {
         .collect()
 }
 
-/// Wrist speed (m/s, on signbot's scale) under which the hand counts as arrived.
+/// Speed (m/s, on signbot's scale) under which the wrist, and the fingertips relative to the
+/// hand, count as still.
 const STILL_SPEED: f64 = 0.4;
 
 /// The frames from the hand's arrival to its departure: recordings of a single sign or
-/// letter start with the hand rising into place and end with it dropping away, which is a
-/// transition, not the sign. Arrival is the first frame from which the wrist moves slower
-/// than [`STILL_SPEED`]; departure the last frame reached that slowly. Movement in between
-/// (J, Z) is kept.
-fn still_span(raw: &[Option<Vec<[f64; 3]>>], metres_per_unit: f64, fps: f64) -> (usize, usize) {
+/// letter start with the hand rising into place and its fingers taking their shape, and end
+/// with it dropping away; that is a transition, not the sign. Arrival is the first frame from
+/// which both the wrist and the fingertips (in the hand's own frame, so a turning hand is
+/// not a changing shape) move slower than [`STILL_SPEED`]; departure the last frame reached
+/// that slowly. Movement in between (J, Z) is kept.
+fn still_span(
+    raw: &[Option<Vec<[f64; 3]>>],
+    depth: f64,
+    metres_per_unit: f64,
+    fps: f64,
+) -> (usize, usize) {
     let scale = if metres_per_unit > 0.0 {
         metres_per_unit
     } else {
@@ -419,14 +426,38 @@ fn still_span(raw: &[Option<Vec<[f64; 3]>>], metres_per_unit: f64, fps: f64) -> 
             .collect();
         PALM_LENGTH * palms.len() as f64 / palms.iter().sum::<f64>().max(1e-9)
     };
-    let seen: Vec<(usize, [f64; 3])> = raw
+    // Per detected frame: the wrist in the image plane, and the fingertips in the hand frame.
+    let seen: Vec<(usize, Vector3<f64>, Vec<Vector3<f64>>)> = raw
         .iter()
         .enumerate()
-        .filter_map(|(f, p)| p.as_ref().map(|p| (f, p[0])))
+        .filter_map(|(f, p)| {
+            let p = p.as_ref()?;
+            let body: Vec<Vector3<f64>> = p
+                .iter()
+                .map(|v| body_axes([v[0], v[1], v[2] * depth]) * scale)
+                .collect();
+            let inv = hand_rotation(&body)?.inverse();
+            let tips = [4, 8, 12, 16, 20]
+                .iter()
+                .map(|&t| inv * (body[t] - body[0]))
+                .collect();
+            let wrist = Vector3::new(0.0, body[0].y, body[0].z);
+            Some((f, wrist, tips))
+        })
         .collect();
-    let slow = |a: &(usize, [f64; 3]), b: &(usize, [f64; 3])| {
-        let d = ((b.1[0] - a.1[0]).powi(2) + (b.1[1] - a.1[1]).powi(2)).sqrt() * scale;
-        d * fps / (b.0 - a.0) as f64 <= STILL_SPEED
+    if seen.is_empty() {
+        let all: Vec<usize> = (0..raw.len()).filter(|&f| raw[f].is_some()).collect();
+        return (all[0], all[all.len() - 1]);
+    }
+    type Seen = (usize, Vector3<f64>, Vec<Vector3<f64>>);
+    let slow = |a: &Seen, b: &Seen| {
+        let dt = (b.0 - a.0) as f64 / fps;
+        let tips =
+            a.2.iter()
+                .zip(&b.2)
+                .map(|(x, y)| (x - y).norm())
+                .fold(0.0, f64::max);
+        (b.1 - a.1).norm() / dt <= STILL_SPEED && tips / dt <= STILL_SPEED
     };
     let first = seen.windows(2).find(|w| slow(&w[0], &w[1])).map(|w| w[0].0);
     let last = seen
@@ -745,7 +776,26 @@ fn retarget_hand(
                         .unwrap_or_default()
                 })
                 .collect();
-            let err = fit_finger(model, hand_link, finger, &wanted, &mut q);
+            let err = if last_cost.is_none() {
+                // The first frame has no previous solution to start from: try a straight, a
+                // half-bent and a closed finger and keep the best fit.
+                let mut best: Option<(f64, Vec<f64>)> = None;
+                for bend in [0.0, 0.8, 1.5] {
+                    let mut trial = q.clone();
+                    for &d in &finger.dofs[1..] {
+                        trial[d] = model.dofs()[d].clamp(bend);
+                    }
+                    let e = fit_finger(model, hand_link, finger, &wanted, &mut trial);
+                    if best.as_ref().is_none_or(|(b, _)| e < *b) {
+                        best = Some((e, trial));
+                    }
+                }
+                let (e, trial) = best.expect("three starts");
+                q = trial;
+                e
+            } else {
+                fit_finger(model, hand_link, finger, &wanted, &mut q)
+            };
             bone_err += err;
             bones += 3;
         }
@@ -905,7 +955,7 @@ fn fit_finger(
     let (mut r, mut cost) = residual(q);
     let mut lambda = 1e-3;
     let h = 1e-6;
-    for _ in 0..30 {
+    for _ in 0..100 {
         // Numerical Jacobian, 9 × 4.
         let mut jac = nalgebra::SMatrix::<f64, 9, 4>::zeros();
         for (c, &d) in chain.dofs.iter().enumerate() {

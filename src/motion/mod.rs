@@ -8,6 +8,7 @@
 
 pub mod deepmimic;
 pub mod demo;
+pub mod fingerspelling;
 pub mod frankmocap;
 pub mod handshape;
 pub mod holistic;

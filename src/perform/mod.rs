@@ -25,6 +25,7 @@
 use crate::imitation::env::PolicyController;
 use crate::imitation::{BodyState, Command, Controller, Reference, Retarget, Reward, RewardConfig};
 use crate::model::Model;
+use crate::motion::fingerspelling::{self, Token};
 use crate::motion::library::{self, LibraryError};
 use crate::motion::sign::{minimum_jerk, rest_pose};
 use crate::motion::{Clip, LoopMode};
@@ -54,6 +55,10 @@ pub struct PerformConfig {
     pub fault_margin: f64,
     /// Play signs through their trained policies where they have one (else retargeting).
     pub use_policies: bool,
+    /// Letters per second when a word is fingerspelled (at speed 1).
+    pub fingerspelling_rate: f64,
+    /// Share of each letter's time spent moving into it from the letter before.
+    pub fingerspelling_transition: f64,
 }
 
 impl Default for PerformConfig {
@@ -66,6 +71,8 @@ impl Default for PerformConfig {
             max_speed: 3.0,
             fault_margin: 0.5,
             use_policies: true,
+            fingerspelling_rate: 2.5,
+            fingerspelling_transition: 0.35,
         }
     }
 }
@@ -95,6 +102,21 @@ impl PerformConfig {
             return Err(format!(
                 "perform.max_speed must be in [1, 10], got {}",
                 self.max_speed
+            ));
+        }
+        if !(self.fingerspelling_rate.is_finite()
+            && self.fingerspelling_rate > 0.0
+            && self.fingerspelling_rate <= 10.0)
+        {
+            return Err(format!(
+                "perform.fingerspelling_rate must be in (0, 10] letters/s, got {}",
+                self.fingerspelling_rate
+            ));
+        }
+        if !(self.fingerspelling_transition > 0.0 && self.fingerspelling_transition < 0.9) {
+            return Err(format!(
+                "perform.fingerspelling_transition must be in (0, 0.9), got {}",
+                self.fingerspelling_transition
             ));
         }
         if !(self.fault_margin.is_finite() && self.fault_margin > 0.0) {
@@ -293,7 +315,8 @@ impl ProgramRef<'_> {
                     qd.iter_mut().for_each(|v| *v = 0.0);
                 } else {
                     clip.velocity_into(local, qd);
-                    qd.iter_mut().for_each(|v| *v *= p.speed);
+                    let rate = clip.duration() / seg.duration;
+                    qd.iter_mut().for_each(|v| *v *= rate);
                 }
                 Some((*index, name.clone()))
             }
@@ -338,7 +361,6 @@ struct Program {
     /// Signs requested.
     total: usize,
     started: f64,
-    speed: f64,
     segments: Vec<Timed>,
     scores: Vec<SignScore>,
     stopping: bool,
@@ -355,6 +377,15 @@ impl Program {
 
 /// A sign of a request: (request id, index in the request).
 type SignKey = (u64, usize);
+
+/// A sign to play, or one letter of a fingerspelled word.
+struct Item {
+    name: String,
+    clip: Clip,
+    policy: Option<Arc<Policy>>,
+    /// For a letter: the request token of its word.
+    word: Option<usize>,
+}
 
 /// The closed loop.
 pub struct Performer {
@@ -536,16 +567,47 @@ impl Performer {
                 max: self.config.max_speed,
             });
         }
-        let mut clips = Vec::with_capacity(req.signs.len());
-        for (i, name) in req.signs.iter().enumerate() {
+        // Tokens become items: signs, and the letters of fingerspelled words.
+        let mut items: Vec<Item> = Vec::with_capacity(req.signs.len());
+        for (i, token) in req.signs.iter().enumerate() {
             let reject = |reason: String| Rejection::Sign {
                 index: i + 1,
-                name: name.clone(),
+                name: token.clone(),
                 reason,
             };
-            let clip = self.clip(name).map_err(|e| reject(e.to_string()))?;
-            let policy = self.policy(name).map_err(reject)?;
-            clips.push((clip, policy));
+            match fingerspelling::parse(token).map_err(reject)? {
+                Token::Sign(name) => {
+                    let clip = self.clip(&name).map_err(|e| reject(e.to_string()))?;
+                    let policy = self.policy(&name).map_err(reject)?;
+                    items.push(Item {
+                        name,
+                        clip,
+                        policy,
+                        word: None,
+                    });
+                }
+                Token::Spell(letters) => {
+                    for name in letters {
+                        let clip = self
+                            .clip(&name)
+                            .map_err(|e| reject(format!("letter `{name}`: {e}")))?;
+                        // A letter in a word plays at the spelling rate, not its own timing,
+                        // so no policy plays it.
+                        items.push(Item {
+                            name,
+                            clip,
+                            policy: None,
+                            word: Some(i),
+                        });
+                    }
+                }
+            }
+        }
+        if items.len() > self.config.max_signs {
+            return Err(Rejection::TooMany {
+                count: items.len(),
+                max: self.config.max_signs,
+            });
         }
         let now = self.sim.time();
         let id = self.next_id;
@@ -553,9 +615,19 @@ impl Performer {
         let mut segments = Vec::new();
         let mut t = now;
         let mut pose = self.sim.positions().to_vec();
-        for (i, (name, (clip, policy))) in req.signs.iter().zip(clips).enumerate() {
-            let start_pose = clip.pose(0.0);
-            let d = self.blend_duration(&pose, &start_pose);
+        // One letter's time in a word, and the part of it spent moving into the letter.
+        let period = 1.0 / (self.config.fingerspelling_rate * req.speed);
+        let transition = self.config.fingerspelling_transition * period;
+        let mut previous_word = None;
+        for (i, item) in items.into_iter().enumerate() {
+            let start_pose = item.clip.pose(0.0);
+            let within_word = item.word.is_some() && item.word == previous_word;
+            previous_word = item.word;
+            let d = if within_word {
+                self.move_duration(&pose, &start_pose, transition)
+            } else {
+                self.blend_duration(&pose, &start_pose)
+            };
             segments.push(Timed {
                 segment: Segment::Blend {
                     from: pose.clone(),
@@ -565,15 +637,18 @@ impl Performer {
                 duration: d,
             });
             t += d;
-            let length = clip.duration() / req.speed;
-            let end_pose = clip.pose(clip.duration());
+            let length = match item.word {
+                Some(_) => (period - transition).max(self.fastest_playback(&item.clip)),
+                None => item.clip.duration() / req.speed,
+            };
+            let end_pose = item.clip.pose(item.clip.duration());
             segments.push(Timed {
                 segment: Segment::Sign {
                     index: i,
-                    name: name.clone(),
-                    clip,
+                    name: item.name,
+                    clip: item.clip,
                     // A policy knows only the timing it was trained on.
-                    policy: policy.filter(|_| req.speed == 1.0),
+                    policy: item.policy.filter(|_| req.speed == 1.0),
                 },
                 start: t,
                 duration: length,
@@ -590,12 +665,12 @@ impl Performer {
             start: t,
             duration: d,
         });
+        let total = segments.len() / 2;
         self.fault = None;
         self.program = Some(Program {
             id,
-            total: req.signs.len(),
+            total,
             started: now,
-            speed: req.speed,
             segments,
             scores: Vec::new(),
             stopping: false,
@@ -632,7 +707,6 @@ impl Performer {
                         id: 0,
                         total: 0,
                         started: now,
-                        speed: 1.0,
                         segments: vec![Timed {
                             segment: Segment::Blend {
                                 from: pose,
@@ -656,12 +730,31 @@ impl Performer {
     }
 
     fn blend_duration(&self, from: &[f64], to: &[f64]) -> f64 {
+        self.move_duration(from, to, self.config.blend_time)
+    }
+
+    /// The time of a minimum-jerk move from `from` to `to`: at least `shortest`, and long
+    /// enough that no joint exceeds its share of its velocity limit.
+    fn move_duration(&self, from: &[f64], to: &[f64], shortest: f64) -> f64 {
         // A minimum-jerk move of Δ in T peaks at 1.875·Δ/T.
-        let mut t = self.config.blend_time;
+        let mut t = shortest;
         for ((a, b), d) in from.iter().zip(to).zip(self.model.dofs()) {
             t = t.max(1.875 * (b - a).abs() / (self.config.blend_speed_fraction * d.velocity));
         }
         t
+    }
+
+    /// The shortest time a clip may be played in so that no joint exceeds its velocity
+    /// limit: a fingerspelled letter is sped up to the spelling rate, but J and Z, whose
+    /// recorded movement is fast already, take longer.
+    fn fastest_playback(&self, clip: &Clip) -> f64 {
+        let mut ratio: f64 = 0.0;
+        for w in clip.frames.windows(2) {
+            for ((a, b), d) in w[0].iter().zip(&w[1]).zip(self.model.dofs()) {
+                ratio = ratio.max((b - a).abs() * clip.fps / d.velocity);
+            }
+        }
+        clip.duration() * ratio
     }
 
     fn segment_at(p: &Program, t: f64) -> Option<&Timed> {
