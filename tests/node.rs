@@ -126,6 +126,37 @@ fn performs_signs_lists_them_and_refuses_bad_requests() {
     assert_eq!(names, ["mother", "yes"]);
     // Policies learned the sign at its own pace; other speeds are retargeted.
     assert!(r.scores.iter().all(|s| s.controller == "retarget"), "{r:?}");
+    // A fingerspelled name after a sign: one score per letter, in order.
+    let r = node.perform(&["father", "J-O-H-N"], 1.0);
+    assert!(r.success, "{r:?}");
+    let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["father", "fs-j", "fs-o", "fs-h", "fs-n"]);
+    for (signs, expect) in [
+        (vec!["J--N"], "empty letter at position 2"),
+        (vec!["fs-"], "nothing to spell"),
+    ] {
+        let r = node.perform(&signs, 1.0);
+        assert!(!r.success && r.message.contains(expect), "{expect}: {r:?}");
+    }
+    // The command-line client spells too.
+    let out = Command::new(env!("CARGO_BIN_EXE_signbot"))
+        .args(["call", "perform", "fs-HI", "--json"])
+        .env("ROS_DOMAIN_ID", node.domain.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let names: Vec<&str> = r["scores"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["sign"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["fs-h", "fs-i"], "{r}");
 }
 
 #[test]
@@ -404,6 +435,18 @@ fn the_perform_action_gives_feedback_results_and_can_be_canceled() {
         !result.success && result.message.contains("stopped after"),
         "{result:?}"
     );
+    // A spelled word as a goal: one result score per letter.
+    let (id, accepted) = ros::with_timeout(client.async_send_goal(goal(&["B-O-B"])), wait)
+        .unwrap()
+        .unwrap();
+    assert!(accepted.accepted);
+    let (status, result) =
+        ros::with_timeout(client.async_request_result(id), Duration::from_secs(60))
+            .unwrap()
+            .unwrap();
+    assert_eq!(status, GoalStatusEnum::Succeeded, "{result:?}");
+    let names: Vec<&str> = result.scores.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["fs-b", "fs-o", "fs-b"], "{result:?}");
     // The node is idle again and takes new work.
     let r = node.perform(&["yes"], 2.0);
     assert!(r.success, "{r:?}");

@@ -118,6 +118,103 @@ fn evaluate_scores_the_file_as_the_contract_says() {
 }
 
 #[test]
+fn a_sign_folder_with_only_a_recorded_clip_trains_evaluates_and_performs() {
+    let dir = scratch("policy-clip-sign");
+    let config = quick_config(&dir);
+    let signs = dir.join("signs");
+    // A recorded clip (a real signer's J, as shipped) under a new name, no sign.toml.
+    std::fs::create_dir_all(signs.join("hook")).unwrap();
+    let clip_text = std::fs::read_to_string(root().join("policies/fs-j/clip.json")).unwrap();
+    std::fs::write(signs.join("hook/clip.json"), &clip_text).unwrap();
+    let args = |rest: &[&str]| -> Vec<String> {
+        ["--config", s(&config)]
+            .iter()
+            .chain(rest)
+            .map(|a| a.to_string())
+            .collect()
+    };
+    let run = |rest: &[&str]| {
+        let a = args(rest);
+        signbot_ok(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let out = run(&["train", "--sign", "hook", "--signs", s(&signs), "--quiet"]);
+    assert!(out.contains("hook: policy"), "{out}");
+    assert!(
+        !signs.join("hook/sign.toml").exists(),
+        "no sign file is made up"
+    );
+    let contract: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(signs.join("hook/policy.yaml")).unwrap())
+            .unwrap();
+    assert_eq!(
+        contract["reference"]["sign_file"].as_str(),
+        Some("clip.json")
+    );
+    assert_eq!(
+        contract["reference"]["sign_sha256"].as_str(),
+        Some(signbot::policy::contract::sha256_hex(clip_text.as_bytes()).as_str())
+    );
+    let eval: Value = serde_json::from_str(&run(&[
+        "evaluate",
+        "--sign",
+        "hook",
+        "--signs",
+        s(&signs),
+        "--controller",
+        "policy",
+        "--json",
+    ]))
+    .unwrap();
+    let (a, b) = (
+        eval["score"].as_f64().unwrap(),
+        contract["results"]["score"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-9 * b.abs(), "{a} vs {b}");
+    // The performer plays it through its policy; the sign list shows where it came from.
+    let perform: Value = serde_json::from_str(&run(&["perform", "hook", "--json"])).unwrap();
+    assert_eq!(perform["signs"][0]["sign"], "hook");
+    assert_eq!(perform["signs"][0]["controller"], "policy");
+    let list = run(&["sign", "list", "--signs", s(&signs)]);
+    assert!(
+        list.lines()
+            .any(|l| l.starts_with("hook") && l.contains("hook/clip.json")),
+        "{list}"
+    );
+    // Editing the clip makes its policy refuse, naming the field.
+    std::fs::write(
+        signs.join("hook/clip.json"),
+        clip_text.replacen("fs-j", "hook", 1),
+    )
+    .unwrap();
+    let a = args(&[
+        "evaluate",
+        "--sign",
+        "hook",
+        "--signs",
+        s(&signs),
+        "--controller",
+        "policy",
+    ]);
+    let out = signbot(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("reference.sign_sha256"),
+        "{err}"
+    );
+    // Both files in one folder: refused, naming the folder.
+    std::fs::write(signs.join("hook/sign.toml"), library::BUILTIN[0].2).unwrap();
+    let a = args(&["evaluate", "--sign", "hook", "--signs", s(&signs)]);
+    let out = signbot(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && err.contains("both sign.toml and clip.json")
+            && err.contains("hook"),
+        "{err}"
+    );
+}
+
+#[test]
 fn the_performer_plays_the_sign_through_its_policy() {
     let (config, signs) = trained();
     let cfg = Config::load(config).unwrap();

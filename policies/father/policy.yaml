@@ -5,23 +5,23 @@ version: 1
 sign: father
 onnx:
   file: policy.onnx
-  sha256: 016ce5daeb899d339e46b70a335d154d3e2aa25de608e2bfe017a4cceb90c892
+  sha256: 868e810fc83313de7778d367d7c31d6a6690c40a07b405db3697c88041f2049e
   input: observation
   output: action
   opset: 17
 observation:
-  size: 234
+  size: 242
   layout:
   - name: phase_sin_cos
     size: 2
   - name: joint_positions
-    size: 58
+    size: 60
   - name: joint_velocities
-    size: 58
+    size: 60
   - name: reference_positions
-    size: 58
+    size: 60
   - name: reference_positions_lookahead
-    size: 58
+    size: 60
   lookahead_s: 0.03333333333333333
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
@@ -39,6 +39,7 @@ action:
   - right_shoulder_abduction_joint
   - right_shoulder_rotation_joint
   - right_elbow_joint
+  - right_forearm_roll_joint
   - right_wrist_flexion_joint
   - right_wrist_deviation_joint
   - right_index_abduction_joint
@@ -65,6 +66,7 @@ action:
   - left_shoulder_abduction_joint
   - left_shoulder_rotation_joint
   - left_elbow_joint
+  - left_forearm_roll_joint
   - left_wrist_flexion_joint
   - left_wrist_deviation_joint
   - left_index_abduction_joint
@@ -130,12 +132,12 @@ training:
   seed: 0
   eval_every: 5
 results:
-  score: 1999.3642115817545
-  retarget_score: 1995.8488328904161
-  initial_score: 1995.8488328904161
-  final_score: 1999.358875847618
+  score: 1999.5148953362075
+  retarget_score: 1996.5725039923536
+  initial_score: 1996.5725039923536
+  final_score: 1999.5024896354855
   steps: 2000
   samples: 1998848
-  wall_s: 697.673625577
-  best_update: 465
+  wall_s: 497.045691873
+  best_update: 485
   seed: 0

@@ -5,23 +5,23 @@ version: 1
 sign: mother
 onnx:
   file: policy.onnx
-  sha256: 127f7d8faf4f947489752ec87faba123b99508673a150e1ed0a31b3308156d2b
+  sha256: 458125f10da04258df70e6b3cbc5037316db29e4a437e7bcc357af9429c59bef
   input: observation
   output: action
   opset: 17
 observation:
-  size: 234
+  size: 242
   layout:
   - name: phase_sin_cos
     size: 2
   - name: joint_positions
-    size: 58
+    size: 60
   - name: joint_velocities
-    size: 58
+    size: 60
   - name: reference_positions
-    size: 58
+    size: 60
   - name: reference_positions_lookahead
-    size: 58
+    size: 60
   lookahead_s: 0.03333333333333333
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
@@ -39,6 +39,7 @@ action:
   - right_shoulder_abduction_joint
   - right_shoulder_rotation_joint
   - right_elbow_joint
+  - right_forearm_roll_joint
   - right_wrist_flexion_joint
   - right_wrist_deviation_joint
   - right_index_abduction_joint
@@ -65,6 +66,7 @@ action:
   - left_shoulder_abduction_joint
   - left_shoulder_rotation_joint
   - left_elbow_joint
+  - left_forearm_roll_joint
   - left_wrist_flexion_joint
   - left_wrist_deviation_joint
   - left_index_abduction_joint
@@ -130,12 +132,12 @@ training:
   seed: 0
   eval_every: 5
 results:
-  score: 1999.4213343692695
-  retarget_score: 1996.8078178225453
-  initial_score: 1996.8078178225453
-  final_score: 1999.3983561809944
+  score: 1999.5162291731872
+  retarget_score: 1997.7767567497606
+  initial_score: 1997.7767567497606
+  final_score: 1999.516240058309
   steps: 2000
   samples: 1998848
-  wall_s: 631.167277975
-  best_update: 470
+  wall_s: 652.838336872
+  best_update: 487
   seed: 0

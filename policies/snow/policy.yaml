@@ -5,23 +5,23 @@ version: 1
 sign: snow
 onnx:
   file: policy.onnx
-  sha256: 056dc470d981825d0acbf062e1b293c56554e7c0b171ec7449f7564eafefdde2
+  sha256: 18855e37a9dc767f6302daf47bf9e0b3d643e6a28537c3429b7502d1fcc21e3e
   input: observation
   output: action
   opset: 17
 observation:
-  size: 234
+  size: 242
   layout:
   - name: phase_sin_cos
     size: 2
   - name: joint_positions
-    size: 58
+    size: 60
   - name: joint_velocities
-    size: 58
+    size: 60
   - name: reference_positions
-    size: 58
+    size: 60
   - name: reference_positions_lookahead
-    size: 58
+    size: 60
   lookahead_s: 0.03333333333333333
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
@@ -39,6 +39,7 @@ action:
   - right_shoulder_abduction_joint
   - right_shoulder_rotation_joint
   - right_elbow_joint
+  - right_forearm_roll_joint
   - right_wrist_flexion_joint
   - right_wrist_deviation_joint
   - right_index_abduction_joint
@@ -65,6 +66,7 @@ action:
   - left_shoulder_abduction_joint
   - left_shoulder_rotation_joint
   - left_elbow_joint
+  - left_forearm_roll_joint
   - left_wrist_flexion_joint
   - left_wrist_deviation_joint
   - left_index_abduction_joint
@@ -130,12 +132,12 @@ training:
   seed: 0
   eval_every: 5
 results:
-  score: 1998.889231971174
-  retarget_score: 1994.0421302536552
-  initial_score: 1994.0421302536552
-  final_score: 1998.8889466734697
+  score: 1998.778767998249
+  retarget_score: 1994.9015280533765
+  initial_score: 1994.9015280533765
+  final_score: 1998.7786740514853
   steps: 2000
   samples: 1998848
-  wall_s: 734.012469216
+  wall_s: 566.070455951
   best_update: 487
   seed: 0

@@ -5,23 +5,23 @@ version: 1
 sign: yes
 onnx:
   file: policy.onnx
-  sha256: a9163313d2b1774435d6d74b28f22fa00687385f7a41ca3580cab9f4b209a1a8
+  sha256: 43f218c99ceef31a11367b3eb048512742ab674f0799b5856dc25e8226dbb825
   input: observation
   output: action
   opset: 17
 observation:
-  size: 234
+  size: 242
   layout:
   - name: phase_sin_cos
     size: 2
   - name: joint_positions
-    size: 58
+    size: 60
   - name: joint_velocities
-    size: 58
+    size: 60
   - name: reference_positions
-    size: 58
+    size: 60
   - name: reference_positions_lookahead
-    size: 58
+    size: 60
   lookahead_s: 0.03333333333333333
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
@@ -39,6 +39,7 @@ action:
   - right_shoulder_abduction_joint
   - right_shoulder_rotation_joint
   - right_elbow_joint
+  - right_forearm_roll_joint
   - right_wrist_flexion_joint
   - right_wrist_deviation_joint
   - right_index_abduction_joint
@@ -65,6 +66,7 @@ action:
   - left_shoulder_abduction_joint
   - left_shoulder_rotation_joint
   - left_elbow_joint
+  - left_forearm_roll_joint
   - left_wrist_flexion_joint
   - left_wrist_deviation_joint
   - left_index_abduction_joint
@@ -130,12 +132,12 @@ training:
   seed: 0
   eval_every: 5
 results:
-  score: 1999.3991072174326
-  retarget_score: 1997.20036547674
-  initial_score: 1997.20036547674
-  final_score: 1999.388845383501
+  score: 1999.2421123709448
+  retarget_score: 1997.5509939481512
+  initial_score: 1997.5509939481512
+  final_score: 1999.242112401134
   steps: 2000
   samples: 1998848
-  wall_s: 649.45541805
-  best_update: 485
+  wall_s: 689.678680614
+  best_update: 487
   seed: 0

@@ -236,3 +236,98 @@ fn a_performance_replays_exactly() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn a_spelled_word_plays_its_letters_in_order_at_the_spelling_rate() {
+    let mut p = performer();
+    let rate = PerformConfig::default().fingerspelling_rate;
+    let id = p.request(&request(&["J-O-H-N", "fs-AB"], 1.0)).unwrap();
+    let mut letters_seen: Vec<String> = Vec::new();
+    let mut phases = Vec::new();
+    while p.busy() {
+        let r = p.tick().unwrap();
+        if let Some((_, name)) = &r.sign {
+            if letters_seen.last() != Some(name) {
+                letters_seen.push(name.clone());
+            }
+        }
+        phases.push(r.phase);
+    }
+    assert_eq!(
+        letters_seen,
+        ["fs-j", "fs-o", "fs-h", "fs-n", "fs-a", "fs-b"]
+    );
+    let o = p.take_finished().pop().unwrap();
+    assert!(o.success && o.id == id, "{o:?}");
+    let names: Vec<&str> = o.signs.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["fs-j", "fs-o", "fs-h", "fs-n", "fs-a", "fs-b"]);
+    assert!(o.signs.iter().all(|s| s.controller == "retarget"));
+    // Static letters take their share of a letter's time: (1 - transition) / rate.
+    let transition = PerformConfig::default().fingerspelling_transition;
+    let share = (1.0 - transition) / rate;
+    for s in &o.signs[1..] {
+        let t = s.steps as f64 * p.dt();
+        assert!(
+            t >= share - 2.0 * p.dt() && t < 2.0 * share,
+            "{}: {t} s, share {share} s",
+            s.sign
+        );
+    }
+    // J moves too fast for the spelling rate: it is slowed to its joints' limits, not cut.
+    let j = o.signs[0].steps as f64 * p.dt();
+    assert!(j > 1.5 * share, "J took {j} s");
+    // Between letters of a word the body does not return to idle; between words it blends.
+    let (first, last) = (
+        phases.iter().position(|ph| *ph == Phase::Signing).unwrap(),
+        phases.iter().rposition(|ph| *ph == Phase::Signing).unwrap(),
+    );
+    assert!(phases[first..last]
+        .iter()
+        .all(|ph| *ph != Phase::Idle && *ph != Phase::Returning));
+    // Every letter tracks its reference closely.
+    for s in &o.signs {
+        assert!(s.mean_reward > 0.95, "{s:?}");
+    }
+}
+
+#[test]
+fn the_spelling_rate_sets_the_letter_time() {
+    let time_of_o = |rate: f64| {
+        let config = PerformConfig {
+            fingerspelling_rate: rate,
+            ..PerformConfig::default()
+        };
+        let m = Model::signbot();
+        let mut p =
+            Performer::new(&m, &SimConfig::default(), &RewardConfig::default(), &config).unwrap();
+        p.request(&request(&["B-O-B"], 1.0)).unwrap();
+        while p.busy() {
+            p.tick().unwrap();
+        }
+        let o = p.take_finished().pop().unwrap();
+        o.signs[1].steps as f64 * p.dt()
+    };
+    let (slow, fast) = (time_of_o(2.0), time_of_o(3.0));
+    assert!(
+        (slow / fast - 1.5).abs() < 0.05,
+        "{slow} s at 2/s, {fast} s at 3/s"
+    );
+}
+
+#[test]
+fn malformed_spellings_are_refused_by_token() {
+    let mut p = performer();
+    for (signs, says) in [
+        (vec!["J--N"], "sign 1 (`J--N`): empty letter at position 2"),
+        (vec!["fs-a", "fs-"], "sign 2 (`fs-`): nothing to spell"),
+        (vec!["J-3"], "`3` at position 2 is not a capital letter"),
+    ] {
+        let e = p.request(&request(&signs, 1.0)).unwrap_err().to_string();
+        assert!(e.contains(says), "{signs:?}: {e}");
+        assert!(!p.busy());
+    }
+    // A word counts its letters against the request limit.
+    let long = "A-".repeat(70) + "A";
+    let e = p.request(&request(&[long.as_str()], 1.0)).unwrap_err();
+    assert!(matches!(e, Rejection::TooMany { count: 71, .. }), "{e}");
+}
