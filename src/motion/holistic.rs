@@ -1521,24 +1521,27 @@ mod tests {
                 .unwrap();
                 let h = &report.hands[0];
                 assert_eq!((report.hands.len(), h.side, h.detected), (1, side, 53));
-                // Exact landmarks: the fit is limited only by the solvers' tolerances
-                // (measured: factor within 4e-7 of 600, joints within 0.05°, orientation
-                // within 1e-4°, wrist and tips within 0.01 mm); bounds a few times that.
+                // Exact landmarks: the fit is limited only by the solvers' tolerances.
+                // Measured: factor within 3e-7 (relative) of 600, finger joints within
+                // 0.0004°, hand orientation within 1e-4°, wrist and tips within 0.001 mm.
+                // Bounds 10 to 30 times those. Every joint counts, even the few that move
+                // their bones by only 0.12 to 0.2 rad per rad here: without noise weak
+                // observability costs nothing (the noisy test below shows what it costs).
                 assert!(
-                    (h.depth_scale / DEPTH_DIV - 1.0).abs() < 1e-4,
+                    (h.depth_scale / DEPTH_DIV - 1.0).abs() < 1e-5,
                     "{side} arm {arm}: depth factor {}",
                     h.depth_scale
                 );
-                let r = recovery(&m, side, &poses, &clip, 0.2);
+                let r = recovery(&m, side, &poses, &clip, 0.0);
                 let worst = r.joint.iter().cloned().fold(0.0, f64::max);
                 assert!(
-                    worst.to_degrees() < 0.5,
-                    "{side} arm {arm}: a finger joint {:.2}° off: {:?}",
+                    worst.to_degrees() < 0.01,
+                    "{side} arm {arm}: a finger joint {:.4}° off: {:?}",
                     worst.to_degrees(),
                     r
                 );
-                assert!(r.orientation.to_degrees() < 0.1, "{side} arm {arm}: {r:?}");
-                assert!(r.wrist < 1e-4 && r.tip < 1e-4, "{side} arm {arm}: {r:?}");
+                assert!(r.orientation.to_degrees() < 1e-3, "{side} arm {arm}: {r:?}");
+                assert!(r.wrist < 1e-5 && r.tip < 1e-5, "{side} arm {arm}: {r:?}");
             }
         }
     }
