@@ -5,23 +5,23 @@ version: 1
 sign: above
 onnx:
   file: policy.onnx
-  sha256: 5d439fa68ba538d2937910c732f9c4b21d6a62e754a59a3c0dba95920b0e91ed
+  sha256: de0efd3461234953f55b8cb7739f313038c5a924c7c64837312badce051767bf
   input: observation
   output: action
   opset: 17
 observation:
-  size: 234
+  size: 242
   layout:
   - name: phase_sin_cos
     size: 2
   - name: joint_positions
-    size: 58
+    size: 60
   - name: joint_velocities
-    size: 58
+    size: 60
   - name: reference_positions
-    size: 58
+    size: 60
   - name: reference_positions_lookahead
-    size: 58
+    size: 60
   lookahead_s: 0.03333333333333333
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
@@ -39,6 +39,7 @@ action:
   - right_shoulder_abduction_joint
   - right_shoulder_rotation_joint
   - right_elbow_joint
+  - right_forearm_roll_joint
   - right_wrist_flexion_joint
   - right_wrist_deviation_joint
   - right_index_abduction_joint
@@ -65,6 +66,7 @@ action:
   - left_shoulder_abduction_joint
   - left_shoulder_rotation_joint
   - left_elbow_joint
+  - left_forearm_roll_joint
   - left_wrist_flexion_joint
   - left_wrist_deviation_joint
   - left_index_abduction_joint
@@ -130,12 +132,12 @@ training:
   seed: 0
   eval_every: 5
 results:
-  score: 1999.4655656935963
-  retarget_score: 1992.9165983577252
-  initial_score: 1992.9165983577252
-  final_score: 1999.4655176487336
+  score: 1999.3643636239015
+  retarget_score: 1992.6717465551203
+  initial_score: 1992.6717465551203
+  final_score: 1999.2994639950834
   steps: 2000
   samples: 1998848
-  wall_s: 656.046694659
-  best_update: 487
+  wall_s: 652.853286139
+  best_update: 450
   seed: 0
