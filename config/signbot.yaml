@@ -7,22 +7,7 @@ signbot:
       physics_hz: 240.0      # the paper's PyBullet rate
       substeps: 1            # substeps per physics step
       gravity: 9.81          # m/s², along -Z
-      joint_limits: true     # URDF position limits as hard stops
-      # PD gains per actuator class: kp N·m/rad, kd N·m·s/rad, max_torque N·m.
-      # Paper gains; DeepMimic body torque limits; the authors' hand limit of 50 N·m.
-      # Forearm roll, wrist deviation, finger abduction and thumb opposition (not in the
-      # paper's model) move the same light hand segments as the wrist and finger flexions
-      # beside them: the same actuator.
-      pd:
-        chest: {kp: 1000.0, kd: 100.0, max_torque: 200.0}
-        neck: {kp: 100.0, kd: 10.0, max_torque: 50.0}
-        shoulder: {kp: 400.0, kd: 8.0, max_torque: 100.0}
-        elbow: {kp: 300.0, kd: 6.0, max_torque: 60.0}
-        forearm: {kp: 50.0, kd: 0.5, max_torque: 50.0}
-        wrist: {kp: 50.0, kd: 0.5, max_torque: 50.0}
-        finger: {kp: 50.0, kd: 0.5, max_torque: 50.0}
-        finger_abduction: {kp: 50.0, kd: 0.5, max_torque: 50.0}
-        thumb_opposition: {kp: 50.0, kd: 0.5, max_torque: 50.0}
+      joint_limits: true     # URDF position limits as hard stops (PD gains: the body description, urdf/signbot.body.yaml)
     # The paper's multiplicative reward: r = Π exp(-k_x e_x); the authors' final scales.
     reward:
       k_pb: 2.0       # body pose

@@ -7,12 +7,12 @@
 //! - Inference: tract's latency for one observation (batch 1).
 //! - Closed loop: the performer playing signs with nothing to wait for (the node's fast mode).
 
-use crate::imitation::{Command, Controller, Retarget, RewardConfig};
+use crate::config::{PerformConfig, RewardConfig, TrainConfig};
+use crate::imitation::{Command, Controller, Retarget};
 use crate::model::Model;
 use crate::motion::Clip;
-use crate::perform::{PerformConfig, Performer, Request};
+use crate::perform::{Performer, Request};
 use crate::sim::{Sim, SimConfig, SimError};
-use crate::train::TrainConfig;
 use serde::Serialize;
 use std::time::Instant;
 

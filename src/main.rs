@@ -3,6 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use ros2_client::dds::ServiceMapping;
+use signbot::config::TrainConfig;
 use signbot::config::{Config, NODE_NAME};
 use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
 use signbot::interfaces::convert::{LoopStats, TickMessages};
@@ -16,7 +17,6 @@ use signbot::render::Renderer;
 use signbot::ros::{self, ClientOptions, ServeOptions, SystemClock};
 use signbot::sim::{Engine, Sim};
 use signbot::train::sign::{learn_sign, SignPolicy};
-use signbot::train::TrainConfig;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

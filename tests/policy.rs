@@ -295,7 +295,7 @@ fn every_mismatch_with_the_contract_is_refused_by_name() {
         e.contains("action.joints[") && e.contains("right_knee_joint"),
         "{e}"
     );
-    let e = case("size", &yaml_edit("size: 234", "size: 230"));
+    let e = case("size", &yaml_edit("size: 242", "size: 238"));
     assert!(e.contains("observation.size"), "{e}");
     let e = case("mode", &yaml_edit("mode: residual", "mode: sideways"));
     assert!(e.contains("mode") && e.contains("sideways"), "{e}");

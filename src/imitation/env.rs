@@ -24,82 +24,10 @@
 //! exactly like retargeting: 2000 physics steps from phase 0, no early end.
 
 use super::{BodyState, Command, Controller, Reference, Reward};
+use crate::config::{ActionMode, EnvConfig};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};
-use serde::{Deserialize, Serialize};
-
-/// How actions become PD targets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ActionMode {
-    /// Target = reference + scale × action.
-    Residual,
-    /// Target = joint-range middle + half-width × action.
-    Absolute,
-}
-
-/// Environment settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EnvConfig {
-    /// Actions per second (the physics rate must be a multiple).
-    pub policy_hz: f64,
-    /// Residual or absolute actions.
-    pub action_mode: ActionMode,
-    /// Radians per unit of action in residual mode.
-    pub action_scale: f64,
-    /// Physics steps per episode.
-    pub episode_steps: usize,
-    /// A per-step reward below this ends the episode.
-    pub termination_reward: f64,
-}
-
-impl Default for EnvConfig {
-    fn default() -> Self {
-        EnvConfig {
-            policy_hz: 30.0,
-            action_mode: ActionMode::Residual,
-            action_scale: 0.05,
-            episode_steps: 2000,
-            termination_reward: 0.3,
-        }
-    }
-}
-
-impl EnvConfig {
-    /// Physics steps per action.
-    pub fn repeat(&self, physics_hz: f64) -> Result<usize, String> {
-        let r = physics_hz / self.policy_hz;
-        if !(self.policy_hz > 0.0 && r >= 1.0 && (r - r.round()).abs() < 1e-9) {
-            return Err(format!(
-                "env.policy_hz {} must divide the physics rate {physics_hz}",
-                self.policy_hz
-            ));
-        }
-        Ok(r.round() as usize)
-    }
-
-    /// Checks the values; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.action_scale.is_finite() && self.action_scale > 0.0) {
-            return Err(format!(
-                "env.action_scale must be positive, got {}",
-                self.action_scale
-            ));
-        }
-        if self.episode_steps == 0 {
-            return Err("env.episode_steps must be at least 1".into());
-        }
-        if !(0.0..1.0).contains(&self.termination_reward) {
-            return Err(format!(
-                "env.termination_reward must be in [0, 1), got {}",
-                self.termination_reward
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Size of the observation for `n` joints.
 pub fn obs_size(n: usize) -> usize {
@@ -222,14 +150,16 @@ pub struct Env {
 impl Env {
     /// A new environment; `clip` must be in the model's joint order.
     pub fn new(sim: Sim, clip: Clip, reward: Reward, config: EnvConfig) -> Result<Self, String> {
-        config.validate()?;
+        config.validate().map_err(|e| e.to_string())?;
         if !clip.matches(sim.model()) {
             return Err(format!(
                 "clip `{}` does not have the model's joints in order",
                 clip.name
             ));
         }
-        let repeat = config.repeat(sim.config().physics_hz)?;
+        let repeat = config
+            .repeat(sim.config().physics_hz)
+            .map_err(|e| e.to_string())?;
         let model = sim.model().clone();
         let n = model.ndofs();
         Ok(Env {
@@ -389,7 +319,7 @@ impl<A: Actor> PolicyController<A> {
         duration: f64,
         start: f64,
     ) -> Result<Self, String> {
-        config.validate()?;
+        config.validate().map_err(|e| e.to_string())?;
         let n = model.ndofs();
         Ok(PolicyController {
             actor,
@@ -397,7 +327,7 @@ impl<A: Actor> PolicyController<A> {
             model: model.clone(),
             duration,
             start,
-            repeat: config.repeat(physics_hz)?,
+            repeat: config.repeat(physics_hz).map_err(|e| e.to_string())?,
             steps: 0,
             obs: vec![0.0; obs_size(n)],
             action: vec![0.0; n],
@@ -613,6 +543,7 @@ mod tests {
         }
         .repeat(240.0)
         .unwrap_err()
+        .field
         .contains("policy_hz"));
         assert!(EnvConfig {
             action_scale: 0.0,
@@ -620,6 +551,7 @@ mod tests {
         }
         .validate()
         .unwrap_err()
+        .field
         .contains("action_scale"));
     }
 }

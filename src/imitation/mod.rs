@@ -9,7 +9,8 @@
 pub mod env;
 pub mod reward;
 
-pub use reward::{BodyState, Reward, RewardConfig, StepReward, Terms};
+pub use crate::config::RewardConfig;
+pub use reward::{BodyState, Reward, StepReward, Terms};
 
 use crate::model::Model;
 use crate::motion::Clip;

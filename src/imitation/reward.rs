@@ -14,65 +14,10 @@
 //! - `e_root = |Δp|² + 0.1·Δθ² + 0.01·|Δv|² + 0.001·|Δω|²`; the root is fixed in signbot,
 //!   so its velocities are zero and only pose differences can count.
 
+use crate::config::RewardConfig;
 use crate::model::{geodesic_angle, Model, ModelError, Region};
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
-
-/// Scales of the reward's factors; the defaults are the authors' final values.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RewardConfig {
-    /// Body pose.
-    pub k_pb: f64,
-    /// Hand pose.
-    pub k_ph: f64,
-    /// Body velocity.
-    pub k_vb: f64,
-    /// Hand velocity.
-    pub k_vh: f64,
-    /// End-effector position.
-    pub k_ee: f64,
-    /// Root.
-    pub k_root: f64,
-    /// Links whose origins are the end effectors (the paper: the wrists).
-    pub end_effectors: Vec<String>,
-}
-
-impl Default for RewardConfig {
-    fn default() -> Self {
-        RewardConfig {
-            k_pb: 2.0,
-            k_ph: 0.2,
-            k_vb: 0.005,
-            k_vh: 0.0001,
-            k_ee: 40.0,
-            k_root: 5.0,
-            end_effectors: vec!["right_hand_link".into(), "left_hand_link".into()],
-        }
-    }
-}
-
-impl RewardConfig {
-    /// Checks the scales; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, v) in [
-            ("k_pb", self.k_pb),
-            ("k_ph", self.k_ph),
-            ("k_vb", self.k_vb),
-            ("k_vh", self.k_vh),
-            ("k_ee", self.k_ee),
-            ("k_root", self.k_root),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("reward.{name} must be a number >= 0, got {v}"));
-            }
-        }
-        if self.end_effectors.is_empty() {
-            return Err("reward.end_effectors must name at least one link".into());
-        }
-        Ok(())
-    }
-}
 
 /// One value per factor of the reward.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

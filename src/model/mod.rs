@@ -1,27 +1,34 @@
-//! The signer's body: links, joints and degrees of freedom read from a URDF.
+//! The signer's body: links, joints and degrees of freedom read from a URDF, and the anatomy
+//! its body description adds (which joint is which, actuator gains, places signs use).
 //!
 //! Every movable joint is a revolute joint (ROS tools cannot read spherical joints), so a
 //! 3-DoF anatomical joint such as the shoulder is three revolutes meeting at one point. The
-//! model groups those back together ([`JointGroup`]) because the paper's reward compares a
-//! 3-DoF joint by the angle between two orientations, not per axis.
+//! body description groups those back together ([`JointGroup`]) because the paper's reward
+//! compares a 3-DoF joint by the angle between two orientations, not per axis. URDF reading
+//! ([`urdf`]) knows nothing of anatomy; the description ([`body`]) knows nothing of XML.
 //!
 //! The canonical order of degrees of freedom is the order of the revolute joints in the URDF
 //! file; clips, PD targets and policy actions all use it.
 
+pub mod body;
 pub mod ik;
 mod kinematics;
+mod urdf;
 
+pub use body::{BodyFile, Hand, Site};
 pub use kinematics::{geodesic_angle, DecomposeError, GroupKinematics};
 
-use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
-use std::collections::HashMap;
+use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 /// The URDF shipped in `urdf/signbot.urdf`, built into the binary so that it runs from any
 /// directory.
 pub const SIGNBOT_URDF: &str = include_str!("../../urdf/signbot.urdf");
+/// signbot's body description, `urdf/signbot.body.yaml`, built in likewise.
+pub const SIGNBOT_BODY: &str = include_str!("../../urdf/signbot.body.yaml");
 
-/// Errors from reading a URDF into a [`Model`].
+/// Errors from reading a URDF and its body description into a [`Model`].
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
     /// The file could not be read.
@@ -75,9 +82,16 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
-    /// The joint name does not say which actuator class it belongs to.
-    #[error("joint `{0}`: cannot tell its class (chest, neck, shoulder, elbow, forearm, wrist or a finger) from its name")]
-    UnknownClass(String),
+    /// The body description is wrong or does not fit the URDF.
+    #[error("{origin}: {field}: {problem}")]
+    Body {
+        /// The description file.
+        origin: String,
+        /// The field, e.g. `classes.finger.joints[2]`.
+        field: String,
+        /// What is wrong.
+        problem: String,
+    },
     /// A name that the caller asked for is not in the model.
     #[error("no {kind} named `{name}` in the model")]
     NotFound {
@@ -99,7 +113,9 @@ pub enum Region {
 }
 
 /// Actuator class of a joint; PD gains and torque limits are configured per class.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum JointClass {
     /// Lumbar spine (3 DoF).
@@ -135,35 +151,6 @@ impl JointClass {
         JointClass::FingerAbduction,
         JointClass::ThumbOpposition,
     ];
-
-    /// Tells the class from a joint name, by the naming convention of `urdf/signbot.urdf`.
-    pub fn from_joint_name(name: &str) -> Option<Self> {
-        let has = |w: &str| name.split('_').any(|part| part == w);
-        let finger = ["thumb", "index", "middle", "ring", "little"]
-            .iter()
-            .any(|f| has(f));
-        Some(if finger && has("opposition") {
-            JointClass::ThumbOpposition
-        } else if finger && has("abduction") {
-            JointClass::FingerAbduction
-        } else if finger {
-            JointClass::Finger
-        } else if has("wrist") {
-            JointClass::Wrist
-        } else if has("elbow") {
-            JointClass::Elbow
-        } else if has("forearm") {
-            JointClass::Forearm
-        } else if has("shoulder") {
-            JointClass::Shoulder
-        } else if has("neck") {
-            JointClass::Neck
-        } else if has("chest") {
-            JointClass::Chest
-        } else {
-            return None;
-        })
-    }
 
     /// The reward region of this class.
     pub fn region(self) -> Region {
@@ -291,10 +278,22 @@ pub struct JointGroup {
     pub region: Region,
 }
 
-/// The articulated body read from a URDF.
+/// PD gains and torque limit of one actuator class.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pd {
+    /// Position gain (N·m/rad).
+    pub kp: f64,
+    /// Velocity gain (N·m·s/rad).
+    pub kd: f64,
+    /// Largest torque the PD may apply (N·m).
+    pub max_torque: f64,
+}
+
+/// The articulated body: a URDF's kinematic tree and its body description's anatomy.
 #[derive(Clone, Debug)]
 pub struct Model {
-    /// Robot name from the URDF.
+    /// Body name (from the description).
     pub name: String,
     links: Vec<Link>,
     joints: Vec<Joint>,
@@ -303,205 +302,190 @@ pub struct Model {
     link_index: HashMap<String, usize>,
     dof_index: HashMap<String, usize>,
     kinematics: Vec<GroupKinematics>,
+    gains: BTreeMap<JointClass, Pd>,
+    locations: BTreeMap<String, Site>,
+    hands: BTreeMap<String, Hand>,
     urdf: String,
 }
 
 impl Model {
-    /// The built-in whole-body signer (`urdf/signbot.urdf`).
+    /// The built-in whole-body signer (`urdf/signbot.urdf` and `urdf/signbot.body.yaml`).
     pub fn signbot() -> Self {
-        Self::from_urdf_str(SIGNBOT_URDF, "urdf/signbot.urdf")
-            .expect("the built-in URDF is checked by the tests")
+        Self::from_parts(
+            SIGNBOT_BODY,
+            "urdf/signbot.body.yaml",
+            SIGNBOT_URDF,
+            "urdf/signbot.urdf",
+        )
+        .expect("the built-in body is checked by the tests")
     }
 
-    /// Reads a URDF file.
+    /// Reads a body description and the URDF it names (relative to the description).
+    pub fn load(body: &Path) -> Result<Self, ModelError> {
+        let text = read(body)?;
+        let origin = body.display().to_string();
+        let file = BodyFile::from_yaml(&text, &origin)?;
+        let urdf = body.parent().unwrap_or(Path::new(".")).join(&file.urdf);
+        Self::from_body(&file, &origin, &read(&urdf)?, &urdf.display().to_string())
+    }
+
+    /// Reads a URDF file and its body description beside it (`NAME.body.yaml` for
+    /// `NAME.urdf`), which must name that URDF.
     pub fn from_urdf_file(path: &Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-        Self::from_urdf_str(&text, &path.display().to_string())
-    }
-
-    /// Reads URDF text; `origin` names it in errors.
-    pub fn from_urdf_str(text: &str, origin: &str) -> Result<Self, ModelError> {
-        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse {
-            origin: origin.to_owned(),
-            message: e.to_string(),
-        })?;
-        Self::from_robot(&robot, text.to_owned())
-    }
-
-    fn from_robot(robot: &urdf_rs::Robot, urdf: String) -> Result<Self, ModelError> {
-        let mut link_index = HashMap::new();
-        let mut links = Vec::with_capacity(robot.links.len());
-        for l in &robot.links {
-            links.push(read_link(l)?);
-            if link_index.insert(l.name.clone(), links.len() - 1).is_some() {
-                return Err(ModelError::NotATree(format!(
-                    "link `{}` is defined twice",
-                    l.name
-                )));
-            }
-        }
-        let find = |joint: &str, link: &str| {
-            link_index
-                .get(link)
-                .copied()
-                .ok_or_else(|| ModelError::UnknownLink {
-                    joint: joint.to_owned(),
-                    link: link.to_owned(),
-                })
-        };
-
-        // Keep the file order of joints but make sure every parent comes before its children.
-        let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
-        let mut has_parent = vec![false; links.len()];
-        for j in &pending {
-            let child = find(&j.name, &j.child.link)?;
-            find(&j.name, &j.parent.link)?;
-            if std::mem::replace(&mut has_parent[child], true) {
-                return Err(ModelError::NotATree(format!(
-                    "link `{}` has two parent joints",
-                    j.child.link
-                )));
-            }
-        }
-        let roots: Vec<_> = (0..links.len()).filter(|&i| !has_parent[i]).collect();
-        if roots.len() != 1 {
-            let names: Vec<_> = roots.iter().map(|&i| links[i].name.as_str()).collect();
-            return Err(ModelError::NotATree(format!(
-                "expected one root link, found {}: {}",
-                names.len(),
-                names.join(", ")
-            )));
-        }
-        let mut placed = vec![false; links.len()];
-        placed[roots[0]] = true;
-        let mut ordered = Vec::with_capacity(pending.len());
-        while !pending.is_empty() {
-            let before = pending.len();
-            pending.retain(|j| {
-                let parent = link_index[&j.parent.link];
-                if placed[parent] {
-                    placed[link_index[&j.child.link]] = true;
-                    ordered.push(*j);
-                    false
-                } else {
-                    true
-                }
+        let body = path.with_extension("body.yaml");
+        if !body.is_file() {
+            return Err(ModelError::Io {
+                path: body,
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "the URDF's body description (which joint is which) must sit beside it",
+                ),
             });
-            if pending.len() == before {
-                return Err(ModelError::NotATree(format!(
-                    "joint `{}` is not connected to the root",
-                    pending[0].name
-                )));
-            }
         }
-        // Revolute joints keep the file order as the canonical DoF order.
-        let file_rank: HashMap<&str, usize> = robot
-            .joints
-            .iter()
-            .enumerate()
-            .map(|(i, j)| (j.name.as_str(), i))
-            .collect();
-        let mut revolute_names: Vec<&str> = ordered
-            .iter()
-            .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
-            .map(|j| j.name.as_str())
-            .collect();
-        revolute_names.sort_by_key(|n| file_rank[n]);
-        let dof_index: HashMap<String, usize> = revolute_names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| (n.to_string(), i))
-            .collect();
-
-        let mut joints = Vec::with_capacity(ordered.len());
-        let mut dofs: Vec<Option<Dof>> = vec![None; revolute_names.len()];
-        for j in ordered {
-            let parent = link_index[&j.parent.link];
-            let child = link_index[&j.child.link];
-            let origin = pose(&j.origin);
-            let dof = match j.joint_type {
-                urdf_rs::JointType::Fixed => None,
-                urdf_rs::JointType::Revolute => Some(dof_index[&j.name]),
-                ref other => {
-                    return Err(ModelError::UnsupportedJoint {
-                        joint: j.name.clone(),
-                        kind: format!("{other:?}").to_lowercase(),
-                    })
-                }
-            };
-            let axis = Vector3::from(j.axis.xyz.0);
-            let bad = |problem: String| ModelError::BadJoint {
-                joint: j.name.clone(),
-                problem,
-            };
-            let axis = if dof.is_some() {
-                if !axis.iter().all(|v| v.is_finite()) || axis.norm() < 1e-9 {
-                    return Err(bad(format!("axis {axis:?} is not a direction")));
-                }
-                Unit::new_normalize(axis)
-            } else {
-                Vector3::x_axis()
-            };
-            if let Some(d) = dof {
-                let l = &j.limit;
-                if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
-                    return Err(bad(format!(
-                        "limits [{}, {}] are not an interval",
-                        l.lower, l.upper
-                    )));
-                }
-                if !(l.effort > 0.0 && l.velocity > 0.0) {
-                    return Err(bad(format!(
-                        "effort {} and velocity {} must be positive",
-                        l.effort, l.velocity
-                    )));
-                }
-                let class = JointClass::from_joint_name(&j.name)
-                    .ok_or_else(|| ModelError::UnknownClass(j.name.clone()))?;
-                dofs[d] = Some(Dof {
-                    name: j.name.clone(),
-                    joint: joints.len(),
-                    lower: l.lower,
-                    upper: l.upper,
-                    effort: l.effort,
-                    velocity: l.velocity,
-                    class,
-                    group: usize::MAX,
-                });
-            }
-            links[child].parent_joint = Some(joints.len());
-            joints.push(Joint {
-                name: j.name.clone(),
-                parent,
-                child,
+        let origin = body.display().to_string();
+        let file = BodyFile::from_yaml(&read(&body)?, &origin)?;
+        let named = body.parent().unwrap_or(Path::new(".")).join(&file.urdf);
+        if named.file_name() != path.file_name() {
+            return Err(ModelError::Body {
                 origin,
-                axis,
-                dof,
+                field: "urdf".into(),
+                problem: format!(
+                    "names `{}`, not the URDF given, {}",
+                    file.urdf,
+                    path.display()
+                ),
             });
         }
-        let mut dofs: Vec<Dof> = dofs
-            .into_iter()
-            .map(|d| d.expect("every DoF placed"))
+        Self::from_body(&file, &origin, &read(path)?, &path.display().to_string())
+    }
+
+    /// A model from description and URDF texts; the origins name them in errors.
+    pub fn from_parts(
+        body: &str,
+        body_origin: &str,
+        urdf: &str,
+        urdf_origin: &str,
+    ) -> Result<Self, ModelError> {
+        let file = BodyFile::from_yaml(body, body_origin)?;
+        Self::from_body(&file, body_origin, urdf, urdf_origin)
+    }
+
+    fn from_body(
+        file: &BodyFile,
+        body_origin: &str,
+        urdf: &str,
+        urdf_origin: &str,
+    ) -> Result<Self, ModelError> {
+        let tree = urdf::read_tree(urdf, urdf_origin)?;
+        // The revolute above each revolute, through fixed joints (for group chains).
+        let parent_dof: Vec<Option<usize>> = tree
+            .dofs
+            .iter()
+            .map(|d| {
+                let mut link = tree.joints[d.joint].parent;
+                loop {
+                    let j = tree.links[link].parent_joint?;
+                    if let Some(p) = tree.joints[j].dof {
+                        return Some(p);
+                    }
+                    link = tree.joints[j].parent;
+                }
+            })
             .collect();
-        let groups = find_groups(&joints, &links, &mut dofs);
+        let view = body::TreeView {
+            dof_names: tree.dofs.iter().map(|d| d.name.as_str()).collect(),
+            dof_index: &tree.dof_index,
+            link_index: &tree.link_index,
+            efforts: tree.dofs.iter().map(|d| d.effort).collect(),
+            parent_dof,
+        };
+        let anatomy = body::resolve(file, &view, body_origin)?;
+        let mut dofs: Vec<Dof> = tree
+            .dofs
+            .iter()
+            .zip(&anatomy.classes)
+            .map(|(d, &class)| Dof {
+                name: d.name.clone(),
+                joint: d.joint,
+                lower: d.lower,
+                upper: d.upper,
+                effort: d.effort,
+                velocity: d.velocity,
+                class,
+                group: usize::MAX,
+            })
+            .collect();
+        let mut groups = Vec::with_capacity(anatomy.groups.len());
+        // Groups in the order of their first DoF, as the URDF lists joints.
+        let mut order: Vec<&(String, Vec<usize>)> = anatomy.groups.iter().collect();
+        order.sort_by_key(|(_, d)| d[0]);
+        for (name, members) in order {
+            for &d in members {
+                dofs[d].group = groups.len();
+            }
+            // Any hand DoF puts the group in the hand region (the wrist joints are hand).
+            let region = if members
+                .iter()
+                .any(|&d| dofs[d].class.region() == Region::Hand)
+            {
+                Region::Hand
+            } else {
+                Region::Body
+            };
+            groups.push(JointGroup {
+                name: name.clone(),
+                dofs: members.clone(),
+                region,
+            });
+        }
         let kinematics = groups
             .iter()
-            .map(|g| GroupKinematics::new(g, &dofs, &joints))
+            .map(|g| GroupKinematics::new(g, &dofs, &tree.joints))
             .collect();
         Ok(Model {
-            name: robot.name.clone(),
-            links,
-            joints,
+            name: file.name.clone(),
+            links: tree.links,
+            joints: tree.joints,
             dofs,
             groups,
-            link_index,
-            dof_index,
+            link_index: tree.link_index,
+            dof_index: tree.dof_index,
             kinematics,
-            urdf,
+            gains: anatomy.gains,
+            locations: anatomy.locations,
+            hands: anatomy.hands,
+            urdf: urdf.to_owned(),
         })
+    }
+
+    /// The PD gains of a DoF's class.
+    pub fn pd(&self, dof: usize) -> Pd {
+        self.gains[&self.dofs[dof].class]
+    }
+
+    /// The PD gains of every class the body has.
+    pub fn gains(&self) -> &BTreeMap<JointClass, Pd> {
+        &self.gains
+    }
+
+    /// A named place on the body (`forehead`, `chest`, `neutral`, `right_shoulder`, ...).
+    pub fn location(&self, name: &str) -> Option<&Site> {
+        self.locations.get(name)
+    }
+
+    /// The names of the body's places.
+    pub fn location_names(&self) -> Vec<&str> {
+        self.locations.keys().map(String::as_str).collect()
+    }
+
+    /// The arm and hand of a side (`right`, `left`).
+    pub fn hand(&self, side: &str) -> Option<&Hand> {
+        self.hands.get(side)
+    }
+
+    /// World position of a site for the link poses `poses`.
+    pub fn site_position(&self, site: &Site, poses: &[Isometry3<f64>]) -> Vector3<f64> {
+        (poses[site.link] * nalgebra::Point3::from(site.offset)).coords
     }
 
     /// All links, in URDF order.
@@ -622,131 +606,11 @@ impl Model {
     }
 }
 
-fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    let [r, pi, y] = p.rpy.0;
-    Isometry3::from_parts(
-        Translation3::from(Vector3::from(p.xyz.0)),
-        UnitQuaternion::from_euler_angles(r, pi, y),
-    )
-}
-
-fn read_link(l: &urdf_rs::Link) -> Result<Link, ModelError> {
-    let i = &l.inertial;
-    let bad = |problem: String| ModelError::BadLink {
-        link: l.name.clone(),
-        problem,
-    };
-    let mass = i.mass.value;
-    if !(mass.is_finite() && mass >= 0.0) {
-        return Err(bad(format!("mass {mass} is not a mass")));
-    }
-    let t = &i.inertia;
-    let local = Matrix3::new(
-        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-    );
-    if mass > 0.0 {
-        let eig = local.symmetric_eigenvalues();
-        let (a, b, c) = (eig[0], eig[1], eig[2]);
-        let tol = 1e-12;
-        if a < -tol || b < -tol || c < -tol || a + b < c - tol || a + c < b - tol || b + c < a - tol
-        {
-            return Err(bad(format!(
-                "inertia with principal moments ({a:.3e}, {b:.3e}, {c:.3e}) is not physical"
-            )));
-        }
-    }
-    let origin = pose(&i.origin);
-    let rot = origin.rotation.to_rotation_matrix();
-    let visuals = l
-        .visual
-        .iter()
-        .filter_map(|v| {
-            let shape = match &v.geometry {
-                urdf_rs::Geometry::Box { size } => Shape::Box(size.0),
-                urdf_rs::Geometry::Cylinder { radius, length }
-                | urdf_rs::Geometry::Capsule { radius, length } => Shape::Cylinder {
-                    radius: *radius,
-                    length: *length,
-                },
-                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere(*radius),
-                urdf_rs::Geometry::Mesh { .. } => return None,
-            };
-            Some(Visual {
-                origin: pose(&v.origin),
-                shape,
-            })
-        })
-        .collect();
-    Ok(Link {
-        name: l.name.clone(),
-        parent_joint: None,
-        mass,
-        com: origin.translation.vector,
-        inertia: rot.matrix() * local * rot.matrix().transpose(),
-        visuals,
+fn read(path: &Path) -> Result<String, ModelError> {
+    std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+        path: path.to_owned(),
+        source,
     })
-}
-
-/// Groups revolutes that meet at one point: a revolute whose origin has no translation and
-/// whose parent link is the child of the previous revolute (and has no other child) joins that
-/// revolute's group.
-fn find_groups(joints: &[Joint], links: &[Link], dofs: &mut [Dof]) -> Vec<JointGroup> {
-    let mut children = vec![0usize; links.len()];
-    for j in joints {
-        children[j.parent] += 1;
-    }
-    let mut groups: Vec<JointGroup> = Vec::new();
-    let mut group_of_child_link: HashMap<usize, usize> = HashMap::new();
-    // Joints are ordered parents first, so a chain is seen from its first joint.
-    for j in joints.iter().filter(|j| j.dof.is_some()) {
-        let d = j.dof.expect("revolute");
-        let continues = j.origin.translation.vector.norm() < 1e-12
-            && children[j.parent] == 1
-            && group_of_child_link.contains_key(&j.parent);
-        let g = if continues {
-            let g = group_of_child_link[&j.parent];
-            groups[g].dofs.push(d);
-            g
-        } else {
-            groups.push(JointGroup {
-                name: String::new(),
-                dofs: vec![d],
-                region: dofs[d].class.region(),
-            });
-            groups.len() - 1
-        };
-        group_of_child_link.insert(j.child, g);
-        dofs[d].group = g;
-    }
-    for g in &mut groups {
-        let names: Vec<&str> = g
-            .dofs
-            .iter()
-            .map(|&d| dofs[d].name.trim_end_matches("_joint"))
-            .collect();
-        g.name = common_prefix(&names);
-        // Any hand DoF in the group puts it in the hand region (the wrist joints are hand).
-        if g.dofs
-            .iter()
-            .any(|&d| dofs[d].class.region() == Region::Hand)
-        {
-            g.region = Region::Hand;
-        }
-    }
-    groups
-}
-
-fn common_prefix(names: &[&str]) -> String {
-    if names.len() == 1 {
-        return names[0].to_owned();
-    }
-    let first: Vec<&str> = names[0].split('_').collect();
-    let mut n = first.len();
-    for other in &names[1..] {
-        let parts: Vec<&str> = other.split('_').collect();
-        n = n.min(first.iter().zip(&parts).take_while(|(a, b)| a == b).count());
-    }
-    first[..n.max(1)].join("_")
 }
 
 #[cfg(test)]
@@ -867,8 +731,9 @@ mod tests {
     }
 
     #[test]
-    fn classes_come_from_names() {
+    fn classes_groups_and_places_come_from_the_body_description() {
         use JointClass::*;
+        let m = Model::signbot();
         for (name, class) in [
             ("chest_yaw_joint", Chest),
             ("left_shoulder_abduction_joint", Shoulder),
@@ -878,48 +743,107 @@ mod tests {
             ("right_wrist_deviation_joint", Wrist),
             ("left_forearm_roll_joint", Forearm),
         ] {
-            assert_eq!(JointClass::from_joint_name(name), Some(class), "{name}");
+            assert_eq!(m.dofs()[m.dof(name).unwrap()].class, class, "{name}");
         }
-        assert_eq!(JointClass::from_joint_name("left_knee_joint"), None);
+        assert_eq!(m.pd(m.dof("right_elbow_joint").unwrap()).kp, 300.0);
+        let neutral = m.location("neutral").unwrap();
+        assert_eq!(m.links()[neutral.link].name, "neutral_space");
+        assert!(m.location("left_shoulder").is_some());
+        let right = m.hand("right").unwrap();
+        assert_eq!(right.arm.len(), 7);
+        assert_eq!(
+            m.links()[right.sites["thumb_tip"].link].name,
+            "right_thumb_tip"
+        );
+    }
+
+    /// A two-link URDF with the joint `JOINT`, and a description classing `CLASSED`.
+    fn tiny(joint: &str, classed: &str) -> Result<Model, ModelError> {
+        let urdf = r#"<robot name="r"><link name="a"/><link name="b">
+            <inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+            JOINT</robot>"#
+            .replace("JOINT", joint);
+        let body = format!(
+            "format: signbot-body\nversion: 1\nname: r\nurdf: r.urdf\nclasses:\n  elbow: {{kp: 1, kd: 0.1, max_torque: 1, joints: [{classed}]}}\n"
+        );
+        Model::from_parts(&body, "r.body.yaml", &urdf, "r.urdf")
     }
 
     #[test]
-    fn bad_urdfs_are_refused_with_the_offending_name() {
-        let base = r#"<robot name="r"><link name="a"/><link name="b">
-            <inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
-            JOINT</robot>"#;
-        let with = |joint: &str| Model::from_urdf_str(&base.replace("JOINT", joint), "test");
-        let e = with(
-            r#"<joint name="chest_yaw_joint" type="revolute"><parent link="a"/><child link="c"/>
-            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
-        )
-        .unwrap_err();
+    fn bad_urdfs_and_descriptions_are_refused_with_the_offending_name() {
+        let joint = |name: &str, kind: &str, child: &str, limits: &str| {
+            format!(
+                r#"<joint name="{name}" type="{kind}"><parent link="a"/><child link="{child}"/>
+                <limit {limits} effort="1" velocity="1"/></joint>"#
+            )
+        };
+        let ok = r#"lower="0" upper="1""#;
+        let e = tiny(&joint("j", "revolute", "c", ok), "j").unwrap_err();
         assert!(
             matches!(e, ModelError::UnknownLink { ref link, .. } if link == "c"),
             "{e}"
         );
-        let e = with(
-            r#"<joint name="chest_yaw_joint" type="revolute"><parent link="a"/><child link="b"/>
-            <limit lower="1" upper="0" effort="1" velocity="1"/></joint>"#,
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("chest_yaw_joint"), "{e}");
-        let e = with(
-            r#"<joint name="j" type="prismatic"><parent link="a"/><child link="b"/>
-            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
-        )
-        .unwrap_err();
+        let e = tiny(&joint("j", "revolute", "b", r#"lower="1" upper="0""#), "j").unwrap_err();
+        assert!(e.to_string().contains("`j`"), "{e}");
+        let e = tiny(&joint("j", "prismatic", "b", ok), "j").unwrap_err();
         assert!(matches!(e, ModelError::UnsupportedJoint { .. }), "{e}");
-        let e = with(
-            r#"<joint name="knee_joint" type="revolute"><parent link="a"/><child link="b"/>
-            <limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#,
+        assert!(tiny(&joint("j", "revolute", "b", ok), "j").is_ok());
+        // A joint in no class, a pattern for a joint the URDF lacks, torque above the effort.
+        let e = tiny(&joint("knee_joint", "revolute", "b", ok), "elbow_joint").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("r.body.yaml: classes.elbow.joints[0]")
+                && e.to_string()
+                    .contains("`elbow_joint` matches no revolute joint"),
+            "{e}"
+        );
+        let e = tiny(&joint("knee_joint", "revolute", "b", ok), "\"*_joint\", x").unwrap_err();
+        assert!(e.to_string().contains("classes.elbow.joints[1]"), "{e}");
+        let e = Model::from_parts(
+            &SIGNBOT_BODY.replace("max_torque: 60.0", "max_torque: 600.0"),
+            "b.yaml",
+            SIGNBOT_URDF,
+            "u",
         )
         .unwrap_err();
         assert!(
-            matches!(e, ModelError::UnknownClass(ref j) if j == "knee_joint"),
+            e.to_string().contains("classes.elbow.max_torque") && e.to_string().contains("effort"),
             "{e}"
         );
-        let e = Model::from_urdf_str("<robot", "broken.urdf").unwrap_err();
+        let e = Model::from_parts(
+            &SIGNBOT_BODY.replace("chin: {link: chin}", "chin: {link: jaw}"),
+            "b.yaml",
+            SIGNBOT_URDF,
+            "u",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("b.yaml: locations.chin.link: `jaw`"),
+            "{e}"
+        );
+        let e = Model::from_parts(
+            &SIGNBOT_BODY.replace(
+                "chest: [chest_yaw_joint, chest_pitch_joint, chest_roll_joint]",
+                "chest: [chest_yaw_joint, chest_roll_joint]",
+            ),
+            "b.yaml",
+            SIGNBOT_URDF,
+            "u",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("groups.chest[1]") && e.to_string().contains("chain"),
+            "{e}"
+        );
+        let e = Model::from_parts(
+            &SIGNBOT_BODY.replace("version: 1", "version: 9"),
+            "b.yaml",
+            SIGNBOT_URDF,
+            "u",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("b.yaml: version"), "{e}");
+        let e = Model::from_parts(SIGNBOT_BODY, "b.yaml", "<robot", "broken.urdf").unwrap_err();
         assert!(e.to_string().contains("broken.urdf"), "{e}");
     }
 }

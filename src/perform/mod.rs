@@ -22,6 +22,7 @@
 //! a performance is a pure function of its requests and the tick at which each arrived. The
 //! only wall-clock reading is the optional measurement of policy inference latency.
 
+use crate::config::PerformConfig;
 use crate::imitation::env::PolicyController;
 use crate::imitation::{BodyState, Command, Controller, Reference, Retarget, Reward, RewardConfig};
 use crate::model::Model;
@@ -31,103 +32,10 @@ use crate::motion::sign::{minimum_jerk, rest_pose};
 use crate::motion::{Clip, LoopMode};
 use crate::policy::{self, Policy};
 use crate::sim::{Sim, SimConfig, SimError};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::collections::HashMap;
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
-
-/// Settings of the performer.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PerformConfig {
-    /// Folder of signs, one sub-folder per sign (falls back to the built-in signs).
-    pub signs_dir: PathBuf,
-    /// Shortest blend into, between and out of signs (s).
-    pub blend_time: f64,
-    /// Fraction of each joint's velocity limit a blend may use at its fastest.
-    pub blend_speed_fraction: f64,
-    /// Most signs in one request.
-    pub max_signs: usize,
-    /// Largest playback speed.
-    pub max_speed: f64,
-    /// A controller target this far (rad) outside a joint's limits is a fault, not a clamp.
-    pub fault_margin: f64,
-    /// Play signs through their trained policies where they have one (else retargeting).
-    pub use_policies: bool,
-    /// Letters per second when a word is fingerspelled (at speed 1).
-    pub fingerspelling_rate: f64,
-    /// Share of each letter's time spent moving into it from the letter before.
-    pub fingerspelling_transition: f64,
-}
-
-impl Default for PerformConfig {
-    fn default() -> Self {
-        PerformConfig {
-            signs_dir: PathBuf::from("policies"),
-            blend_time: 0.4,
-            blend_speed_fraction: 0.5,
-            max_signs: 64,
-            max_speed: 3.0,
-            fault_margin: 0.5,
-            use_policies: true,
-            fingerspelling_rate: 2.5,
-            fingerspelling_transition: 0.35,
-        }
-    }
-}
-
-impl PerformConfig {
-    /// Checks the values; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        if !(self.blend_time.is_finite() && self.blend_time > 0.0 && self.blend_time <= 10.0) {
-            return Err(format!(
-                "perform.blend_time must be in (0, 10] s, got {}",
-                self.blend_time
-            ));
-        }
-        if !(self.blend_speed_fraction > 0.0 && self.blend_speed_fraction <= 1.0) {
-            return Err(format!(
-                "perform.blend_speed_fraction must be in (0, 1], got {}",
-                self.blend_speed_fraction
-            ));
-        }
-        if self.max_signs == 0 || self.max_signs > 10_000 {
-            return Err(format!(
-                "perform.max_signs must be 1..=10000, got {}",
-                self.max_signs
-            ));
-        }
-        if !(self.max_speed.is_finite() && self.max_speed >= 1.0 && self.max_speed <= 10.0) {
-            return Err(format!(
-                "perform.max_speed must be in [1, 10], got {}",
-                self.max_speed
-            ));
-        }
-        if !(self.fingerspelling_rate.is_finite()
-            && self.fingerspelling_rate > 0.0
-            && self.fingerspelling_rate <= 10.0)
-        {
-            return Err(format!(
-                "perform.fingerspelling_rate must be in (0, 10] letters/s, got {}",
-                self.fingerspelling_rate
-            ));
-        }
-        if !(self.fingerspelling_transition > 0.0 && self.fingerspelling_transition < 0.9) {
-            return Err(format!(
-                "perform.fingerspelling_transition must be in (0, 0.9), got {}",
-                self.fingerspelling_transition
-            ));
-        }
-        if !(self.fault_margin.is_finite() && self.fault_margin > 0.0) {
-            return Err(format!(
-                "perform.fault_margin must be positive, got {}",
-                self.fault_margin
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Why a request was refused. The performer carries on as before.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -419,13 +327,12 @@ impl Performer {
         reward_config: &RewardConfig,
         config: &PerformConfig,
     ) -> Result<Self, PerformError> {
-        config.validate().map_err(PerformError::Config)?;
+        config.validate()?;
         let idle = rest_pose(model);
         let mut sim = Sim::new(model, sim_config)?;
         sim.set_state(&idle, &vec![0.0; model.ndofs()])?;
         sim.set_targets(&idle)?;
-        let reward =
-            Reward::new(model, reward_config).map_err(|e| PerformError::Config(e.to_string()))?;
+        let reward = Reward::new(model, reward_config)?;
         Ok(Performer {
             config: config.clone(),
             model: model.clone(),
@@ -1036,7 +943,10 @@ impl Performer {
 pub enum PerformError {
     /// Bad configuration.
     #[error("invalid perform config: {0}")]
-    Config(String),
+    Config(#[from] crate::config::Invalid),
+    /// The reward names links the body lacks.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
     /// The physics failed.
     #[error(transparent)]
     Sim(#[from] SimError),

@@ -1,7 +1,7 @@
 //! The sign contract: `policy.yaml`, everything a node must know to run `policy.onnx` and
 //! check that it fits.
 
-use crate::imitation::env::{ActionMode, EnvConfig};
+use crate::config::{ActionMode, EnvConfig};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 

@@ -10,7 +10,8 @@ pub mod contract;
 
 pub use contract::{Contract, CONTRACT_FILE, ONNX_FILE};
 
-use crate::imitation::env::{obs_size, Actor, EnvConfig, PolicyController};
+use crate::config::EnvConfig;
+use crate::imitation::env::{obs_size, Actor, PolicyController};
 use crate::model::Model;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -175,10 +176,15 @@ impl Policy {
             ));
         }
         let env = contract.env_config();
-        env.repeat(physics_hz)
-            .map_err(|e| mismatch("rates.policy_hz", e, contract.rates.policy_hz.to_string()))?;
+        env.repeat(physics_hz).map_err(|e| {
+            mismatch(
+                "rates.policy_hz",
+                e.to_string(),
+                contract.rates.policy_hz.to_string(),
+            )
+        })?;
         env.validate()
-            .map_err(|e| mismatch("action", e, format!("{:?}", contract.action)))?;
+            .map_err(|e| mismatch("action", e.to_string(), format!("{:?}", contract.action)))?;
         let sign_digest = contract::sha256_hex(sign_text.as_bytes());
         if sign_digest != contract.reference.sign_sha256 {
             return Err(mismatch(

@@ -23,9 +23,19 @@ mod client;
 mod clock;
 mod env;
 
+pub use crate::config::{Mapping, NodeConfig};
 pub use client::{call_list, call_perform, echo_joint_states, with_timeout, ClientOptions};
 pub use clock::{Clock, SystemClock};
 pub use env::{participant, DdsEnv};
+
+impl From<Mapping> for ServiceMapping {
+    fn from(m: Mapping) -> Self {
+        match m {
+            Mapping::Enhanced => ServiceMapping::Enhanced,
+            Mapping::Cyclone => ServiceMapping::Cyclone,
+        }
+    }
+}
 
 use crate::config::{Config, NODE_NAME};
 use crate::interfaces::convert::{LoopStats, TickMessages};
@@ -45,7 +55,7 @@ use ros2_client::{
     ActionTypeName, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue, QosProfile,
     RmwRequestId, ServiceTypeName,
 };
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -72,66 +82,6 @@ ros_message!(
     TriggerResponse
 );
 
-/// Node settings (section `node` of the parameters file).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NodeConfig {
-    /// `/joint_states` rate (Hz), at most the physics rate.
-    pub joint_state_rate: f64,
-    /// `/diagnostics` rate (Hz).
-    pub diagnostics_rate: f64,
-    /// `~/status` rate (Hz).
-    pub status_rate: f64,
-    /// Action feedback rate (Hz).
-    pub feedback_rate: f64,
-    /// Publish `/tf` for every link (otherwise run robot_state_publisher).
-    pub publish_tf: bool,
-    /// Service request/reply mapping: `enhanced` (rmw_fastrtps, the ROS default) or `cyclone`
-    /// (rmw_cyclonedds_cpp).
-    pub service_mapping: String,
-}
-
-impl Default for NodeConfig {
-    fn default() -> Self {
-        NodeConfig {
-            joint_state_rate: 60.0,
-            diagnostics_rate: 1.0,
-            status_rate: 10.0,
-            feedback_rate: 10.0,
-            publish_tf: false,
-            service_mapping: "enhanced".into(),
-        }
-    }
-}
-
-impl NodeConfig {
-    /// Checks the values; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, v) in [
-            ("joint_state_rate", self.joint_state_rate),
-            ("diagnostics_rate", self.diagnostics_rate),
-            ("status_rate", self.status_rate),
-            ("feedback_rate", self.feedback_rate),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= 10_000.0) {
-                return Err(format!("node.{name} must be in (0, 10000] Hz, got {v}"));
-            }
-        }
-        service_mapping(&self.service_mapping).map(|_| ())
-    }
-}
-
-/// The ros2-client mapping for a name.
-pub fn service_mapping(name: &str) -> Result<ServiceMapping, String> {
-    match name {
-        "enhanced" => Ok(ServiceMapping::Enhanced),
-        "cyclone" => Ok(ServiceMapping::Cyclone),
-        other => Err(format!(
-            "node.service_mapping must be `enhanced` or `cyclone`, got `{other}`"
-        )),
-    }
-}
-
 /// How to run the node.
 #[derive(Clone, Debug, Default)]
 pub struct ServeOptions {
@@ -154,6 +104,9 @@ pub enum RosError {
     /// The environment is wrong (e.g. ROS_DOMAIN_ID).
     #[error("{0}")]
     Env(String),
+    /// A node setting is out of range.
+    #[error("invalid node config: {0}")]
+    Config(#[from] crate::config::Invalid),
     /// The performer failed.
     #[error(transparent)]
     Perform(#[from] crate::perform::PerformError),
@@ -207,6 +160,16 @@ fn parameters(
     let mut options = options;
     for (name, v) in flat {
         options = options.declare_parameter(&name, v);
+    }
+    // The body's actuators, from its description.
+    options = options.declare_parameter("body.name", ParameterValue::String(model.name.clone()));
+    for (class, pd) in model.gains() {
+        for (key, v) in [("kp", pd.kp), ("kd", pd.kd), ("max_torque", pd.max_torque)] {
+            options = options.declare_parameter(
+                &format!("body.pd.{}.{key}", class.key()),
+                ParameterValue::Double(v),
+            );
+        }
     }
     options
         .declare_parameter(
@@ -319,8 +282,8 @@ pub fn serve(
     clock: &dyn Clock,
     shutdown: Arc<AtomicBool>,
 ) -> Result<(), RosError> {
-    config.node.validate().map_err(RosError::Env)?;
-    let mapping = service_mapping(&config.node.service_mapping).map_err(RosError::Env)?;
+    config.node.validate()?;
+    let mapping = config.node.service_mapping.into();
     let mut env = DdsEnv::from_env().map_err(RosError::Env)?;
     if let Some(d) = opts.domain_id {
         env.domain_id = d;

@@ -17,11 +17,11 @@
 //! never sleeps and never reads the wall clock, so a run is a pure function of its inputs.
 
 mod articulated;
-mod config;
 mod plan;
 mod rapier;
 
-pub use config::{Engine, Pd, PdGains, SimConfig};
+pub use crate::config::{Engine, SimConfig};
+pub use crate::model::Pd;
 
 use crate::model::Model;
 use articulated::{Articulated, Body, Servo};
@@ -34,17 +34,7 @@ use rapier::RapierWorld;
 pub enum SimError {
     /// A configuration value is unusable.
     #[error("invalid simulation config: {0}")]
-    Config(String),
-    /// A torque limit in the config exceeds what the URDF says the joint can take.
-    #[error("joint `{joint}`: configured max_torque {configured} N·m exceeds the URDF effort limit {urdf} N·m")]
-    TorqueAboveUrdf {
-        /// The joint.
-        joint: String,
-        /// Configured limit.
-        configured: f64,
-        /// URDF effort.
-        urdf: f64,
-    },
+    Config(#[from] crate::config::Invalid),
     /// A vector has the wrong length.
     #[error("{what}: expected {expected} values (one per joint), got {got}")]
     Length {
@@ -109,21 +99,9 @@ impl Sim {
     /// Builds the simulator for `model`; the body starts at rest in the zero pose, PD targets
     /// at the zero pose.
     pub fn new(model: &Model, config: &SimConfig) -> Result<Self, SimError> {
-        config.validate().map_err(SimError::Config)?;
-        let gains: Vec<Pd> = model
-            .dofs()
-            .iter()
-            .map(|d| config.pd.get(d.class))
-            .collect();
-        for (d, pd) in model.dofs().iter().zip(&gains) {
-            if pd.max_torque > d.effort + 1e-9 {
-                return Err(SimError::TorqueAboveUrdf {
-                    joint: d.name.clone(),
-                    configured: pd.max_torque,
-                    urdf: d.effort,
-                });
-            }
-        }
+        config.validate()?;
+        // The body description checked every class's torque against the URDF's efforts.
+        let gains: Vec<Pd> = (0..model.ndofs()).map(|d| model.pd(d)).collect();
         let (bodies, placements) = plan::plan(model);
         let (lower, upper): (Vec<f64>, Vec<f64>) = if config.joint_limits {
             model.dofs().iter().map(|d| (d.lower, d.upper)).unzip()
@@ -673,14 +651,16 @@ mod tests {
     }
 
     #[test]
-    fn config_torque_above_urdf_effort_is_refused() {
+    fn a_bad_config_is_refused_naming_the_field() {
         let m = Model::signbot();
-        let mut cfg = SimConfig::default();
-        cfg.pd.elbow.max_torque = 1000.0;
+        let cfg = SimConfig {
+            physics_hz: 0.0,
+            ..SimConfig::default()
+        };
         let e = Sim::new(&m, &cfg).err().unwrap();
-        assert!(e.to_string().contains("elbow"), "{e}");
-        cfg.pd.elbow.max_torque = 60.0;
-        cfg.physics_hz = 0.0;
-        assert!(matches!(Sim::new(&m, &cfg), Err(SimError::Config(_))));
+        assert!(
+            matches!(e, SimError::Config(ref i) if i.field == "sim.physics_hz"),
+            "{e}"
+        );
     }
 }

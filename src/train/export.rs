@@ -6,7 +6,7 @@
 //! with a symbolic batch dimension.
 
 use super::ppo::Agent;
-use crate::imitation::env::EnvConfig;
+use crate::config::EnvConfig;
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::policy::contract::{
@@ -223,7 +223,7 @@ pub fn export(agent: &Agent, model: &Model, facts: RunFacts) -> (Vec<u8>, Contra
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::train::ppo::{NetArch, PpoConfig};
+    use crate::config::{NetArch, PpoConfig};
     use crate::train::rng::Rng;
     use tract_onnx::prelude::*;
 

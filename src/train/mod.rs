@@ -13,72 +13,19 @@ pub mod ppo;
 pub mod rng;
 pub mod sign;
 
-use crate::imitation::env::{Env, EnvConfig, PolicyController};
+use crate::config::TrainConfig;
+use crate::imitation::env::{Env, PolicyController};
 use crate::imitation::{evaluate, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimConfig, SimError};
-use ppo::{gae, loss_and_grads, Adam, Agent, AgentGrads, LossStats, Minibatch, PpoConfig};
+use ppo::{gae, loss_and_grads, Adam, Agent, AgentGrads, LossStats, Minibatch};
 use rng::Rng;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::time::Instant;
 
 /// Physics steps of every evaluation (the paper's 2000 at 240 Hz).
 pub const EVAL_STEPS: usize = 2000;
-
-/// Everything a training run is configured with.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TrainConfig {
-    /// PPO.
-    pub ppo: PpoConfig,
-    /// The environment.
-    pub env: EnvConfig,
-    /// Environment steps (policy actions, all workers together) to train for, at most: the
-    /// warm-up rollout plus as many whole updates as fit (at least one).
-    pub total_timesteps: u64,
-    /// Worker threads, each with its own environment.
-    pub n_envs: usize,
-    /// Seed.
-    pub seed: u64,
-    /// Evaluate (and keep the best agent) every this many updates.
-    pub eval_every: usize,
-}
-
-impl Default for TrainConfig {
-    fn default() -> Self {
-        TrainConfig {
-            ppo: PpoConfig::default(),
-            env: EnvConfig::default(),
-            total_timesteps: 2_000_000,
-            n_envs: 2,
-            seed: 0,
-            eval_every: 5,
-        }
-    }
-}
-
-impl TrainConfig {
-    /// Reads a training config (YAML; every field optional).
-    pub fn from_yaml(text: &str, origin: &str) -> Result<Self, String> {
-        let c: TrainConfig = serde_yaml::from_str(text).map_err(|e| format!("{origin}: {e}"))?;
-        c.validate().map_err(|e| format!("{origin}: {e}"))?;
-        Ok(c)
-    }
-
-    /// Checks the values.
-    pub fn validate(&self) -> Result<(), String> {
-        self.ppo.validate()?;
-        self.env.validate()?;
-        if self.n_envs == 0 || self.n_envs > 64 {
-            return Err(format!("n_envs must be 1..=64, got {}", self.n_envs));
-        }
-        if self.eval_every == 0 {
-            return Err("eval_every must be at least 1".into());
-        }
-        Ok(())
-    }
-}
 
 /// One row of the learning curve.
 #[derive(Clone, Debug, Serialize)]
@@ -204,7 +151,7 @@ pub fn train(
     cfg: &TrainConfig,
     mut progress: impl FnMut(&CurvePoint),
 ) -> Result<Trained, String> {
-    cfg.validate()?;
+    cfg.validate().map_err(|e| e.to_string())?;
     let started = Instant::now();
     let mut rng = Rng::new(cfg.seed);
     let make_env = || -> Result<Env, String> {
@@ -438,8 +385,8 @@ fn gather(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{NetArch, PpoConfig};
     use crate::motion::demo;
-    use ppo::NetArch;
 
     fn tiny(seed: u64) -> TrainConfig {
         TrainConfig {
@@ -496,12 +443,12 @@ mod tests {
     fn bad_settings_are_refused_by_name() {
         let mut c = TrainConfig::default();
         c.ppo.learning_rate = -1.0;
-        assert!(c.validate().unwrap_err().contains("ppo.learning_rate"));
+        assert_eq!(c.validate().unwrap_err().field, "train.ppo.learning_rate");
         let c = TrainConfig {
             n_envs: 0,
             ..TrainConfig::default()
         };
-        assert!(c.validate().unwrap_err().contains("n_envs"));
+        assert_eq!(c.validate().unwrap_err().field, "train.n_envs");
         let mut c = TrainConfig::default();
         c.env.policy_hz = -30.0;
         let model = Model::signbot();

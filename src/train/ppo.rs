@@ -13,117 +13,8 @@
 
 use super::mlp::{Cache, Grads, Mlp};
 use super::rng::Rng;
+use crate::config::PpoConfig;
 use serde::{Deserialize, Serialize};
-
-/// Network widths (stable-baselines' `net_arch=dict(pi=[…], vf=[…])`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NetArch {
-    /// Policy hidden layers.
-    pub pi: Vec<usize>,
-    /// Value hidden layers.
-    pub vf: Vec<usize>,
-}
-
-/// PPO settings, named as in stable-baselines3.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PpoConfig {
-    /// Adam step size.
-    pub learning_rate: f64,
-    /// Steps per environment per rollout.
-    pub n_steps: usize,
-    /// Minibatch size.
-    pub batch_size: usize,
-    /// Passes over each rollout.
-    pub n_epochs: usize,
-    /// Discount.
-    pub gamma: f64,
-    /// GAE λ.
-    pub gae_lambda: f64,
-    /// Surrogate clip ε.
-    pub clip_range: f64,
-    /// Entropy coefficient.
-    pub ent_coef: f64,
-    /// Value loss coefficient.
-    pub vf_coef: f64,
-    /// Global gradient norm limit.
-    pub max_grad_norm: f64,
-    /// Stop an update's epochs when the approximate KL exceeds 1.5 × this (none if absent).
-    pub target_kl: Option<f64>,
-    /// Hidden layers.
-    pub net_arch: NetArch,
-    /// Initial log standard deviation of the actions.
-    pub log_std_init: f64,
-    /// Orthogonal initialisation.
-    pub ortho_init: bool,
-    /// Gain of the action head's initial weights (stable-baselines: 0.01). 0 starts the
-    /// policy at exactly zero action, which in residual mode is ideal retargeting.
-    pub action_head_gain: f64,
-}
-
-impl Default for PpoConfig {
-    fn default() -> Self {
-        PpoConfig {
-            learning_rate: 1e-4,
-            n_steps: 2048,
-            batch_size: 512,
-            n_epochs: 5,
-            gamma: 0.95,
-            gae_lambda: 0.95,
-            clip_range: 0.2,
-            ent_coef: 0.0,
-            vf_coef: 0.5,
-            max_grad_norm: 0.5,
-            target_kl: Some(0.02),
-            net_arch: NetArch {
-                pi: vec![128, 128],
-                vf: vec![128, 128],
-            },
-            log_std_init: -1.0,
-            ortho_init: true,
-            action_head_gain: 0.0,
-        }
-    }
-}
-
-impl PpoConfig {
-    /// Checks the values; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("ppo.{name} must be positive, got {v}"))
-            }
-        };
-        pos("learning_rate", self.learning_rate)?;
-        pos("clip_range", self.clip_range)?;
-        pos("max_grad_norm", self.max_grad_norm)?;
-        if !(0.0..=1.0).contains(&self.gamma) || !(0.0..=1.0).contains(&self.gae_lambda) {
-            return Err("ppo.gamma and ppo.gae_lambda must be in [0, 1]".into());
-        }
-        if self.n_steps == 0 || self.batch_size == 0 || self.n_epochs == 0 {
-            return Err("ppo.n_steps, batch_size and n_epochs must be at least 1".into());
-        }
-        if !(self.action_head_gain.is_finite() && self.action_head_gain >= 0.0) {
-            return Err(format!(
-                "ppo.action_head_gain must be 0 or more, got {}",
-                self.action_head_gain
-            ));
-        }
-        if self
-            .net_arch
-            .pi
-            .iter()
-            .chain(&self.net_arch.vf)
-            .any(|&w| w == 0)
-        {
-            return Err("ppo.net_arch widths must be positive".into());
-        }
-        Ok(())
-    }
-}
 
 /// Running mean and variance of observations (stable-baselines' VecNormalize, obs only).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -496,6 +387,7 @@ mod tests {
 
     #[test]
     fn loss_gradients_match_finite_differences() {
+        use crate::config::NetArch;
         let mut rng = Rng::new(11);
         let cfg = PpoConfig {
             net_arch: NetArch {

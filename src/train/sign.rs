@@ -3,7 +3,8 @@
 
 use super::export::{export, RunFacts};
 use super::plot;
-use super::{train, CurvePoint, TrainConfig, Trained, EVAL_STEPS};
+use super::{train, CurvePoint, Trained, EVAL_STEPS};
+use crate::config::TrainConfig;
 use crate::imitation::{evaluate, Retarget, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::library::{SignKind, SignSource};

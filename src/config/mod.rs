@@ -1,4 +1,4 @@
-//! The node's configuration, read from a ROS 2 parameters file:
+//! Every setting of signbot, one struct per stage, read from one ROS 2 parameters file:
 //!
 //! ```yaml
 //! signbot:
@@ -9,18 +9,59 @@
 //!
 //! Sections for other nodes in the same file are ignored; unknown keys under `signbot` are
 //! errors. Every value has a built-in default (the shipped `config/signbot.yaml` spells them
-//! out), so an empty `ros__parameters` is valid.
+//! out), so an empty `ros__parameters` is valid. This module depends on no other part of
+//! signbot: every stage takes its settings from here.
 
-use crate::imitation::RewardConfig;
-use crate::perform::PerformConfig;
-use crate::ros::NodeConfig;
-use crate::sim::SimConfig;
-use crate::train::TrainConfig;
+mod node;
+mod perform;
+mod reward;
+mod sim;
+mod train;
+
+pub use node::{Mapping, NodeConfig};
+pub use perform::PerformConfig;
+pub use reward::RewardConfig;
+pub use sim::{Engine, SimConfig};
+pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The node name under which parameters are read.
 pub const NODE_NAME: &str = "signbot";
+
+/// A setting out of range: which one (`section.key`) and why.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field} {problem}")]
+pub struct Invalid {
+    /// The setting, e.g. `sim.physics_hz`.
+    pub field: String,
+    /// What is wrong with its value.
+    pub problem: String,
+}
+
+impl Invalid {
+    /// An error for `field`.
+    pub fn new(field: impl Into<String>, problem: impl Into<String>) -> Self {
+        Invalid {
+            field: field.into(),
+            problem: problem.into(),
+        }
+    }
+}
+
+/// `Ok` if `ok`, else an [`Invalid`] for `field` with the problem `problem()` describes.
+pub(crate) fn require(
+    ok: bool,
+    field: &str,
+    problem: impl FnOnce() -> String,
+) -> Result<(), Invalid> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Invalid::new(field, problem()))
+    }
+}
 
 /// Errors reading a configuration file.
 #[derive(Debug, thiserror::Error)]
@@ -42,20 +83,33 @@ pub enum ConfigError {
         message: String,
     },
     /// A value is out of range.
-    #[error("{path}: {message}")]
+    #[error("{path}: {field} {problem}")]
     Invalid {
         /// The file.
         path: String,
-        /// Which field and why.
-        message: String,
+        /// The setting.
+        field: String,
+        /// Why.
+        problem: String,
     },
 }
 
-/// Everything the node can be configured with.
+impl ConfigError {
+    /// `invalid` found in the file `path`.
+    pub fn invalid(path: &str, invalid: Invalid) -> Self {
+        ConfigError::Invalid {
+            path: path.into(),
+            field: invalid.field,
+            problem: invalid.problem,
+        }
+    }
+}
+
+/// Everything signbot can be configured with.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
-    /// Physics and PD control.
+    /// Physics.
     pub sim: SimConfig,
     /// Imitation reward scales.
     pub reward: RewardConfig,
@@ -97,18 +151,17 @@ impl Config {
             message: e.to_string(),
         })?;
         let c = file.signbot.params;
-        let invalid = |message: String| ConfigError::Invalid {
-            path: origin.into(),
-            message,
-        };
-        c.sim.validate().map_err(invalid)?;
-        c.reward.validate().map_err(invalid)?;
-        c.perform.validate().map_err(invalid)?;
-        c.node.validate().map_err(invalid)?;
-        c.train
-            .validate()
-            .map_err(|e| invalid(format!("train.{e}")))?;
+        c.validate().map_err(|e| ConfigError::invalid(origin, e))?;
         Ok(c)
+    }
+
+    /// Checks every section.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        self.sim.validate()?;
+        self.reward.validate()?;
+        self.perform.validate()?;
+        self.node.validate()?;
+        self.train.validate()
     }
 
     /// The configuration as a parameters file.
@@ -180,10 +233,16 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("unknown field `substep`"), "{e}");
-        let e = Config::from_yaml("signbot:\n  ros__parameters:\n    sim:\n      pd:\n        elbow: {kp: -3, kd: 1, max_torque: 5}\n", "c.yaml")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("pd.elbow.kp"), "{e}");
+        let e = Config::from_yaml(
+            "signbot:\n  ros__parameters:\n    perform:\n      max_speed: 0.5\n",
+            "c.yaml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("c.yaml: perform.max_speed must be in [1, 10]"),
+            "{e}"
+        );
         let ok = Config::from_yaml(
             "other_node:\n  ros__parameters: {x: 1}\nsignbot:\n  ros__parameters: {}\n",
             "c.yaml",

@@ -1,0 +1,61 @@
+//! The imitation reward's scales.
+
+use super::{require, Invalid};
+use serde::{Deserialize, Serialize};
+
+/// Scales of the reward's factors; the defaults are the authors' final values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// Body pose.
+    pub k_pb: f64,
+    /// Hand pose.
+    pub k_ph: f64,
+    /// Body velocity.
+    pub k_vb: f64,
+    /// Hand velocity.
+    pub k_vh: f64,
+    /// End-effector position.
+    pub k_ee: f64,
+    /// Root.
+    pub k_root: f64,
+    /// Links whose origins are the end effectors (the paper: the wrists).
+    pub end_effectors: Vec<String>,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        RewardConfig {
+            k_pb: 2.0,
+            k_ph: 0.2,
+            k_vb: 0.005,
+            k_vh: 0.0001,
+            k_ee: 40.0,
+            k_root: 5.0,
+            end_effectors: vec!["right_hand_link".into(), "left_hand_link".into()],
+        }
+    }
+}
+
+impl RewardConfig {
+    /// Checks the scales; the error names the field.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        for (name, v) in [
+            ("k_pb", self.k_pb),
+            ("k_ph", self.k_ph),
+            ("k_vb", self.k_vb),
+            ("k_vh", self.k_vh),
+            ("k_ee", self.k_ee),
+            ("k_root", self.k_root),
+        ] {
+            require(v.is_finite() && v >= 0.0, &format!("reward.{name}"), || {
+                format!("must be a number >= 0, got {v}")
+            })?;
+        }
+        require(
+            !self.end_effectors.is_empty(),
+            "reward.end_effectors",
+            || "must name at least one link".into(),
+        )
+    }
+}

@@ -1,0 +1,67 @@
+//! Physics settings.
+
+use super::{require, Invalid};
+use serde::{Deserialize, Serialize};
+
+/// Which physics engine runs the body (see [`crate::sim`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// signbot's own sparse reduced-coordinate solver.
+    Articulated,
+    /// A rapier3d multibody.
+    Rapier,
+}
+
+/// Physics settings. The PD gains belong to the body (its description, [`crate::model::body`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Physics engine.
+    pub engine: Engine,
+    /// Physics steps per second (the paper: 240).
+    pub physics_hz: f64,
+    /// Substeps per physics step (for rapier: its `num_solver_iterations`).
+    pub substeps: usize,
+    /// Gravity (m/s², pointing down -Z).
+    pub gravity: f64,
+    /// Enforce the URDF position limits as hard stops (PD targets are always clamped).
+    pub joint_limits: bool,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            engine: Engine::Articulated,
+            physics_hz: 240.0,
+            substeps: 1,
+            gravity: 9.81,
+            joint_limits: true,
+        }
+    }
+}
+
+impl SimConfig {
+    /// The physics time step (s).
+    pub fn dt(&self) -> f64 {
+        1.0 / self.physics_hz
+    }
+
+    /// Checks that every value is usable; the error names the field.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        let hz = self.physics_hz;
+        require(
+            hz.is_finite() && hz > 0.0 && hz <= 100_000.0,
+            "sim.physics_hz",
+            || format!("must be a positive number (at most 100000), got {hz}"),
+        )?;
+        require((1..=64).contains(&self.substeps), "sim.substeps", || {
+            format!("must be 1..=64, got {}", self.substeps)
+        })?;
+        require(
+            self.gravity.is_finite() && self.gravity >= 0.0,
+            "sim.gravity",
+            || format!("must be >= 0, got {}", self.gravity),
+        )
+    }
+}

@@ -1,0 +1,398 @@
+//! The body description: the YAML beside a URDF that says which joint is which. A URDF gives
+//! links, joints and limits; this file gives the anatomy signbot needs on top of it:
+//!
+//! - **classes**: each revolute joint's actuator class (chest, neck, shoulder, elbow, forearm,
+//!   wrist, finger, finger_abduction, thumb_opposition), by name patterns (`*` matches any run
+//!   of characters), with the class's PD gains and torque limit;
+//! - **groups**: revolutes that together make one anatomical joint (a shoulder is three), so
+//!   the reward compares them as one rotation; every other joint is a group of its own;
+//! - **locations**: the body places signs touch or move near (forehead, chin, chest, neutral
+//!   space, shoulders), each a link and an offset in that link's frame;
+//! - **hands**: per side, the arm's joints from shoulder to wrist (for inverse kinematics)
+//!   and the hand's points (wrist, palm, fingertips).
+//!
+//! `{side}` in a name stands for each entry of `sides` in turn, so a two-armed body writes
+//! its arms once. Every name is checked against the URDF: a joint or link it lacks, a joint
+//! in no class or in two, a pattern that matches nothing, a group whose joints do not form a
+//! chain are errors naming the file and the field.
+
+use super::{JointClass, ModelError, Pd};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// `format` of every body description.
+pub const FORMAT: &str = "signbot-body";
+/// The version this build reads.
+pub const VERSION: u32 = 1;
+
+/// A body description file, as written.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// [`VERSION`].
+    pub version: u32,
+    /// The body's name (`signbot`, a robot's model name).
+    pub name: String,
+    /// The URDF, relative to this file.
+    pub urdf: String,
+    /// What `{side}` stands for.
+    #[serde(default)]
+    pub sides: Vec<String>,
+    /// Actuator classes: gains and the joints of each.
+    pub classes: BTreeMap<JointClass, ClassSpec>,
+    /// Anatomical joints made of several revolutes, by name.
+    #[serde(default)]
+    pub groups: BTreeMap<String, Vec<String>>,
+    /// Places on the body, by name.
+    #[serde(default)]
+    pub locations: BTreeMap<String, SiteSpec>,
+    /// Arms and hands, by side.
+    #[serde(default)]
+    pub hands: BTreeMap<String, HandSpec>,
+}
+
+/// One actuator class.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ClassSpec {
+    /// Position gain (N·m/rad).
+    pub kp: f64,
+    /// Velocity gain (N·m·s/rad).
+    pub kd: f64,
+    /// Largest torque the PD may apply (N·m); at most the URDF's effort limit.
+    pub max_torque: f64,
+    /// Joint names or patterns (`*` matches any run of characters).
+    pub joints: Vec<String>,
+}
+
+/// A point fixed to a link.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SiteSpec {
+    /// The link.
+    pub link: String,
+    /// Offset in the link's frame (m).
+    #[serde(default)]
+    pub offset: [f64; 3],
+}
+
+/// One arm and hand.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HandSpec {
+    /// The arm's joints, shoulder first, wrist last.
+    pub arm: Vec<String>,
+    /// The hand's points: `wrist`, `palm`, `thumb_tip`, `index_tip`, ...
+    pub sites: BTreeMap<String, SiteSpec>,
+}
+
+/// A point fixed to a link of the model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Site {
+    /// Link index.
+    pub link: usize,
+    /// Offset in the link's frame (m).
+    pub offset: nalgebra::Vector3<f64>,
+}
+
+/// One arm and hand of the model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hand {
+    /// DoF indices of the arm, shoulder first.
+    pub arm: Vec<usize>,
+    /// The hand's points by name.
+    pub sites: BTreeMap<String, Site>,
+}
+
+/// What the description gives the model, resolved against its URDF.
+pub(super) struct Anatomy {
+    /// Class of each DoF.
+    pub classes: Vec<JointClass>,
+    /// Gains per class present.
+    pub gains: BTreeMap<JointClass, Pd>,
+    /// Groups as DoF lists (named), multi-joint ones first as written.
+    pub groups: Vec<(String, Vec<usize>)>,
+    pub locations: BTreeMap<String, Site>,
+    pub hands: BTreeMap<String, Hand>,
+}
+
+impl BodyFile {
+    /// Parses description YAML; `origin` names it in errors.
+    pub fn from_yaml(text: &str, origin: &str) -> Result<Self, ModelError> {
+        let body: BodyFile = serde_yaml::from_str(text).map_err(|e| ModelError::Parse {
+            origin: origin.to_owned(),
+            message: e.to_string(),
+        })?;
+        let bad = |field: &str, problem: String| ModelError::Body {
+            origin: origin.to_owned(),
+            field: field.to_owned(),
+            problem,
+        };
+        if body.format != FORMAT {
+            return Err(bad(
+                "format",
+                format!("expected `{FORMAT}`, found `{}`", body.format),
+            ));
+        }
+        if body.version != VERSION {
+            return Err(bad(
+                "version",
+                format!("this build reads version {VERSION}, found {}", body.version),
+            ));
+        }
+        Ok(body)
+    }
+}
+
+/// Replaces `{side}` by `side`.
+fn with_side(s: &str, side: &str) -> String {
+    s.replace("{side}", side)
+}
+
+/// Expands a name for every side if it holds `{side}`: (expanded, side it was made for).
+fn expand<'a>(name: &str, sides: &'a [String]) -> Vec<(String, Option<&'a str>)> {
+    if name.contains("{side}") {
+        sides
+            .iter()
+            .map(|s| (with_side(name, s), Some(s.as_str())))
+            .collect()
+    } else {
+        vec![(name.to_owned(), None)]
+    }
+}
+
+/// `*`-pattern matching (any run of characters, possibly empty).
+pub fn matches(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if name.len() < first.len() + last.len() || !name.starts_with(first) || !name.ends_with(last) {
+        return false;
+    }
+    let mut rest = &name[first.len()..name.len() - last.len()];
+    for part in &parts[1..parts.len() - 1] {
+        match rest.find(part) {
+            Some(i) => rest = &rest[i + part.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
+/// What [`resolve`] needs of the URDF.
+pub(super) struct TreeView<'a> {
+    pub dof_names: Vec<&'a str>,
+    pub dof_index: &'a std::collections::HashMap<String, usize>,
+    pub link_index: &'a std::collections::HashMap<String, usize>,
+    pub efforts: Vec<f64>,
+    /// For each DoF, the DoF of the nearest revolute above it (through fixed joints), if any.
+    pub parent_dof: Vec<Option<usize>>,
+}
+
+/// Resolves the description against the URDF's names; errors name `origin` and the field.
+pub(super) fn resolve(
+    body: &BodyFile,
+    tree: &TreeView,
+    origin: &str,
+) -> Result<Anatomy, ModelError> {
+    let bad = |field: String, problem: String| ModelError::Body {
+        origin: origin.to_owned(),
+        field,
+        problem,
+    };
+    let n = tree.dof_names.len();
+    // Classes: every joint in exactly one.
+    let mut classes: Vec<Option<JointClass>> = vec![None; n];
+    let mut gains = BTreeMap::new();
+    for (class, spec) in &body.classes {
+        let key = class.key();
+        let field = |f: &str| format!("classes.{key}.{f}");
+        let pd = Pd {
+            kp: spec.kp,
+            kd: spec.kd,
+            max_torque: spec.max_torque,
+        };
+        for (f, v) in [("kp", pd.kp), ("max_torque", pd.max_torque)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(field(f), format!("must be a positive number, got {v}")));
+            }
+        }
+        if !(pd.kd.is_finite() && pd.kd >= 0.0) {
+            return Err(bad(field("kd"), format!("must be >= 0, got {}", pd.kd)));
+        }
+        gains.insert(*class, pd);
+        for (i, pattern) in spec.joints.iter().enumerate() {
+            let mut hit = false;
+            for (p, _) in expand(pattern, &body.sides) {
+                for (d, name) in tree.dof_names.iter().enumerate() {
+                    if !matches(&p, name) {
+                        continue;
+                    }
+                    hit = true;
+                    match classes[d] {
+                        Some(other) if other != *class => {
+                            return Err(bad(
+                                field(&format!("joints[{i}]")),
+                                format!(
+                                    "`{pattern}` puts `{name}` in class {key}, but it is in class {} already",
+                                    other.key()
+                                ),
+                            ))
+                        }
+                        _ => classes[d] = Some(*class),
+                    }
+                    if pd.max_torque > tree.efforts[d] + 1e-9 {
+                        return Err(bad(
+                            field("max_torque"),
+                            format!(
+                                "{} N·m exceeds the URDF effort limit of `{name}` ({} N·m)",
+                                pd.max_torque, tree.efforts[d]
+                            ),
+                        ));
+                    }
+                }
+            }
+            if !hit {
+                return Err(bad(
+                    field(&format!("joints[{i}]")),
+                    format!("`{pattern}` matches no revolute joint of the URDF"),
+                ));
+            }
+        }
+    }
+    let classes: Vec<JointClass> = classes
+        .into_iter()
+        .enumerate()
+        .map(|(d, c)| {
+            c.ok_or_else(|| {
+                bad(
+                    "classes".into(),
+                    format!("joint `{}` is in no class", tree.dof_names[d]),
+                )
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let dof = |field: String, name: &str| {
+        tree.dof_index.get(name).copied().ok_or_else(|| {
+            bad(
+                field,
+                format!("`{name}` is not a revolute joint of the URDF"),
+            )
+        })
+    };
+    // Groups: existing joints, each in one group, forming a chain.
+    let mut grouped = vec![false; n];
+    let mut groups = Vec::new();
+    for (name, joints) in &body.groups {
+        for (gname, side) in expand(name, &body.sides) {
+            let field = format!("groups.{name}");
+            let mut dofs = Vec::with_capacity(joints.len());
+            for (i, j) in joints.iter().enumerate() {
+                let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
+                let d = dof(format!("{field}[{i}]"), &j)?;
+                if std::mem::replace(&mut grouped[d], true) {
+                    return Err(bad(
+                        format!("{field}[{i}]"),
+                        format!("`{j}` is in two groups"),
+                    ));
+                }
+                if let Some(&prev) = dofs.last() {
+                    if tree.parent_dof[d] != Some(prev) {
+                        return Err(bad(
+                            format!("{field}[{i}]"),
+                            format!(
+                                "`{j}` does not come right after `{}` in the URDF: a group is a chain of joints",
+                                tree.dof_names[prev]
+                            ),
+                        ));
+                    }
+                }
+                dofs.push(d);
+            }
+            if dofs.is_empty() {
+                return Err(bad(field, "a group needs at least one joint".into()));
+            }
+            groups.push((gname, dofs));
+        }
+    }
+    for (d, &in_group) in grouped.iter().enumerate() {
+        if !in_group {
+            let name = tree.dof_names[d];
+            groups.push((
+                name.strip_suffix("_joint").unwrap_or(name).to_owned(),
+                vec![d],
+            ));
+        }
+    }
+    let site = |field: String, spec: &SiteSpec, side: Option<&str>| -> Result<Site, ModelError> {
+        let link = side
+            .map(|s| with_side(&spec.link, s))
+            .unwrap_or_else(|| spec.link.clone());
+        let l = tree.link_index.get(&link).copied().ok_or_else(|| {
+            bad(
+                format!("{field}.link"),
+                format!("`{link}` is not a link of the URDF"),
+            )
+        })?;
+        if !spec.offset.iter().all(|v| v.is_finite()) {
+            return Err(bad(format!("{field}.offset"), "must be finite".into()));
+        }
+        Ok(Site {
+            link: l,
+            offset: nalgebra::Vector3::from(spec.offset),
+        })
+    };
+    let mut locations = BTreeMap::new();
+    for (name, spec) in &body.locations {
+        for (lname, side) in expand(name, &body.sides) {
+            locations.insert(lname, site(format!("locations.{name}"), spec, side)?);
+        }
+    }
+    let mut hands = BTreeMap::new();
+    for (name, spec) in &body.hands {
+        for (hname, side) in expand(name, &body.sides) {
+            let field = format!("hands.{name}");
+            let mut arm = Vec::with_capacity(spec.arm.len());
+            for (i, j) in spec.arm.iter().enumerate() {
+                let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
+                arm.push(dof(format!("{field}.arm[{i}]"), &j)?);
+            }
+            let mut sites = BTreeMap::new();
+            for (sname, s) in &spec.sites {
+                sites.insert(
+                    sname.clone(),
+                    site(format!("{field}.sites.{sname}"), s, side)?,
+                );
+            }
+            hands.insert(hname, Hand { arm, sites });
+        }
+    }
+    Ok(Anatomy {
+        classes,
+        gains,
+        groups,
+        locations,
+        hands,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patterns_match_runs_of_characters() {
+        assert!(matches("*_prox_joint", "right_index_prox_joint"));
+        assert!(matches("right_*_tip", "right_index_tip"));
+        assert!(matches("chest_yaw_joint", "chest_yaw_joint"));
+        assert!(matches("*", "x"));
+        assert!(matches("a*b*c", "abc") && matches("a*b*c", "a12b34c"));
+        assert!(!matches("a*b*c", "acb"));
+        assert!(!matches("*_prox_joint", "right_prox"));
+        assert!(!matches("ab*ba", "aba"), "the ends may not overlap");
+    }
+}
