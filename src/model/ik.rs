@@ -16,8 +16,10 @@ use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
 /// What to reach.
 #[derive(Clone, Debug)]
 pub struct IkGoal {
-    /// Link whose origin must reach `position`.
+    /// Link whose point `offset` must reach `position`.
     pub site: usize,
+    /// The point, in the site link's frame.
+    pub offset: Vector3<f64>,
     /// Target world position of the site.
     pub position: Vector3<f64>,
     /// Optional: a link and the world orientation it should take.
@@ -81,7 +83,7 @@ pub fn solve(
     // Weighted squared error and its parts for a pose.
     let errors = |q: &[f64]| {
         let poses = model.link_poses(q);
-        let p = poses[goal.site].translation.vector;
+        let p = (poses[goal.site] * nalgebra::Point3::from(goal.offset)).coords;
         let ep = goal.position - p;
         let eo = goal
             .orientation
@@ -102,7 +104,7 @@ pub fn solve(
         if done || it == opts.iterations {
             break;
         }
-        let p = poses[goal.site].translation.vector;
+        let p = (poses[goal.site] * nalgebra::Point3::from(goal.offset)).coords;
         let mut jac: DMatrix<f64> = DMatrix::zeros(rows, n);
         for (c, &d) in chain.iter().enumerate() {
             let joint = &model.joints()[model.dofs()[d].joint];
@@ -178,21 +180,10 @@ pub fn solve(
     result
 }
 
-/// The arm chain of one side: shoulder (3), elbow, forearm roll, wrist (2), parent first.
+/// The arm chain of one side (`right`, `left`), shoulder first, as the body description
+/// lists it; empty if the body has no such arm.
 pub fn arm_chain(model: &Model, side: &str) -> Vec<usize> {
-    ["shoulder", "elbow", "forearm", "wrist"]
-        .iter()
-        .flat_map(|part| {
-            let prefix = format!("{side}_{part}_");
-            model
-                .dofs()
-                .iter()
-                .enumerate()
-                .filter(move |(_, d)| d.name.starts_with(&prefix))
-                .map(|(i, _)| i)
-                .collect::<Vec<_>>()
-        })
-        .collect()
+    model.hand(side).map(|h| h.arm.clone()).unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -214,6 +205,7 @@ mod tests {
         let hand = m.link("right_hand_link").unwrap();
         let goal = IkGoal {
             site: palm,
+            offset: Vector3::zeros(),
             position: poses[palm].translation.vector,
             orientation: Some((hand, poses[hand].rotation)),
         };
@@ -235,6 +227,7 @@ mod tests {
         let tip = m.link("left_index_tip").unwrap();
         let goal = IkGoal {
             site: tip,
+            offset: Vector3::zeros(),
             position: Vector3::new(3.0, 0.0, 1.3),
             orientation: None,
         };

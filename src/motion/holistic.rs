@@ -917,6 +917,7 @@ fn retarget_hand(
         }
         let goal = IkGoal {
             site: hand_link,
+            offset: Vector3::zeros(),
             position: target(wrists[f].as_ref().expect("present")),
             orientation: Some((hand_link, rotation)),
         };

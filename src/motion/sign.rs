@@ -628,37 +628,47 @@ fn pose_hand(
             Some(h) => h.apply(model, side, pose),
             None => relaxed_hand().apply(model, side, pose),
         }
-        let frame = match hand.location.as_str() {
-            "forehead" | "nose" | "mouth" | "chin" => hand.location.clone(),
-            "chest" => "sternum".into(),
-            "neutral" => "neutral_space".into(),
-            "shoulder" => format!("{side}_shoulder_flexion_link"),
-            other => {
-                return Err((
-                    "location",
-                    format!("unknown location `{other}`; use forehead, nose, mouth, chin, chest, neutral, shoulder or rest"),
-                ))
-            }
+        // Body places and hand points come from the body description.
+        let location = match hand.location.as_str() {
+            "shoulder" => format!("{side}_shoulder"),
+            other => other.to_owned(),
         };
-        let site = match hand.site.as_str() {
-            "palm" => format!("{side}_palm"),
-            "wrist" => format!("{side}_hand_link"),
-            tip if tip.ends_with("_tip") => format!("{side}_{tip}"),
-            other => {
-                return Err((
-                    "site",
-                    format!("unknown site `{other}`; use palm, wrist or <finger>_tip"),
-                ))
-            }
-        };
-        let site = model
-            .link(&site)
-            .map_err(|_| ("site", format!("unknown site `{}`", hand.site)))?;
-        let anchor = model
-            .link(&frame)
-            .map_err(|e| ("location", e.to_string()))?;
-        let position =
-            model.link_poses(pose)[anchor].translation.vector + Vector3::from(hand.offset);
+        let anchor = model.location(&location).ok_or_else(|| {
+            (
+                "location",
+                format!(
+                    "unknown location `{}`; this body has {}, shoulder or rest",
+                    hand.location,
+                    model
+                        .location_names()
+                        .iter()
+                        .filter(|n| !n.ends_with("_shoulder"))
+                        .copied()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        let hand_sites = model
+            .hand(side)
+            .ok_or_else(|| ("location", format!("this body has no {side} hand")))?;
+        let site = hand_sites.sites.get(&hand.site).ok_or_else(|| {
+            (
+                "site",
+                format!(
+                    "unknown site `{}`; use {}",
+                    hand.site,
+                    hand_sites
+                        .sites
+                        .keys()
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        let poses = model.link_poses(pose);
+        let position = model.site_position(anchor, &poses) + Vector3::from(hand.offset);
         if !position.iter().all(|v| v.is_finite()) {
             return Err(("offset", "must be finite".into()));
         }
@@ -666,8 +676,12 @@ fn pose_hand(
             (Some(p), Some(f)) => {
                 let p = p.vector().map_err(|e| ("palm", e))?;
                 let f = f.vector().map_err(|e| ("fingers", e))?;
+                let wrist = hand_sites
+                    .sites
+                    .get("wrist")
+                    .ok_or_else(|| ("palm", format!("the {side} hand has no `wrist` site")))?;
                 Some((
-                    model.link(&format!("{side}_hand_link")).expect("hand link"),
+                    wrist.link,
                     hand_rotation(side, &p, &f).map_err(|e| ("palm", e))?,
                 ))
             }
@@ -676,7 +690,8 @@ fn pose_hand(
             (None, Some(_)) => return Err(("palm", "give palm along with fingers".into())),
         };
         let goal = IkGoal {
-            site,
+            site: site.link,
+            offset: site.offset,
             position,
             orientation,
         };
