@@ -26,9 +26,9 @@ pub fn letter_sign(letter: char) -> String {
 pub fn parse(token: &str) -> Result<Token, String> {
     if let Some(rest) = token.strip_prefix("fs-") {
         if rest.is_empty() {
-            return Err(format!(
-                "nothing to spell after `fs-` (write the word in capitals, e.g. fs-JOHN)"
-            ));
+            return Err(
+                "nothing to spell after `fs-` (write the word in capitals, e.g. fs-JOHN)".into(),
+            );
         }
         if let Some(c) = rest.chars().find(|c| !c.is_ascii_alphabetic()) {
             return Err(format!(
