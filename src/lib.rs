@@ -6,10 +6,12 @@
 //! evaluation) → [`policy`] (trained ONNX policies and their contract) and [`train`] (PPO
 //! that makes them) → [`perform`] (the closed loop that plays signs) → [`ros`] (the ROS 2 node) and [`record`] (rosbag2
 //! bags), both speaking the message types of [`interfaces`]. [`config`]
-//! gathers every stage's settings from one ROS 2 parameters file, [`bench`] measures speed and
-//! [`render`] draws clips as pictures.
+//! gathers every stage's settings from one ROS 2 parameters file, [`bench`] measures speed,
+//! [`render`] draws clips as pictures and [`choice`] names the fixed choices (engine, bag
+//! flavour, ...) as config files and the command line spell them.
 
 pub mod bench;
+pub mod choice;
 pub mod config;
 pub mod imitation;
 pub mod interfaces;

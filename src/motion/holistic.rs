@@ -117,6 +117,13 @@ pub enum Hands {
     Both,
 }
 
+crate::choice::choice!(Hands, "hands", {
+    Hands::Auto => "auto",
+    Hands::Right => "right",
+    Hands::Left => "left",
+    Hands::Both => "both",
+});
+
 /// Where the wrist goes (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Placement {
@@ -126,6 +133,11 @@ pub enum Placement {
     /// The clip's mean wrist position in front of the shoulder at shoulder height.
     Neutral,
 }
+
+crate::choice::choice!(Placement, "wrist placement", {
+    Placement::Recorded => "recorded",
+    Placement::Neutral => "neutral",
+});
 
 /// Import settings.
 #[derive(Clone, Debug)]

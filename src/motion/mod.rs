@@ -67,6 +67,11 @@ pub enum LoopMode {
     None,
 }
 
+crate::choice::choice!(LoopMode, "loop mode", {
+    LoopMode::None => "none",
+    LoopMode::Wrap => "wrap",
+});
+
 /// A reference motion in the model's joint space.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

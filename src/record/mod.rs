@@ -27,13 +27,15 @@ pub enum Distro {
     Humble,
 }
 
+crate::choice::choice!(Distro, "bag flavour", {
+    Distro::Jazzy => "jazzy",
+    Distro::Humble => "humble",
+});
+
 impl Distro {
     /// The name rosbag2 writes.
     pub fn name(self) -> &'static str {
-        match self {
-            Distro::Jazzy => "jazzy",
-            Distro::Humble => "humble",
-        }
+        crate::choice::Choice::name(self)
     }
 }
 

@@ -22,10 +22,12 @@
 mod client;
 mod clock;
 mod env;
+mod mapping;
 
 pub use client::{call_list, call_perform, echo_joint_states, with_timeout, ClientOptions};
 pub use clock::{Clock, SystemClock};
 pub use env::{participant, DdsEnv};
+pub use mapping::Mapping;
 
 use crate::config::{Config, NODE_NAME};
 use crate::interfaces::convert::{LoopStats, TickMessages};

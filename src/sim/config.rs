@@ -94,6 +94,11 @@ pub enum Engine {
     Rapier,
 }
 
+crate::choice::choice!(Engine, "physics engine", {
+    Engine::Articulated => "articulated",
+    Engine::Rapier => "rapier",
+});
+
 /// Physics settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
