@@ -11,6 +11,7 @@ pub mod mlp;
 pub mod plot;
 pub mod ppo;
 pub mod rng;
+pub mod seeds;
 pub mod sign;
 
 use crate::imitation::env::{Env, EnvConfig, PolicyController};
