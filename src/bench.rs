@@ -12,9 +12,72 @@ use crate::model::Model;
 use crate::motion::Clip;
 use crate::perform::{PerformConfig, Performer, Request};
 use crate::sim::{Sim, SimConfig, SimError};
+use crate::train::ppo::PpoConfig;
 use crate::train::TrainConfig;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Everything one `signbot bench` measured: the physics fields, then whichever of the
+/// other measurements ran.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// The physics rate (its fields at the top level).
+    #[serde(flatten)]
+    pub physics: PhysicsBench,
+    /// PPO's rate, unless skipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub training: Option<TrainingBench>,
+    /// tract's latency, unless skipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inference: Option<InferenceBench>,
+    /// The closed loop's rate, unless skipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<LoopBench>,
+}
+
+/// A policy file that could not be read.
+#[derive(Debug, thiserror::Error)]
+#[error("reading {}", path.display())]
+pub struct ReadError {
+    /// The file.
+    pub path: PathBuf,
+    /// Why.
+    #[source]
+    pub source: std::io::Error,
+}
+
+/// What the untrained export is called in the inference benchmark.
+pub const UNTRAINED: &str = "untrained export of the configured network";
+
+/// The ONNX policy whose inference to time, and what it is: `file` (by default
+/// `<signs>/yes/policy.onnx`) when it is a file, else a fresh untrained export of the `ppo`
+/// network, so that a checkout without trained policies times the same architecture.
+pub fn inference_model(
+    file: Option<&Path>,
+    signs: &Path,
+    model: &Model,
+    ppo: &PpoConfig,
+) -> Result<(Vec<u8>, String), ReadError> {
+    let file = file.map_or_else(
+        || signs.join("yes").join(crate::policy::ONNX_FILE),
+        Path::to_path_buf,
+    );
+    if file.is_file() {
+        let bytes = std::fs::read(&file).map_err(|source| ReadError {
+            path: file.clone(),
+            source,
+        })?;
+        return Ok((bytes, file.display().to_string()));
+    }
+    let n = model.ndofs();
+    let mut rng = crate::train::rng::Rng::new(0);
+    let agent = crate::train::ppo::Agent::new(crate::imitation::env::obs_size(n), n, ppo, &mut rng);
+    Ok((
+        crate::train::export::onnx_bytes(&agent, "bench"),
+        UNTRAINED.to_string(),
+    ))
+}
 
 /// Result of the physics benchmark.
 #[derive(Clone, Debug, Serialize)]
@@ -69,7 +132,7 @@ pub fn physics(
     let wall = start.elapsed().as_secs_f64();
     let rate = steps as f64 / wall;
     Ok(PhysicsBench {
-        engine: format!("{:?}", config.engine).to_lowercase(),
+        engine: config.engine.to_string(),
         physics_steps_per_s: rate,
         step_us: wall * 1e6 / steps as f64,
         steps,
@@ -215,4 +278,74 @@ pub fn closed_loop(
         real_time_factor: n as f64 * p.dt() / wall,
         tick_us: wall * 1e6 / n as f64,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn physics_of(clip: &str) -> PhysicsBench {
+        PhysicsBench {
+            engine: "articulated".into(),
+            physics_steps_per_s: 1.0,
+            step_us: 1.0,
+            steps: 1,
+            dofs: 1,
+            bodies: 1,
+            substeps: 1,
+            physics_hz: 240.0,
+            real_time_factor: 1.0,
+            clip: clip.into(),
+        }
+    }
+
+    #[test]
+    fn report_has_physics_at_the_top_and_only_what_ran() {
+        let mut r = Report {
+            physics: physics_of("wave"),
+            training: None,
+            inference: None,
+            closed_loop: None,
+        };
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["clip"], "wave");
+        assert_eq!(v["physics_hz"], 240.0);
+        assert!(v.get("training").is_none() && v.get("inference").is_none());
+        assert!(v.get("closed_loop").is_none());
+        r.inference = Some(InferenceBench {
+            model: UNTRAINED.into(),
+            tract_median_us: 2.0,
+            tract_p99_us: 3.0,
+            runs: 10,
+        });
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["inference"]["runs"], 10);
+        assert!(v.get("training").is_none());
+    }
+
+    #[test]
+    fn inference_model_reads_the_file_else_exports_an_untrained_network() {
+        let model = Model::signbot();
+        let ppo = PpoConfig::default();
+        let dir = std::env::temp_dir().join(format!("signbot-bench-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("yes")).unwrap();
+        // No policy in the folder: the untrained export, a real ONNX model.
+        let (bytes, name) = inference_model(None, &dir, &model, &ppo).unwrap();
+        assert_eq!(name, UNTRAINED);
+        let obs = crate::imitation::env::obs_size(model.ndofs());
+        assert!(inference(&bytes, obs, 3, &name).is_ok());
+        // The default file, then a given one, are read as they are.
+        let default = dir.join("yes").join(crate::policy::ONNX_FILE);
+        std::fs::write(&default, b"yes").unwrap();
+        let (bytes, name) = inference_model(None, &dir, &model, &ppo).unwrap();
+        assert_eq!(
+            (bytes.as_slice(), name),
+            (&b"yes"[..], default.display().to_string())
+        );
+        let given = dir.join("given.onnx");
+        std::fs::write(&given, b"given").unwrap();
+        let (bytes, _) = inference_model(Some(&given), &dir, &model, &ppo).unwrap();
+        assert_eq!(bytes, b"given");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
