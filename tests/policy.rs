@@ -271,12 +271,13 @@ fn every_mismatch_with_the_contract_is_refused_by_name() {
         assert!(e.contains("policy"), "{e}: names the file");
         e
     };
-    let yaml_edit = |from: &'static str, to: &'static str| {
+    let yaml_edit = |from: &str, to: &str| {
+        let (from, to) = (from.to_string(), to.to_string());
         move |d: &Path| {
             let p = d.join("policy.yaml");
             let t = std::fs::read_to_string(&p).unwrap();
-            assert!(t.contains(from), "{from} in the contract");
-            std::fs::write(&p, t.replacen(from, to, 1)).unwrap();
+            assert!(t.contains(&from), "{from} in the contract");
+            std::fs::write(&p, t.replacen(&from, &to, 1)).unwrap();
         }
     };
     let e = case("hash", &|d: &Path| {
@@ -295,7 +296,12 @@ fn every_mismatch_with_the_contract_is_refused_by_name() {
         e.contains("action.joints[") && e.contains("right_knee_joint"),
         "{e}"
     );
-    let e = case("size", &yaml_edit("size: 234", "size: 230"));
+    // The body's observation size (it grows with the joints), made smaller.
+    let size = signbot::imitation::env::obs_size(Model::signbot().ndofs());
+    let e = case(
+        "size",
+        &yaml_edit(&format!("size: {size}"), &format!("size: {}", size - 4)),
+    );
     assert!(e.contains("observation.size"), "{e}");
     let e = case("mode", &yaml_edit("mode: residual", "mode: sideways"));
     assert!(e.contains("mode") && e.contains("sideways"), "{e}");
