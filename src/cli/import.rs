@@ -1,0 +1,211 @@
+//! `signbot import`: motions from FrankMocap, MediaPipe Holistic (`.pose`) and DeepMimic
+//! files converted into signbot clips.
+
+use super::args::choice;
+use super::{log_deepmimic, warn_clamped, Ctx};
+use anyhow::{bail, Result};
+use clap::{Args, Subcommand};
+use signbot::model::Model;
+use signbot::motion::holistic::{Hands, Placement};
+use signbot::motion::{deepmimic, frankmocap, holistic, LoopMode};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct ImportArgs {
+    #[command(subcommand)]
+    format: ImportFormat,
+}
+
+#[derive(Subcommand)]
+enum ImportFormat {
+    /// FrankMocap `--save_pred_pkl` output (a folder of NNNNN_prediction_result.pkl, or its parent).
+    Frankmocap(Frankmocap),
+    /// MediaPipe Holistic keypoints in a `.pose` file (pose-format v0.0-0.2): real signers'
+    /// hands and arms retargeted onto the body.
+    Pose(Pose),
+    /// A DeepMimic motion file (44-value body or the authors' 76-value whole body).
+    Deepmimic(Deepmimic),
+}
+
+#[derive(Args)]
+struct Frankmocap {
+    /// The folder.
+    dir: PathBuf,
+    /// Output clip.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Frame rate of the video.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Gaussian smoothing in frames (0: none).
+    #[arg(long, default_value_t = 1.0)]
+    smooth: f64,
+    /// Which detected person to take.
+    #[arg(long, default_value_t = 0)]
+    person: usize,
+    /// Loop mode of the clip.
+    #[arg(long = "loop", value_parser = choice::<LoopMode>(), default_value_t = LoopMode::None)]
+    loop_mode: LoopMode,
+}
+
+#[derive(Args)]
+struct Pose {
+    /// The .pose file.
+    file: PathBuf,
+    /// Output clip.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Which hands to import (auto: every hand the file has data for).
+    #[arg(long, value_parser = choice::<Hands>(), default_value_t = Hands::Auto)]
+    hand: Hands,
+    /// Frame rate (default: the file's).
+    #[arg(long)]
+    fps: Option<f64>,
+    /// Gaussian smoothing in frames (0: none).
+    #[arg(long, default_value_t = 1.0)]
+    smooth: f64,
+    /// Which person of the file.
+    #[arg(long, default_value_t = 0)]
+    person: usize,
+    /// How far in front of the shoulders the wrist goes (m); a camera does not tell.
+    #[arg(long, default_value_t = 0.30)]
+    depth: f64,
+    /// Where the wrist goes: the signer's position relative to the shoulders, or the
+    /// clip's mean moved in front of the shoulder at shoulder height.
+    #[arg(long, value_parser = choice::<Placement>(), default_value_t = Placement::Recorded)]
+    place: Placement,
+    /// Clip name (default: the file name).
+    #[arg(long)]
+    name: Option<String>,
+    /// Loop mode of the clip.
+    #[arg(long = "loop", value_parser = choice::<LoopMode>(), default_value_t = LoopMode::None)]
+    loop_mode: LoopMode,
+    /// Cut the hand's approach and departure: keep the frames from when the wrist
+    /// first slows down to when it last moves slowly (for recordings of one sign).
+    #[arg(long)]
+    trim: bool,
+}
+
+#[derive(Args)]
+struct Deepmimic {
+    /// The DeepMimic JSON file.
+    file: PathBuf,
+    /// Output clip.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Clip name (default: the file name).
+    #[arg(long)]
+    name: Option<String>,
+}
+
+impl ImportArgs {
+    pub fn run(self, ctx: &Ctx) -> Result<()> {
+        match self.format {
+            ImportFormat::Frankmocap(a) => a.run(&ctx.model),
+            ImportFormat::Pose(a) => a.run(&ctx.model),
+            ImportFormat::Deepmimic(a) => a.run(&ctx.model),
+        }
+    }
+}
+
+fn check_smooth(smooth: f64) -> Result<()> {
+    if !(smooth.is_finite() && (0.0..=20.0).contains(&smooth)) {
+        bail!("--smooth must be between 0 and 20 frames");
+    }
+    Ok(())
+}
+
+impl Frankmocap {
+    fn run(self, model: &Model) -> Result<()> {
+        check_smooth(self.smooth)?;
+        let opts = frankmocap::Options {
+            fps: self.fps,
+            smooth: self.smooth,
+            person: self.person,
+            loop_mode: self.loop_mode,
+        };
+        let (clip, report) = frankmocap::import_dir(model, &self.dir, &opts)?;
+        if !report.missing_frames.is_empty() {
+            tracing::warn!(
+                "{} frame(s) without a person, interpolated: {:?}",
+                report.missing_frames.len(),
+                report.missing_frames
+            );
+        }
+        for (frame, side) in &report.missing_hands {
+            tracing::info!("frame {frame}: {side} hand not detected, interpolated");
+        }
+        warn_clamped(report.frames, &report.clamped);
+        clip.save(&self.output)?;
+        println!(
+            "{}: {} frames at {} fps -> {}",
+            self.dir.display(),
+            report.frames,
+            self.fps,
+            self.output.display()
+        );
+        Ok(())
+    }
+}
+
+impl Pose {
+    fn run(self, model: &Model) -> Result<()> {
+        check_smooth(self.smooth)?;
+        let opts = holistic::Options {
+            trim: self.trim,
+            hands: self.hand,
+            fps: self.fps,
+            smooth: self.smooth,
+            person: self.person,
+            depth: self.depth,
+            placement: self.place,
+            loop_mode: self.loop_mode,
+        };
+        let (mut clip, report) = holistic::import_file(model, &self.file, &opts)?;
+        if let Some(n) = self.name {
+            clip.name = n;
+        }
+        warn_clamped(report.frames, &report.clamped);
+        clip.save(&self.output)?;
+        println!(
+            "{}: {} frames at {} fps -> {}",
+            self.file.display(),
+            report.frames,
+            report.fps,
+            self.output.display()
+        );
+        if self.trim {
+            println!(
+                "  trimmed {} frame(s) of approach and {} of departure",
+                report.trimmed.0, report.trimmed.1
+            );
+        }
+        for h in &report.hands {
+            println!(
+                "  {} hand: detected in {} frames, depth x{:.0}; fingers within {:.1}° per bone (mean), wrist within {:.1} mm, hand orientation within {:.1}°",
+                h.side, h.detected, h.depth_scale, h.bone_error_deg, h.wrist_error_m * 1000.0, h.orientation_error_deg
+            );
+        }
+        Ok(())
+    }
+}
+
+impl Deepmimic {
+    fn run(self, model: &Model) -> Result<()> {
+        let (mut clip, report) = deepmimic::import_file(model, &self.file)?;
+        if let Some(n) = self.name {
+            clip.name = n;
+        }
+        log_deepmimic(&report);
+        clip.save(&self.output)?;
+        println!(
+            "{}: {} frames at {:.1} fps ({}-value DeepMimic) -> {}",
+            self.file.display(),
+            report.frames,
+            clip.fps,
+            report.columns,
+            self.output.display()
+        );
+        Ok(())
+    }
+}
