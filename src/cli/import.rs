@@ -2,7 +2,7 @@
 //! files converted into signbot clips.
 
 use super::args::choice;
-use super::{log_deepmimic, warn_clamped, Ctx};
+use super::{log_deepmimic, warn_clamped, Ctx, LOG};
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use signbot::model::Model;
@@ -127,13 +127,14 @@ impl Frankmocap {
         let (clip, report) = frankmocap::import_dir(model, &self.dir, &opts)?;
         if !report.missing_frames.is_empty() {
             tracing::warn!(
+                target: LOG,
                 "{} frame(s) without a person, interpolated: {:?}",
                 report.missing_frames.len(),
                 report.missing_frames
             );
         }
         for (frame, side) in &report.missing_hands {
-            tracing::info!("frame {frame}: {side} hand not detected, interpolated");
+            tracing::info!(target: LOG, "frame {frame}: {side} hand not detected, interpolated");
         }
         warn_clamped(report.frames, &report.clamped);
         clip.save(&self.output)?;

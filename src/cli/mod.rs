@@ -22,6 +22,10 @@ use signbot::model::Model;
 use signbot::motion::{self, deepmimic, Clip};
 use std::path::Path;
 
+/// The target of the command line's log lines: `signbot`, as when they were logged from
+/// main.rs (the module path would make it `signbot::cli`).
+const LOG: &str = "signbot";
+
 #[derive(Parser)]
 #[command(
     name = "signbot",
@@ -128,6 +132,7 @@ fn report_residuals(report: &signbot::motion::sign::CompileReport) {
     for (key, side, pos, rot) in &report.residuals {
         if *rot > 0.35 {
             tracing::info!(
+                target: LOG,
                 "{key}, {side} hand: palm orientation reached within {:.0}° (position within {:.1} mm)",
                 rot.to_degrees(),
                 pos * 1000.0
@@ -146,6 +151,7 @@ fn warn_clamped(frames: usize, clamped: &[(String, usize, f64)]) {
         .map(|(joint, count, worst)| format!("{joint} ({count} frames, up to {worst:.3} rad)"))
         .collect();
     tracing::warn!(
+        target: LOG,
         "{} joint(s) had values outside their limits and were clamped (frames of {}): {}",
         list.len(),
         frames,
@@ -157,6 +163,7 @@ fn warn_clamped(frames: usize, clamped: &[(String, usize, f64)]) {
 fn log_deepmimic(report: &deepmimic::ImportReport) {
     if report.normalised > 0 {
         tracing::info!(
+            target: LOG,
             "normalised {} quaternion(s) whose norm was off by up to {:.4}",
             report.normalised,
             report.max_norm_error
@@ -164,6 +171,7 @@ fn log_deepmimic(report: &deepmimic::ImportReport) {
     }
     if let Some((shortest, longest)) = report.resampled {
         tracing::info!(
+            target: LOG,
             "frame durations vary from {shortest:.4} to {longest:.4} s: resampled at the median, {} frames -> {}",
             report.source_frames,
             report.frames
@@ -176,6 +184,7 @@ fn log_deepmimic(report: &deepmimic::ImportReport) {
             .map(|(joint, n)| format!("{joint} ({n})"))
             .collect();
         tracing::warn!(
+            target: LOG,
             "joint limits force jumps between equivalent angles: {}",
             list.join(", ")
         );
