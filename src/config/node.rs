@@ -14,27 +14,10 @@ pub enum Mapping {
     Cyclone,
 }
 
-impl std::str::FromStr for Mapping {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "enhanced" => Ok(Mapping::Enhanced),
-            "cyclone" => Ok(Mapping::Cyclone),
-            other => Err(format!(
-                "`{other}` is not a service mapping: use enhanced (rmw_fastrtps) or cyclone (rmw_cyclonedds)"
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for Mapping {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Mapping::Enhanced => "enhanced",
-            Mapping::Cyclone => "cyclone",
-        })
-    }
-}
+crate::choice::choice!(Mapping, "service mapping", {
+    Mapping::Enhanced => "enhanced",
+    Mapping::Cyclone => "cyclone",
+});
 
 /// Node settings (section `node` of the parameters file).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

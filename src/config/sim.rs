@@ -13,6 +13,11 @@ pub enum Engine {
     Rapier,
 }
 
+crate::choice::choice!(Engine, "physics engine", {
+    Engine::Articulated => "articulated",
+    Engine::Rapier => "rapier",
+});
+
 /// Physics settings. The PD gains belong to the body (its description, [`crate::model::body`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
