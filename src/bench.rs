@@ -117,7 +117,7 @@ pub fn physics(
     let mut run = |sim: &mut Sim, n: usize| -> Result<(), SimError> {
         for _ in 0..n {
             let t = sim.time() + sim.dt();
-            ctl.command(sim, clip, t, &mut cmd)
+            ctl.command(&sim.state(), clip, t, &mut cmd)
                 .expect("retargeting cannot fail");
             sim.set_targets(&cmd.positions)?;
             sim.set_target_velocities(&cmd.velocities)?;
@@ -157,6 +157,27 @@ pub struct TrainingBench {
     pub net_arch: String,
 }
 
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BenchError {
+    /// Training failed.
+    #[error(transparent)]
+    Train(#[from] crate::train::TrainError),
+    /// tract could not load or run the policy.
+    #[error("ONNX: {0}")]
+    Onnx(String),
+    /// The performer failed.
+    #[error(transparent)]
+    Perform(#[from] crate::perform::PerformError),
+    /// The benchmark's request was refused.
+    #[error(transparent)]
+    Rejected(#[from] crate::perform::Rejection),
+    /// The run ended without a result.
+    #[error("{0}")]
+    Unfinished(&'static str),
+}
+
 /// Times PPO on `clip` for `updates` updates of the configured size.
 pub fn training(
     model: &Model,
@@ -165,7 +186,7 @@ pub fn training(
     clip: &Clip,
     config: &TrainConfig,
     updates: usize,
-) -> Result<TrainingBench, String> {
+) -> Result<TrainingBench, BenchError> {
     let per_update = (config.ppo.n_steps * config.n_envs) as u64;
     let cfg = TrainConfig {
         // The warm-up rollout plus `updates` updates, no evaluation but the last.
@@ -175,7 +196,7 @@ pub fn training(
     };
     let t = crate::train::train(model, sim, reward, clip, &cfg, |_| {})?;
     // The curve's clock stops before the final evaluation.
-    let last = t.curve.last().ok_or("no updates ran")?;
+    let last = t.curve.last().ok_or(BenchError::Unfinished("no updates ran"))?;
     Ok(TrainingBench {
         samples_per_s: last.timesteps as f64 / last.seconds,
         samples: last.timesteps,
@@ -203,9 +224,9 @@ pub fn inference(
     inputs: usize,
     runs: usize,
     name: &str,
-) -> Result<InferenceBench, String> {
+) -> Result<InferenceBench, BenchError> {
     use tract_onnx::prelude::*;
-    let e = |e: TractError| format!("{e:#}");
+    let e = |e: TractError| BenchError::Onnx(format!("{e:#}"));
     let plan = crate::policy::tract_plan(bytes, 1, inputs).map_err(e)?;
     let x: Vec<f32> = (0..inputs)
         .map(|i| ((i * 7919) % 100) as f32 * 0.01)
@@ -251,20 +272,20 @@ pub fn closed_loop(
     reward: &RewardConfig,
     perform: &PerformConfig,
     signs: &[String],
-) -> Result<LoopBench, String> {
-    let mut p = Performer::new(model, sim, reward, perform).map_err(|e| e.to_string())?;
+) -> Result<LoopBench, BenchError> {
+    let mut p = Performer::new(model, sim, reward, perform)?;
     let req = Request {
         signs: signs.to_vec(),
         speed: 1.0,
     };
-    p.request(&req).map_err(|e| e.to_string())?;
+    p.request(&req)?;
     let start = Instant::now();
-    let ticks = p.run_to_idle(10_000_000).map_err(|e| e.to_string())?;
+    let ticks = p.run_to_idle(10_000_000)?;
     let wall = start.elapsed().as_secs_f64();
     let outcome = p
         .take_finished()
         .pop()
-        .ok_or("the performance did not finish")?;
+        .ok_or(BenchError::Unfinished("the performance did not finish"))?;
     let n = ticks.len() as u64;
     Ok(LoopBench {
         signs: signs.to_vec(),

@@ -23,8 +23,8 @@
 //! paper's). A trained policy is scored by [`super::evaluate`] through a [`PolicyController`],
 //! exactly like retargeting: 2000 physics steps from phase 0, no early end.
 
-use super::{BodyState, Command, Controller, Reference, Reward};
-use crate::config::{ActionMode, EnvConfig};
+use super::{BodyState, Command, ControlError, Controller, Reference, Reward, State};
+use crate::config::{ActionMode, EnvConfig, Invalid};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};
@@ -46,22 +46,22 @@ pub const OBS_LAYOUT: [&str; 5] = [
 /// Writes the observation into `out`: the body's state, the phase `phase` (0..1) of the clip
 /// when the coming action ends, and the reference at time `t` (that end) and `t + lookahead`.
 pub fn observe(
-    sim: &Sim,
+    state: &State,
     reference: &dyn Reference,
     phase: f64,
     t: f64,
     lookahead: f64,
     out: &mut [f32],
 ) {
-    let n = sim.model().ndofs();
+    let n = state.positions.len();
     let a = std::f64::consts::TAU * phase;
     out[0] = a.sin() as f32;
     out[1] = a.cos() as f32;
     let mut r = vec![0.0; n];
-    for (o, v) in out[2..2 + n].iter_mut().zip(sim.positions()) {
+    for (o, v) in out[2..2 + n].iter_mut().zip(state.positions) {
         *o = *v as f32;
     }
-    for (o, v) in out[2 + n..2 + 2 * n].iter_mut().zip(sim.velocities()) {
+    for (o, v) in out[2 + n..2 + 2 * n].iter_mut().zip(state.velocities) {
         *o = *v as f32;
     }
     reference.pose_into(t, &mut r);
@@ -129,6 +129,20 @@ pub struct StepResult {
     pub truncated: bool,
 }
 
+/// Why an environment cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// A setting is out of range.
+    #[error("invalid environment config: {0}")]
+    Config(#[from] Invalid),
+    /// The clip's columns are not the model's DoFs in order.
+    #[error("clip `{clip}` does not have the model's joints in order")]
+    ClipMismatch {
+        /// The clip.
+        clip: String,
+    },
+}
+
 /// One learning environment: a simulator, a reference clip and the reward.
 pub struct Env {
     sim: Sim,
@@ -149,17 +163,12 @@ pub struct Env {
 
 impl Env {
     /// A new environment; `clip` must be in the model's joint order.
-    pub fn new(sim: Sim, clip: Clip, reward: Reward, config: EnvConfig) -> Result<Self, String> {
-        config.validate().map_err(|e| e.to_string())?;
+    pub fn new(sim: Sim, clip: Clip, reward: Reward, config: EnvConfig) -> Result<Self, EnvError> {
+        config.validate()?;
         if !clip.matches(sim.model()) {
-            return Err(format!(
-                "clip `{}` does not have the model's joints in order",
-                clip.name
-            ));
+            return Err(EnvError::ClipMismatch { clip: clip.name });
         }
-        let repeat = config
-            .repeat(sim.config().physics_hz)
-            .map_err(|e| e.to_string())?;
+        let repeat = config.repeat(sim.config().physics_hz)?;
         let model = sim.model().clone();
         let n = model.ndofs();
         Ok(Env {
@@ -222,7 +231,7 @@ impl Env {
     pub fn observe(&self, out: &mut [f32]) {
         let (t, h) = (self.time() + self.action_dt(), self.action_dt());
         observe(
-            &self.sim,
+            &self.sim.state(),
             &self.clip,
             phase(t, self.clip.duration()),
             t,
@@ -281,11 +290,11 @@ impl Env {
 /// Something that maps an observation to an action: the training network or an ONNX file.
 pub trait Actor {
     /// Writes the deterministic action for `obs` into `action`.
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String>;
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), ControlError>;
 }
 
 impl<F: FnMut(&[f32], &mut [f32])> Actor for F {
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), ControlError> {
         self(obs, action);
         Ok(())
     }
@@ -318,8 +327,8 @@ impl<A: Actor> PolicyController<A> {
         physics_hz: f64,
         duration: f64,
         start: f64,
-    ) -> Result<Self, String> {
-        config.validate().map_err(|e| e.to_string())?;
+    ) -> Result<Self, Invalid> {
+        config.validate()?;
         let n = model.ndofs();
         Ok(PolicyController {
             actor,
@@ -327,7 +336,7 @@ impl<A: Actor> PolicyController<A> {
             model: model.clone(),
             duration,
             start,
-            repeat: config.repeat(physics_hz).map_err(|e| e.to_string())?,
+            repeat: config.repeat(physics_hz)?,
             steps: 0,
             obs: vec![0.0; obs_size(n)],
             action: vec![0.0; n],
@@ -359,16 +368,16 @@ impl<A: Actor> Controller for PolicyController<A> {
 
     fn command(
         &mut self,
-        sim: &Sim,
+        state: &State,
         reference: &dyn Reference,
         t_next: f64,
         out: &mut Command,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControlError> {
         if self.steps.is_multiple_of(self.repeat) {
-            let h = self.repeat as f64 * sim.dt();
-            let t = t_next - sim.dt() + h;
+            let h = self.repeat as f64 * state.dt;
+            let t = t_next - state.dt + h;
             observe(
-                sim,
+                state,
                 reference,
                 phase(t - self.start, self.duration),
                 t,
@@ -376,8 +385,11 @@ impl<A: Actor> Controller for PolicyController<A> {
                 &mut self.obs,
             );
             self.actor.act(&self.obs, &mut self.action)?;
-            if let Some(i) = self.action.iter().position(|a| !a.is_finite()) {
-                return Err(format!("action {i} is not a number ({})", self.action[i]));
+            if let Some(index) = self.action.iter().position(|a| !a.is_finite()) {
+                return Err(ControlError::NotANumber {
+                    index,
+                    value: self.action[index],
+                });
             }
             held_targets(&self.model, &self.config, &self.action, &mut self.held);
         }

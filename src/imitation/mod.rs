@@ -33,12 +33,54 @@ pub enum ImitationError {
     #[error(transparent)]
     Sim(#[from] SimError),
     /// The controller failed.
-    #[error("controller `{controller}`: {message}")]
+    #[error("controller `{controller}`: {source}")]
     Controller {
         /// Controller name.
         controller: String,
         /// What went wrong.
-        message: String,
+        source: ControlError,
+    },
+}
+
+/// The measured state of a body, as a controller sees it: a simulator's, or a robot's.
+#[derive(Clone, Copy, Debug)]
+pub struct State<'a> {
+    /// Time of the measurement (s).
+    pub time: f64,
+    /// Control period (s).
+    pub dt: f64,
+    /// Joint positions (rad), in the model's DoF order.
+    pub positions: &'a [f64],
+    /// Joint velocities (rad/s).
+    pub velocities: &'a [f64],
+}
+
+impl Sim {
+    /// The simulated body's state.
+    pub fn state(&self) -> State<'_> {
+        State {
+            time: self.time(),
+            dt: self.dt(),
+            positions: self.positions(),
+            velocities: self.velocities(),
+        }
+    }
+}
+
+/// Why a controller could not produce a command.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// The policy network failed to run.
+    #[error("inference failed: {0}")]
+    Inference(String),
+    /// The policy produced an unusable action.
+    #[error("action {index} is not a number ({value})")]
+    NotANumber {
+        /// Index into the action.
+        index: usize,
+        /// The value.
+        value: f32,
     },
 }
 
@@ -87,14 +129,15 @@ pub trait Controller {
     /// Called at the start of an episode.
     fn reset(&mut self) {}
 
-    /// Writes the PD targets for the step that ends at time `t_next` into `out`.
+    /// Writes the PD targets for the step that ends at time `t_next` into `out`, given the
+    /// body's state now.
     fn command(
         &mut self,
-        sim: &Sim,
+        state: &State,
         reference: &dyn Reference,
         t_next: f64,
         out: &mut Command,
-    ) -> Result<(), String>;
+    ) -> Result<(), ControlError>;
 }
 
 /// The paper's "ideal retargeting": the PD targets are the reference pose (and velocity) at
@@ -109,11 +152,11 @@ impl Controller for Retarget {
 
     fn command(
         &mut self,
-        _sim: &Sim,
+        _state: &State,
         reference: &dyn Reference,
         t_next: f64,
         out: &mut Command,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControlError> {
         reference.pose_into(t_next, &mut out.positions);
         reference.velocity_into(t_next, &mut out.velocities);
         Ok(())
@@ -173,10 +216,10 @@ pub fn evaluate(
     for k in 0..steps {
         let t_next = (k + 1) as f64 * dt;
         controller
-            .command(sim, clip, t_next, &mut cmd)
-            .map_err(|message| ImitationError::Controller {
+            .command(&sim.state(), clip, t_next, &mut cmd)
+            .map_err(|source| ImitationError::Controller {
                 controller: controller.name().into(),
-                message,
+                source,
             })?;
         sim.set_targets(&cmd.positions)?;
         sim.set_target_velocities(&cmd.velocities)?;

@@ -734,7 +734,7 @@ impl Performer {
                     match self.active.as_mut() {
                         Some((_, c)) => {
                             let timer = (self.measure_latency && c.acts_next()).then(Instant::now);
-                            let r = c.command(&self.sim, &reference, t_next, &mut cmd);
+                            let r = c.command(&self.sim.state(), &reference, t_next, &mut cmd);
                             if let Some(t0) = timer {
                                 self.latency = t0.elapsed().as_secs_f64();
                             }
@@ -745,7 +745,7 @@ impl Performer {
                 }
                 None => self
                     .controller
-                    .command(&self.sim, &reference, t_next, &mut cmd)
+                    .command(&self.sim.state(), &reference, t_next, &mut cmd)
                     .map_err(|e| format!("controller `{}`: {e}", self.controller.name())),
             };
             if let Err(e) = result {

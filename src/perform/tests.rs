@@ -168,11 +168,11 @@ impl Controller for Broken {
     }
     fn command(
         &mut self,
-        _: &Sim,
+        _: &crate::imitation::State,
         r: &dyn Reference,
         t: f64,
         out: &mut Command,
-    ) -> Result<(), String> {
+    ) -> Result<(), crate::imitation::ControlError> {
         r.pose_into(t, &mut out.positions);
         out.positions[7] = f64::NAN;
         Ok(())

@@ -10,7 +10,8 @@ pub mod contract;
 
 pub use contract::{Contract, CONTRACT_FILE, ONNX_FILE};
 
-use crate::config::EnvConfig;
+use crate::config::{EnvConfig, Invalid};
+use crate::imitation::ControlError;
 use crate::imitation::env::{obs_size, Actor, PolicyController};
 use crate::model::Model;
 use std::path::{Path, PathBuf};
@@ -248,21 +249,21 @@ impl Policy {
     }
 
     /// The action for one raw observation (batch 1).
-    pub fn run(&self, obs: &[f32], action: &mut [f32]) -> Result<(), String> {
+    pub fn run(&self, obs: &[f32], action: &mut [f32]) -> Result<(), ControlError> {
         if obs.len() != self.contract.observation.size {
-            return Err(format!(
+            return Err(ControlError::Inference(format!(
                 "observation has {} values, the policy takes {}",
                 obs.len(),
                 self.contract.observation.size
-            ));
+            )));
         }
-        let out = self.run_once(obs)?;
+        let out = self.run_once(obs).map_err(ControlError::Inference)?;
         if out.len() != action.len() {
-            return Err(format!(
+            return Err(ControlError::Inference(format!(
                 "policy gave {} actions, expected {}",
                 out.len(),
                 action.len()
-            ));
+            )));
         }
         action.copy_from_slice(&out);
         Ok(())
@@ -275,7 +276,7 @@ impl Policy {
         model: &Model,
         physics_hz: f64,
         start: f64,
-    ) -> Result<PolicyController<Arc<Policy>>, String> {
+    ) -> Result<PolicyController<Arc<Policy>>, Invalid> {
         PolicyController::new(
             Arc::clone(self),
             &self.env_config(),
@@ -288,7 +289,7 @@ impl Policy {
 }
 
 impl Actor for Arc<Policy> {
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), String> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), ControlError> {
         self.run(obs, action)
     }
 }

@@ -25,6 +25,38 @@ use rng::Rng;
 use serde::Serialize;
 use std::time::Instant;
 
+/// Why training failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrainError {
+    /// A setting is out of range.
+    #[error("invalid training config: {0}")]
+    Config(#[from] crate::config::Invalid),
+    /// The environment could not be made.
+    #[error(transparent)]
+    Env(#[from] crate::imitation::env::EnvError),
+    /// The physics failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The reward's links are not the body's.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    /// An evaluation failed.
+    #[error(transparent)]
+    Evaluate(#[from] crate::imitation::ImitationError),
+    /// The exported policy does not load back.
+    #[error("the exported policy does not load back: {0}")]
+    Export(#[from] crate::policy::PolicyError),
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
 /// Physics steps of every evaluation (the paper's 2000 at 240 Hz).
 pub const EVAL_STEPS: usize = 2000;
 
@@ -151,14 +183,14 @@ pub fn train(
     clip: &Clip,
     cfg: &TrainConfig,
     mut progress: impl FnMut(&CurvePoint),
-) -> Result<Trained, String> {
-    cfg.validate().map_err(|e| e.to_string())?;
+) -> Result<Trained, TrainError> {
+    cfg.validate()?;
     let started = Instant::now();
     let mut rng = Rng::new(cfg.seed);
-    let make_env = || -> Result<Env, String> {
-        let sim = Sim::new(model, sim_config).map_err(|e| e.to_string())?;
-        let reward = Reward::new(model, reward_config).map_err(|e| e.to_string())?;
-        Env::new(sim, clip.clone(), reward, cfg.env.clone())
+    let make_env = || -> Result<Env, TrainError> {
+        let sim = Sim::new(model, sim_config)?;
+        let reward = Reward::new(model, reward_config)?;
+        Ok(Env::new(sim, clip.clone(), reward, cfg.env.clone())?)
     };
     let probe = make_env()?;
     let (obs_n, act_n) = (probe.obs_size(), probe.action_size());
@@ -172,20 +204,18 @@ pub fn train(
             rng: Rng::new(cfg.seed.wrapping_mul(1_000_003).wrapping_add(1 + i as u64)),
             obs: vec![0.0; obs_n],
         };
-        random_reset(&mut w, duration).map_err(|e| e.to_string())?;
+        random_reset(&mut w, duration)?;
         workers.push(w);
     }
-    let mut eval_sim = Sim::new(model, sim_config).map_err(|e| e.to_string())?;
-    let eval_reward = Reward::new(model, reward_config).map_err(|e| e.to_string())?;
-    let mut score = |agent: &Agent| -> Result<f64, String> {
+    let mut eval_sim = Sim::new(model, sim_config)?;
+    let eval_reward = Reward::new(model, reward_config)?;
+    let mut score = |agent: &Agent| -> Result<f64, TrainError> {
         let actor = |o: &[f32], a: &mut [f32]| agent.act_deterministic(o, a);
         let mut c =
             PolicyController::new(actor, &cfg.env, model, sim_config.physics_hz, duration, 0.0)?;
-        evaluate(&mut eval_sim, clip, &mut c, &eval_reward, EVAL_STEPS)
-            .map(|e| e.score)
-            .map_err(|e| e.to_string())
+        Ok(evaluate(&mut eval_sim, clip, &mut c, &eval_reward, EVAL_STEPS)?.score)
     };
-    let collect = |workers: &mut Vec<Worker>, agent: &Agent| -> Result<Vec<Rollout>, String> {
+    let collect = |workers: &mut Vec<Worker>, agent: &Agent| -> Result<Vec<Rollout>, TrainError> {
         let results: Vec<Result<Rollout, SimError>> = std::thread::scope(|s| {
             let handles: Vec<_> = workers
                 .iter_mut()
@@ -196,10 +226,7 @@ pub fn train(
                 .map(|h| h.join().expect("worker thread"))
                 .collect()
         });
-        results
-            .into_iter()
-            .collect::<Result<_, _>>()
-            .map_err(|e| e.to_string())
+        Ok(results.into_iter().collect::<Result<_, _>>()?)
     };
     let per_update = (cfg.ppo.n_steps * cfg.n_envs) as u64;
     // One rollout of the initial policy only to start the observation statistics, so the
@@ -462,6 +489,6 @@ mod tests {
             &c,
             |_| {},
         );
-        assert!(e.err().unwrap().contains("policy_hz"));
+        assert!(e.err().unwrap().to_string().contains("policy_hz"));
     }
 }

@@ -3,7 +3,7 @@
 
 use super::export::{export, RunFacts};
 use super::plot;
-use super::{train, CurvePoint, Trained, EVAL_STEPS};
+use super::{train, CurvePoint, TrainError, Trained, EVAL_STEPS};
 use crate::config::TrainConfig;
 use crate::imitation::{evaluate, Retarget, Reward, RewardConfig};
 use crate::model::Model;
@@ -34,12 +34,10 @@ fn score(
     reward: &RewardConfig,
     clip: &Clip,
     controller: &mut dyn crate::imitation::Controller,
-) -> Result<f64, String> {
-    let mut s = Sim::new(model, sim).map_err(|e| e.to_string())?;
-    let r = Reward::new(model, reward).map_err(|e| e.to_string())?;
-    evaluate(&mut s, clip, controller, &r, EVAL_STEPS)
-        .map(|e| e.score)
-        .map_err(|e| e.to_string())
+) -> Result<f64, TrainError> {
+    let mut s = Sim::new(model, sim)?;
+    let r = Reward::new(model, reward)?;
+    Ok(evaluate(&mut s, clip, controller, &r, EVAL_STEPS)?.score)
 }
 
 /// Trains a policy for the sign `sign` (its file, and `clip`, the reference it gives),
@@ -52,7 +50,7 @@ pub fn learn_sign(
     sign: &SignSource,
     clip: &Clip,
     progress: impl FnMut(&CurvePoint),
-) -> Result<SignPolicy, String> {
+) -> Result<SignPolicy, TrainError> {
     let trained = train(model, sim, reward, clip, cfg, progress)?;
     let retarget_score = score(model, sim, reward, clip, &mut Retarget)?;
     let facts = RunFacts {
@@ -62,7 +60,7 @@ pub fn learn_sign(
         clip,
         env: &cfg.env,
         physics_hz: sim.physics_hz,
-        training: serde_yaml::to_value(cfg).map_err(|e| e.to_string())?,
+        training: serde_yaml::to_value(cfg).expect("training configs serialise"),
         results: Results {
             score: trained.best_score,
             retarget_score,
@@ -84,7 +82,7 @@ pub fn learn_sign(
         &sign.text,
         Path::new(CONTRACT_FILE),
     )
-    .map_err(|e| format!("the exported policy does not load back: {e}"))?;
+    ?;
     let policy = Arc::new(policy);
     let mut controller = policy.controller(model, sim.physics_hz, 0.0)?;
     // The contract states what the file scores when the node runs it, not the trainer's copy.
@@ -101,11 +99,14 @@ impl SignPolicy {
     /// Writes `policy.onnx`, `policy.yaml`, `training.csv` and `training.png` into `dir`
     /// (created if needed), and the sign's file (`sign.toml` or `clip.json`) if the folder
     /// has neither.
-    pub fn save(&self, dir: &Path, sign: &SignSource) -> Result<Vec<PathBuf>, String> {
-        let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    pub fn save(&self, dir: &Path, sign: &SignSource) -> Result<Vec<PathBuf>, TrainError> {
+        let io = |p: &Path, source: std::io::Error| TrainError::Io {
+            path: p.to_owned(),
+            source,
+        };
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
         let mut written = Vec::new();
-        let mut put = |name: &str, bytes: &[u8]| -> Result<(), String> {
+        let mut put = |name: &str, bytes: &[u8]| -> Result<(), TrainError> {
             let p = dir.join(name);
             std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
             written.push(p);
