@@ -15,6 +15,7 @@ use crate::perform::{Performer, Request};
 use crate::sim::{Sim, SimConfig, SimError};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Everything one `signbot bench` measured: the physics fields, then whichever of the
@@ -105,7 +106,7 @@ pub struct PhysicsBench {
 
 /// Times `steps` physics steps of `model` tracking `clip`.
 pub fn physics(
-    model: &Model,
+    model: &Arc<Model>,
     config: &SimConfig,
     clip: &Clip,
     steps: usize,
@@ -180,7 +181,7 @@ pub enum BenchError {
 
 /// Times PPO on `clip` for `updates` updates of the configured size.
 pub fn training(
-    model: &Model,
+    model: &Arc<Model>,
     sim: &SimConfig,
     reward: &RewardConfig,
     clip: &Clip,
@@ -196,7 +197,10 @@ pub fn training(
     };
     let t = crate::train::train(model, sim, reward, clip, &cfg, |_| {})?;
     // The curve's clock stops before the final evaluation.
-    let last = t.curve.last().ok_or(BenchError::Unfinished("no updates ran"))?;
+    let last = t
+        .curve
+        .last()
+        .ok_or(BenchError::Unfinished("no updates ran"))?;
     Ok(TrainingBench {
         samples_per_s: last.timesteps as f64 / last.seconds,
         samples: last.timesteps,
@@ -267,7 +271,7 @@ pub struct LoopBench {
 
 /// Performs `signs` in one request as fast as possible and times the loop.
 pub fn closed_loop(
-    model: &Model,
+    model: &Arc<Model>,
     sim: &SimConfig,
     reward: &RewardConfig,
     perform: &PerformConfig,
@@ -345,7 +349,7 @@ mod tests {
 
     #[test]
     fn inference_model_reads_the_file_else_exports_an_untrained_network() {
-        let model = Model::signbot();
+        let model = std::sync::Arc::new(Model::signbot());
         let ppo = PpoConfig::default();
         let dir = std::env::temp_dir().join(format!("signbot-bench-{}", std::process::id()));
         std::fs::create_dir_all(dir.join("yes")).unwrap();

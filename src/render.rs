@@ -11,6 +11,7 @@ use crate::motion::Clip;
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Errors writing pictures.
 #[derive(Debug, thiserror::Error)]
@@ -63,7 +64,7 @@ struct Mesh {
 
 /// Draws frames of one model.
 pub struct Renderer {
-    model: Model,
+    model: Arc<Model>,
     meshes: Vec<Mesh>,
     width: usize,
     height: usize,
@@ -82,7 +83,7 @@ pub struct Frame {
 
 impl Renderer {
     /// Prepares the meshes of `model`.
-    pub fn new(model: &Model) -> Self {
+    pub fn new(model: &Arc<Model>) -> Self {
         let mut meshes = Vec::new();
         for (l, link) in model.links().iter().enumerate() {
             let paint = if link.name.starts_with("right_") && is_hand(&link.name) {
@@ -119,7 +120,7 @@ impl Renderer {
         let side_w = ((X_RANGE.1 - X_RANGE.0) * SCALE) as usize;
         let height = ((Z_RANGE.1 - Z_RANGE.0) * SCALE) as usize + BAR + 2;
         Renderer {
-            model: model.clone(),
+            model: Arc::clone(model),
             meshes,
             width: front_w + GAP + side_w,
             height,
@@ -560,7 +561,7 @@ mod tests {
 
     #[test]
     fn draws_the_body_and_moves_the_hand() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let r = Renderer::new(&m);
         let rest = r.draw(&m.zero_pose(), 0.0);
         assert!(count(&rest, Paint::Skin) > 20_000, "a body is drawn");
@@ -585,7 +586,7 @@ mod tests {
 
     #[test]
     fn writes_a_gif_and_a_sheet() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let r = Renderer::new(&m);
         let dir = std::env::temp_dir().join(format!("signbot-render-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

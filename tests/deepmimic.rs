@@ -102,7 +102,7 @@ fn every_pybullet_motion_imports_or_is_refused_clearly() {
     let Some(dir) = motions_dir() else {
         return;
     };
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let scratch = scratch("pybullet_motions");
     let (mut humanoids, mut refused) = (Vec::new(), Vec::new());
     for path in motion_files(&dir) {

@@ -43,7 +43,7 @@ fn fixture(dir: &Path, protocol: u32) -> Option<Value> {
 
 #[test]
 fn imports_every_pickle_protocol_and_fills_the_gaps() {
-    let m = Model::signbot();
+    let m = std::sync::Arc::new(Model::signbot());
     for protocol in [2, 3, 4, 5] {
         let dir = scratch(&format!("frankmocap_p{protocol}"));
         let Some(want) = fixture(&dir, protocol) else {

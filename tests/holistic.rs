@@ -168,7 +168,7 @@ fn every_real_file_imports_within_the_joint_limits() {
         600,
         "spoken-to-signed 0.4.0 ships 600 .pose files"
     );
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let start = Instant::now();
     let results = import_all(&model, &root, &files, &Options::default());
     let took = start.elapsed().as_secs_f64();
@@ -227,7 +227,7 @@ fn every_real_file_imports_within_the_joint_limits() {
 fn the_asl_letters_import_trimmed_and_in_the_neutral_place() {
     let Some(root) = lexicon() else { return };
     let files: Vec<String> = asl_letters(&root).into_iter().map(|(_, f)| f).collect();
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let opts = Options {
         trim: true,
         placement: Placement::Neutral,
@@ -365,7 +365,7 @@ fn at(clip: &Clip, t: f64) -> Vec<f64> {
 fn every_letter_looks_different_from_every_other() {
     // Letters that share a handshape differ by orientation (G/Q, K/P) or by movement (I/J,
     // D/Z): fingertips relative to the wrist in body axes, at 9 moments of each clip.
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let letters: Vec<(char, Vec<Vec<Vector3<f64>>>)> = alphabet()
         .iter()
         .map(|(c, clip)| {
@@ -408,7 +408,7 @@ fn letters_named_after_handshapes_take_those_handshapes() {
     // the zero pose. Measured: means 1.5 (O) to 4.3 cm (C), worst tip 6.4 cm (L's thumb: the
     // signer's thumb is not signbot's); bounds 4.5 and 7.5 cm. The thumb is the worst tip of
     // every letter.
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let authored: Vec<(&str, Vec<Vector3<f64>>)> = HANDSHAPES
         .iter()
         .map(|h| {
@@ -477,7 +477,7 @@ fn tip_travel(model: &Model, clip: &Clip) -> f64 {
 
 #[test]
 fn j_and_z_carry_their_movement() {
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let clips = alphabet();
     let travel = |c: char| tip_travel(&model, &clips[(c as u8 - b'a') as usize].1);
     let (i, j, d, z) = (travel('i'), travel('j'), travel('d'), travel('z'));

@@ -189,7 +189,7 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
     let node = Node::start(13, &[], None);
     let mut got = Vec::new();
     ros::echo_joint_states(&node.client(), 3, |m| got.push(m.clone())).unwrap();
-    let m = signbot::model::Model::signbot();
+    let m = std::sync::Arc::new(signbot::model::Model::signbot());
     for js in &got {
         assert_eq!(js.name, m.dof_names());
         assert_eq!(js.position.len(), m.ndofs());
@@ -459,7 +459,7 @@ fn node_and_client_in_one_process() {
     if !isolated() {
         return;
     }
-    let model = signbot::model::Model::signbot();
+    let model = std::sync::Arc::new(signbot::model::Model::signbot());
     let config = signbot::config::Config::default();
     let shutdown = Arc::new(AtomicBool::new(false));
     let flag = shutdown.clone();

@@ -218,7 +218,7 @@ fn a_sign_folder_with_only_a_recorded_clip_trains_evaluates_and_performs() {
 fn the_performer_plays_the_sign_through_its_policy() {
     let (config, signs) = trained();
     let cfg = Config::load(config).unwrap();
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let mut p = Performer::new(&model, &cfg.sim, &cfg.reward, &cfg.perform).unwrap();
     p.request(&Request {
         signs: vec!["yes".into(), "father".into()],
@@ -328,7 +328,7 @@ fn a_broken_policy_makes_the_request_be_refused_and_the_performer_carries_on() {
     std::fs::write(&p, b).unwrap();
     let mut cfg = Config::load(config).unwrap();
     cfg.perform.signs_dir = dir.clone();
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let mut perf = Performer::new(&model, &cfg.sim, &cfg.reward, &cfg.perform).unwrap();
     let e = perf
         .request(&Request {

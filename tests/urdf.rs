@@ -105,7 +105,7 @@ fn rapier3d_urdf_loads_and_steps_it() {
     }
     assert!(bodies.iter().all(|(_, b)| b.translation().is_finite()));
     // Every URDF inertial made it in (the fixed root reports no mass; the world link has none).
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let mass: f64 = bodies.iter().map(|(_, b)| b.mass() as f64).sum();
     assert!(
         (mass - model.mass()).abs() < 1e-3,
@@ -140,7 +140,7 @@ fn mapping_table() -> Vec<(String, Vec<String>)> {
 
 #[test]
 fn mapping_table_covers_both_models() {
-    let model = Model::signbot();
+    let model = std::sync::Arc::new(Model::signbot());
     let ours: HashSet<String> = model.joints().iter().map(|j| j.name.clone()).collect();
     let rows = mapping_table();
     let mut mentioned = HashSet::new();

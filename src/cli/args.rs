@@ -44,7 +44,10 @@ impl GlobalArgs {
             Some(p) => Model::from_urdf_file(p)?,
             None => Model::signbot(),
         };
-        Ok(Ctx { config, model })
+        Ok(Ctx {
+            config,
+            model: std::sync::Arc::new(model),
+        })
     }
 }
 

@@ -133,7 +133,7 @@ impl EvaluateArgs {
 
 /// The seeds table, training each (sign, seed) with a progress bar; each sign is loaded once.
 fn train_seeds(
-    model: &Model,
+    model: &std::sync::Arc<Model>,
     config: &Config,
     signs: &Path,
     names: &[String],
@@ -160,7 +160,12 @@ fn train_seeds(
     })
 }
 
-fn load_policy(model: &Model, config: &Config, signs: &Path, name: &str) -> Result<Arc<Policy>> {
+fn load_policy(
+    model: &std::sync::Arc<Model>,
+    config: &Config,
+    signs: &Path,
+    name: &str,
+) -> Result<Arc<Policy>> {
     let source = signbot::motion::library::source(signs, name)?;
     let dir = signs.join(name);
     if !policy::exists(&dir) {

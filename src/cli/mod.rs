@@ -70,8 +70,8 @@ enum Command {
 pub struct Ctx {
     /// The settings.
     pub config: Config,
-    /// The signer's body.
-    pub model: Model,
+    /// The signer's body, shared by every part that needs it.
+    pub model: std::sync::Arc<Model>,
 }
 
 impl Cli {
@@ -96,7 +96,7 @@ impl Cli {
 
 /// The clip at `path` (a signbot clip or a DeepMimic file, whose import is logged), or the
 /// built-in wave.
-fn load_motion(model: &Model, path: Option<&Path>) -> Result<Clip> {
+fn load_motion(model: &std::sync::Arc<Model>, path: Option<&Path>) -> Result<Clip> {
     match path {
         None => Ok(motion::demo::wave(model)),
         Some(p) => {
@@ -110,7 +110,7 @@ fn load_motion(model: &Model, path: Option<&Path>) -> Result<Clip> {
 }
 
 /// The clip of sign `name` from `dir` or the built-in set, logging poorly reached palms.
-fn sign_clip(model: &Model, dir: &Path, name: &str) -> Result<Clip> {
+fn sign_clip(model: &std::sync::Arc<Model>, dir: &Path, name: &str) -> Result<Clip> {
     let (clip, report) = signbot::motion::library::clip(dir, name, model)
         .with_context(|| format!("loading sign `{name}`"))?;
     if let Some(report) = report {

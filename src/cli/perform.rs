@@ -74,7 +74,7 @@ impl PerformArgs {
 /// Performs `signs` with no ROS: a quarter second of idle, the request, back to idle and a
 /// quarter second more, recording every tick if asked.
 fn perform_offline(
-    model: &Model,
+    model: &std::sync::Arc<Model>,
     config: &Config,
     signs: &[String],
     speed: f64,

@@ -113,7 +113,7 @@ fn replot(out: &Path) -> Result<()> {
 
 /// Trains with a progress bar (updates, samples, last evaluation).
 pub(super) fn learn_with_progress(
-    model: &Model,
+    model: &std::sync::Arc<Model>,
     config: &Config,
     cfg: &TrainConfig,
     name: &str,

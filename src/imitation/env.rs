@@ -28,6 +28,7 @@ use crate::config::{ActionMode, EnvConfig, Invalid};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};
+use std::sync::Arc;
 
 /// Size of the observation for `n` joints.
 pub fn obs_size(n: usize) -> usize {
@@ -146,7 +147,7 @@ pub enum EnvError {
 /// One learning environment: a simulator, a reference clip and the reward.
 pub struct Env {
     sim: Sim,
-    model: Model,
+    model: Arc<Model>,
     clip: Clip,
     reward: Reward,
     config: EnvConfig,
@@ -306,7 +307,7 @@ impl<F: FnMut(&[f32], &mut [f32])> Actor for F {
 pub struct PolicyController<A> {
     actor: A,
     config: EnvConfig,
-    model: Model,
+    model: Arc<Model>,
     duration: f64,
     start: f64,
     repeat: usize,
@@ -323,7 +324,7 @@ impl<A: Actor> PolicyController<A> {
     pub fn new(
         actor: A,
         config: &EnvConfig,
-        model: &Model,
+        model: &Arc<Model>,
         physics_hz: f64,
         duration: f64,
         start: f64,
@@ -333,7 +334,7 @@ impl<A: Actor> PolicyController<A> {
         Ok(PolicyController {
             actor,
             config: config.clone(),
-            model: model.clone(),
+            model: Arc::clone(model),
             duration,
             start,
             repeat: config.repeat(physics_hz)?,
@@ -414,8 +415,8 @@ mod tests {
     use crate::motion::demo;
     use crate::sim::SimConfig;
 
-    fn parts() -> (Model, Sim, Clip, Reward) {
-        let model = Model::signbot();
+    fn parts() -> (Arc<Model>, Sim, Clip, Reward) {
+        let model = std::sync::Arc::new(Model::signbot());
         let sim = Sim::new(&model, &SimConfig::default()).unwrap();
         let clip = demo::wave(&model);
         let reward = Reward::new(&model, &RewardConfig::default()).unwrap();
@@ -501,7 +502,7 @@ mod tests {
 
     #[test]
     fn absolute_actions_span_the_joint_ranges_and_residuals_are_scaled() {
-        let model = Model::signbot();
+        let model = std::sync::Arc::new(Model::signbot());
         let n = model.ndofs();
         let mut out = vec![0.0; n];
         let abs = EnvConfig {

@@ -12,7 +12,6 @@ pub mod reward;
 pub use crate::config::RewardConfig;
 pub use reward::{BodyState, Reward, StepReward, Terms};
 
-use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};
 use serde::Serialize;
@@ -193,7 +192,7 @@ pub fn evaluate(
     reward: &Reward,
     steps: usize,
 ) -> Result<Evaluation, ImitationError> {
-    let model: Model = sim.model().clone();
+    let model = std::sync::Arc::clone(sim.model());
     if steps == 0 {
         return Err(ImitationError::NoSteps);
     }

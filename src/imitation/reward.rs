@@ -18,6 +18,7 @@ use crate::config::RewardConfig;
 use crate::model::{geodesic_angle, Model, ModelError, Region};
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// One value per factor of the reward.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -97,14 +98,14 @@ pub struct BodyState<'a> {
 #[derive(Clone, Debug)]
 pub struct Reward {
     config: RewardConfig,
-    model: Model,
+    model: Arc<Model>,
     end_effectors: Vec<usize>,
     root: usize,
 }
 
 impl Reward {
     /// Prepares the reward for `model`; end-effector links must exist.
-    pub fn new(model: &Model, config: &RewardConfig) -> Result<Self, ModelError> {
+    pub fn new(model: &Arc<Model>, config: &RewardConfig) -> Result<Self, ModelError> {
         let end_effectors = config
             .end_effectors
             .iter()
@@ -119,7 +120,7 @@ impl Reward {
             .unwrap_or(model.root());
         Ok(Reward {
             config: config.clone(),
-            model: model.clone(),
+            model: Arc::clone(model),
             end_effectors,
             root,
         })
@@ -217,7 +218,7 @@ mod tests {
 
     #[test]
     fn perfect_match_earns_one() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let r = Reward::new(&m, &RewardConfig::default()).unwrap();
         let q: Vec<f64> = m
             .dofs()
@@ -239,7 +240,7 @@ mod tests {
 
     #[test]
     fn each_error_lands_in_its_term() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let r = Reward::new(&m, &RewardConfig::default()).unwrap();
         let zero = vec![0.0; m.ndofs()];
         let (q0, qd0, l0) = state(&m, zero.clone(), zero.clone());
@@ -311,7 +312,7 @@ mod tests {
         /// The reward never exceeds 1 and never goes negative.
         #[test]
         fn reward_is_within_zero_and_one(seed in prop::collection::vec(-2.0f64..2.0, 120)) {
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let r = Reward::new(&m, &RewardConfig::default()).unwrap();
             let n = m.ndofs();
             let (qa, qda, la) = state(&m, seed[..n].iter().map(|v| v * 0.5).collect(), seed[..n].to_vec());

@@ -192,7 +192,7 @@ mod tests {
 
     #[test]
     fn reaches_a_pose_it_was_shown() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let chain = arm_chain(&m, "right");
         assert_eq!(chain.len(), 7);
         // A pose of the arm, and where it put the palm: the solver must find its way back.
@@ -222,7 +222,7 @@ mod tests {
 
     #[test]
     fn unreachable_targets_end_at_the_nearest_point() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let chain = arm_chain(&m, "left");
         let tip = m.link("left_index_tip").unwrap();
         let goal = IkGoal {

@@ -200,7 +200,7 @@ mod tests {
         /// Away from the middle-axis singularity, angles → rotation → angles is the identity.
         #[test]
         fn three_revolute_round_trip(g_pick in 0usize..6, a in -2.5f64..2.5, b in -1.3f64..1.3, c in -2.5f64..2.5) {
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let gs = groups_of(&m, 3);
             let g = &m.group_kinematics()[gs[g_pick % gs.len()]];
             let mut q = vec![0.0; m.ndofs()];
@@ -218,7 +218,7 @@ mod tests {
             let norm = (w * w + x * x + y * y + z * z).sqrt();
             prop_assume!(norm > 0.1);
             let target = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(w, x, y, z));
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let gs = groups_of(&m, 3);
             let g = &m.group_kinematics()[gs[g_pick % gs.len()]];
             let angles = g.decompose(&target).unwrap();
@@ -232,7 +232,7 @@ mod tests {
         /// At the middle-axis singularity the split still reproduces the rotation.
         #[test]
         fn singular_rotation_round_trip(g_pick in 0usize..6, a in -3.0f64..3.0, c in -3.0f64..3.0, up in proptest::bool::ANY) {
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let gs = groups_of(&m, 3);
             let g = &m.group_kinematics()[gs[g_pick % gs.len()]];
             let b = if up { std::f64::consts::FRAC_PI_2 } else { -std::f64::consts::FRAC_PI_2 };
@@ -247,7 +247,7 @@ mod tests {
         /// Two-DoF groups (wrists, knuckles, thumb base) also round-trip.
         #[test]
         fn two_revolute_round_trip(g_pick in 0usize..20, a in -1.4f64..1.4, b in -1.4f64..1.4) {
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let gs = groups_of(&m, 2);
             let g = &m.group_kinematics()[gs[g_pick % gs.len()]];
             let mut q = vec![0.0; m.ndofs()];
@@ -260,7 +260,7 @@ mod tests {
         #[test]
         fn angular_velocity_matches_finite_difference(a in -1.0f64..1.0, b in -1.0f64..1.0, c in -1.0f64..1.0,
                                                        va in -3.0f64..3.0, vb in -3.0f64..3.0, vc in -3.0f64..3.0) {
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let g = &m.group_kinematics()[groups_of(&m, 3)[2]];
             let mut q = vec![0.0; m.ndofs()];
             let mut qd = vec![0.0; m.ndofs()];

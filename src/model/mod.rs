@@ -619,7 +619,7 @@ mod tests {
 
     #[test]
     fn builtin_model_has_the_expected_structure() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         // chest 3 + neck 3 + 2 × (shoulder 3 + elbow 1 + forearm roll 1 + wrist 2 + hand 20)
         assert_eq!(m.ndofs(), 60);
         let hand: usize = m
@@ -654,7 +654,7 @@ mod tests {
 
     #[test]
     fn standing_height_and_frames_are_human() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let poses = m.link_poses(&m.zero_pose());
         let z = |name: &str| poses[m.link(name).unwrap()].translation.z;
         let top = z("head_link") + 0.16 + 0.10;
@@ -669,7 +669,7 @@ mod tests {
 
     #[test]
     fn positive_angles_mean_the_same_motion_on_both_sides() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for (joint, link) in [
             ("shoulder_flexion_joint", "hand_link"),
             ("shoulder_abduction_joint", "hand_link"),
@@ -694,7 +694,7 @@ mod tests {
 
     #[test]
     fn anatomical_directions() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let tip_after = |joint: &str, angle: f64, link: &str| {
             let mut q = m.zero_pose();
             q[m.dof(joint).unwrap()] = angle;
@@ -733,7 +733,7 @@ mod tests {
     #[test]
     fn classes_groups_and_places_come_from_the_body_description() {
         use JointClass::*;
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for (name, class) in [
             ("chest_yaw_joint", Chest),
             ("left_shoulder_abduction_joint", Shoulder),

@@ -788,7 +788,7 @@ mod tests {
 
     #[test]
     fn shoulder_quaternion_lands_on_the_right_revolutes() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         // Right shoulder raised forward 60°: DeepMimic rotates about +Z (its right) to swing
         // the arm from -Y (down) toward +X (forward).
         let mut f = identity_frame(BODY_COLUMNS);
@@ -809,7 +809,7 @@ mod tests {
 
     #[test]
     fn whole_body_maps_wrists_and_fingers() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut f = identity_frame(WHOLE_BODY_COLUMNS);
         f[30] = 0.4; // right wrist
         f[31 + 3 * 4 + 1] = 0.9; // r_pinkie_inter
@@ -827,7 +827,7 @@ mod tests {
 
     #[test]
     fn angles_stay_continuous_through_large_rotations() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         // Neck turning steadily about the vertical through ±180°.
         let frames: Vec<Vec<f64>> = (0..40)
             .map(|i| {
@@ -853,7 +853,7 @@ mod tests {
 
     #[test]
     fn errors_name_frame_and_column() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let good = identity_frame(BODY_COLUMNS);
         let mut short = good.clone();
         short.pop();
@@ -910,7 +910,7 @@ mod tests {
 
     #[test]
     fn off_unit_quaternions_are_normalised_and_counted() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut unit = identity_frame(BODY_COLUMNS);
         let r = to_deepmimic(&shoulder(&m, "right_shoulder", [0.7, 0.3, -0.4]));
         unit[25..29].copy_from_slice(&r);
@@ -933,7 +933,7 @@ mod tests {
 
     #[test]
     fn broken_quaternions_are_refused() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let good = identity_frame(BODY_COLUMNS);
         for (scale, shown) in [
             (0.0, "norm 0.0000"),
@@ -951,7 +951,7 @@ mod tests {
 
     #[test]
     fn varying_frame_durations_are_resampled() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let elbow = m.dof("right_elbow_joint").unwrap();
         let frames: Vec<Vec<f64>> = [
             (1.0 / 30.0, 0.0),
@@ -1004,7 +1004,7 @@ mod tests {
         // Arm overhead (flexion 2.8), twisting a full turn about its own axis in 1 s: the
         // twist passes the ±1.6 rad limit, and the continuous angles would end 2π from the
         // start.
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let n = 61;
         let twist = |i: usize| TAU * i as f64 / (n - 1) as f64;
         let targets: Vec<UnitQuaternion<f64>> = (0..n)
@@ -1062,7 +1062,7 @@ mod tests {
         // Abduction 1.56 is within 0.04 of the singularity, where the other Euler solution,
         // (a + π, π − b, c − π), is also within the abduction limit: when the twist briefly
         // passes 1.6 that solution fits, but switching to it and back is two jumps of π.
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let n = 30;
         let c = |i: usize| 1.0 + 0.7 * (PI * i as f64 / (n - 1) as f64).sin();
         let frames: Vec<Vec<f64>> = (0..n)
@@ -1141,7 +1141,7 @@ mod tests {
         fn in_limit_shoulders_import_exactly(
             a in -1.2f64..3.1, b in -0.8f64..1.6, c in -1.6f64..1.6, left in proptest::bool::ANY,
         ) {
-            let m = Model::signbot();
+            let m = std::sync::Arc::new(Model::signbot());
             let side = if left { "left_shoulder" } else { "right_shoulder" };
             let r = shoulder(&m, side, [a, b, c]);
             let mut f = identity_frame(BODY_COLUMNS);

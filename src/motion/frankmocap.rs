@@ -469,7 +469,7 @@ mod tests {
 
     #[test]
     fn hanging_arms_are_our_rest_and_the_t_pose_is_abduction() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let map = Mapping::new(&m);
         let half = std::f64::consts::FRAC_PI_2;
         // SMPL right arm down: rotate −x about +z by 90°; left arm: +x about −z.
@@ -513,7 +513,7 @@ mod tests {
     #[test]
     fn arm_and_hand_directions_are_reproduced() {
         use std::f64::consts::FRAC_PI_2;
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let map = Mapping::new(&m);
         // A few right-arm poses (shoulder, elbow axis-angles in SMPL's frame) whose result
         // stays inside our joint limits.
@@ -555,7 +555,7 @@ mod tests {
 
     #[test]
     fn finger_flexion_and_spread_land_on_their_joints() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let map = Mapping::new(&m);
         let mut pose = vec![0.0; 45];
         pose[2] = 0.8; // right index MCP, about +z

@@ -251,7 +251,7 @@ mod tests {
 
     #[test]
     fn every_shape_is_within_the_joint_limits_and_complete() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for h in &HANDSHAPES {
             for (d, v) in h.joints(&m, "left") {
                 let dof = &m.dofs()[d];
@@ -266,7 +266,7 @@ mod tests {
 
     #[test]
     fn five_is_spread_and_b_is_together() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let spread = |n: &str| {
             let t = hand_tips(&m, n);
             (t[1] - t[4]).norm()
@@ -281,7 +281,7 @@ mod tests {
 
     #[test]
     fn s_closes_the_thumb_over_the_fingers_and_a_keeps_it_at_the_side() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let s = hand_tips(&m, "S");
         let a = hand_tips(&m, "A");
         // S: the thumb tip lies in front of the palm (y > 0), between index and ring (x).
@@ -297,7 +297,7 @@ mod tests {
 
     #[test]
     fn o_shapes_close_the_circle() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for name in ["O", "flat-O"] {
             let t = hand_tips(&m, name);
             let gap = (t[0] - t[1]).norm();
@@ -310,7 +310,7 @@ mod tests {
 
     #[test]
     fn every_pair_of_shapes_looks_different() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let all: Vec<(&str, Vec<Vector3<f64>>)> = HANDSHAPES
             .iter()
             .map(|h| (h.name, hand_tips(&m, h.name)))

@@ -1550,7 +1550,7 @@ mod tests {
 
     #[test]
     fn round_trip_recovers_depth_fingers_orientation_and_tips() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for side in ["right", "left"] {
             for arm in 0..3 {
                 // 13 handshapes, then 40 random hands, each frame far from the one before.
@@ -1597,7 +1597,7 @@ mod tests {
         // 213 frames: factor within 0.2% of 600; joints that move their bones by at least 0.5
         // rad per rad within 10.5° (flexions of the short distal bones worst), orientation
         // within 2.0°, tips within 3.7 mm, mean bone error 1.3°. Bounds 1.5× those.
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let (poses, mut frames, depth) = scene(&m, "right", 0, 200);
         let mut rng = Rng(11);
         for p in frames.iter_mut().flat_map(|f| f.right.iter_mut().flatten()) {
@@ -1634,7 +1634,7 @@ mod tests {
         // A finger bent exactly 90° at the knuckle and straight beyond points along the
         // abduction axis: its abduction moves no landmark. The fit keeps the previous frame's
         // value (no jump), and the fingertip still lands where it was.
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut before = rest_pose(&m);
         arm_pose(&m, "right", &mut before, 0);
         set(&m, &mut before, "right_index_abduction_joint", -0.2);
@@ -1688,7 +1688,7 @@ mod tests {
 
     #[test]
     fn missing_frames_are_interpolated_inside_and_held_at_the_ends() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let (_, seen, depth) = scene(&m, "right", 0, 0);
         // Detected in frames 1, 4 and 5 only (handshapes 1, 5 and A on one arm).
         let mut frames = vec![Frame::default(); 8];
@@ -1768,7 +1768,7 @@ mod tests {
 
     #[test]
     fn neutral_placement_moves_the_mean_wrist_in_front_of_the_shoulder() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut q = rest_pose(&m);
         arm_pose(&m, "right", &mut q, 0);
         // Recorded far to the signer's left and high, with a small L-shaped movement.
@@ -1812,7 +1812,7 @@ mod tests {
 
     #[test]
     fn trim_cuts_a_fast_approach_and_departure_and_keeps_a_slow_movement() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut q = rest_pose(&m);
         arm_pose(&m, "right", &mut q, 0);
         // 25 fps: 10 frames rising 5 cm a frame (1.25 m/s), 20 frames of a 2 cm circle (0.16
@@ -1874,7 +1874,7 @@ mod tests {
     fn frames_without_shoulders_keep_the_wrist_in_place() {
         // The shoulders go undetected in the middle frames while the hand stays put: the
         // wrist's position relative to the body must not jump.
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut q = rest_pose(&m);
         arm_pose(&m, "right", &mut q, 0);
         let mut frames = shifted(&m, &q, &[[0.0, 0.0]; 6]);
@@ -1898,7 +1898,7 @@ mod tests {
     fn a_file_without_shoulders_is_placed_as_neutral() {
         // Scale from the palm, position from the neutral place: without shoulders the
         // recorded position has no reference (it would be relative to the image corner).
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut q = rest_pose(&m);
         arm_pose(&m, "right", &mut q, 0);
         let path: Vec<[f64; 2]> = (0..6).map(|k| [0.01 * k as f64, 0.0]).collect();
@@ -1944,7 +1944,7 @@ mod tests {
 
     /// The error importing `pose` with `opts`, as text.
     fn error(pose: &PoseFile, opts: &Options) -> String {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         match import(&m, pose, "bad.pose", "bad", opts) {
             Ok(_) => panic!("imported"),
             Err(e) => e.to_string(),
@@ -1960,7 +1960,7 @@ mod tests {
 
     #[test]
     fn empty_files_are_refused_naming_the_field() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut p = valid(&m);
         (p.people, p.data, p.confidence) = (0, vec![], vec![]);
         starts(
@@ -1985,7 +1985,7 @@ mod tests {
 
     #[test]
     fn points_without_depth_are_refused() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         // Every component XYC: two coordinates a point.
         let mut p = valid(&m);
         for c in &mut p.components {
@@ -2009,7 +2009,7 @@ mod tests {
 
     #[test]
     fn missing_hands_are_refused_naming_the_component() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         // The left hand never detected, asked for.
         for hands in [Hands::Left, Hands::Both] {
             let msg = error(
@@ -2075,7 +2075,7 @@ mod tests {
 
     #[test]
     fn options_out_of_range_are_refused() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let p = valid(&m);
         for fps in [0.0, -25.0, f64::NAN, f64::INFINITY, 1e6] {
             let o = Options {
@@ -2130,7 +2130,7 @@ mod tests {
 
     #[test]
     fn damaged_points_are_skipped_or_refused_without_panicking() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         // A NaN coordinate in the middle frame: that frame counts as undetected.
         let mut p = valid(&m);
         let at = (44 + 2 + 8) * 3;

@@ -377,7 +377,7 @@ mod tests {
     #[test]
     fn built_in_signs_are_found_anywhere() {
         let nowhere = Path::new("/nonexistent");
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for &(name, kind, _) in BUILTIN {
             let s = source(nowhere, name).unwrap();
             assert_eq!(s.kind, kind);
@@ -394,7 +394,7 @@ mod tests {
     fn a_folder_with_a_clip_is_a_sign_and_one_with_both_files_is_refused() {
         let dir = std::env::temp_dir().join(format!("signbot-library-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let wave = crate::motion::demo::wave(&m);
         std::fs::create_dir_all(dir.join("wave")).unwrap();
         wave.save(&dir.join("wave/clip.json")).unwrap();

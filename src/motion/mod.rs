@@ -471,7 +471,7 @@ mod tests {
 
     #[test]
     fn conform_reorders_and_reports_missing_joints() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut names = m.dof_names();
         names.reverse();
         let frame: Vec<f64> = (0..names.len()).map(|i| i as f64 * 0.01).collect();

@@ -774,7 +774,7 @@ times = 2
 
     #[test]
     fn compiles_rest_to_rest_with_repeats() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let sign = Sign::from_toml(WAVE_TO_CHIN, "t.toml").unwrap();
         let (clip, report) = sign.compile(&m, "t.toml").unwrap();
         // 2 × (0.5 + 0.3 + 0.2) + 0.6 return.
@@ -809,7 +809,7 @@ times = 2
 
     #[test]
     fn errors_name_the_key_and_field() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let compile = |text: &str| {
             Sign::from_toml(text, "s.toml").and_then(|s| s.compile(&m, "s.toml").map(|_| ()))
         };

@@ -298,7 +298,7 @@ struct Item {
 /// The closed loop.
 pub struct Performer {
     config: PerformConfig,
-    model: Model,
+    model: Arc<Model>,
     sim: Sim,
     reward: Reward,
     controller: Box<dyn Controller + Send>,
@@ -322,7 +322,7 @@ pub struct Performer {
 impl Performer {
     /// A performer holding the idle pose, with the retargeting controller.
     pub fn new(
-        model: &Model,
+        model: &Arc<Model>,
         sim_config: &SimConfig,
         reward_config: &RewardConfig,
         config: &PerformConfig,
@@ -335,7 +335,7 @@ impl Performer {
         let reward = Reward::new(model, reward_config)?;
         Ok(Performer {
             config: config.clone(),
-            model: model.clone(),
+            model: Arc::clone(model),
             sim,
             reward,
             controller: Box::new(Retarget),

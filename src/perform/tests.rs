@@ -2,7 +2,7 @@ use super::*;
 use crate::imitation::Reference;
 
 fn performer() -> Performer {
-    let m = Model::signbot();
+    let m = std::sync::Arc::new(Model::signbot());
     Performer::new(
         &m,
         &SimConfig::default(),
@@ -297,7 +297,7 @@ fn the_spelling_rate_sets_the_letter_time() {
             fingerspelling_rate: rate,
             ..PerformConfig::default()
         };
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut p =
             Performer::new(&m, &SimConfig::default(), &RewardConfig::default(), &config).unwrap();
         p.request(&request(&["B-O-B"], 1.0)).unwrap();

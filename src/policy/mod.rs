@@ -11,8 +11,8 @@ pub mod contract;
 pub use contract::{Contract, CONTRACT_FILE, ONNX_FILE};
 
 use crate::config::{EnvConfig, Invalid};
-use crate::imitation::ControlError;
 use crate::imitation::env::{obs_size, Actor, PolicyController};
+use crate::imitation::ControlError;
 use crate::model::Model;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -273,7 +273,7 @@ impl Policy {
     /// is at `start`.
     pub fn controller(
         self: &Arc<Self>,
-        model: &Model,
+        model: &Arc<Model>,
         physics_hz: f64,
         start: f64,
     ) -> Result<PolicyController<Arc<Policy>>, Invalid> {

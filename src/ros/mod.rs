@@ -276,7 +276,7 @@ fn name(ns: &str, base: &str) -> Result<Name, RosError> {
 
 /// Runs the node until `shutdown` is set (or `max_ticks`).
 pub fn serve(
-    model: &Model,
+    model: &Arc<Model>,
     config: &Config,
     opts: &ServeOptions,
     clock: &dyn Clock,
@@ -572,7 +572,7 @@ fn feedback(r: &TickRecord) -> PerformFeedback {
     }
 }
 
-fn transforms(model: &Model, r: &TickRecord, stamp_ns: u64) -> TFMessage {
+fn transforms(model: &Arc<Model>, r: &TickRecord, stamp_ns: u64) -> TFMessage {
     let poses = model.link_poses(&r.position);
     let transforms = model
         .joints()

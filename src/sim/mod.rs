@@ -28,6 +28,7 @@ use articulated::{Articulated, Body, Servo};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use plan::Placement;
 use rapier::RapierWorld;
+use std::sync::Arc;
 
 /// Errors from the simulator.
 #[derive(Clone, Debug, thiserror::Error)]
@@ -77,7 +78,7 @@ enum Physics {
 
 /// The simulated signer.
 pub struct Sim {
-    model: Model,
+    model: Arc<Model>,
     config: SimConfig,
     gains: Vec<Pd>,
     physics: Physics,
@@ -98,7 +99,7 @@ pub struct Sim {
 impl Sim {
     /// Builds the simulator for `model`; the body starts at rest in the zero pose, PD targets
     /// at the zero pose.
-    pub fn new(model: &Model, config: &SimConfig) -> Result<Self, SimError> {
+    pub fn new(model: &Arc<Model>, config: &SimConfig) -> Result<Self, SimError> {
         config.validate()?;
         // The body description checked every class's torque against the URDF's efforts.
         let gains: Vec<Pd> = (0..model.ndofs()).map(|d| model.pd(d)).collect();
@@ -155,7 +156,7 @@ impl Sim {
         };
         let n = model.ndofs();
         let mut sim = Sim {
-            model: model.clone(),
+            model: Arc::clone(model),
             config: config.clone(),
             kp: gains.iter().map(|g| g.kp).collect(),
             kd: gains.iter().map(|g| g.kd).collect(),
@@ -177,7 +178,7 @@ impl Sim {
     }
 
     /// The model simulated.
-    pub fn model(&self) -> &Model {
+    pub fn model(&self) -> &Arc<Model> {
         &self.model
     }
 
@@ -434,7 +435,7 @@ mod tests {
 
     #[test]
     fn link_poses_agree_with_forward_kinematics() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for engine in ENGINES {
             let mut sim = Sim::new(&m, &config(engine)).unwrap();
             run(&mut sim, 120);
@@ -453,7 +454,7 @@ mod tests {
 
     #[test]
     fn the_two_engines_agree() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut a = Sim::new(&m, &config(Engine::Articulated)).unwrap();
         let mut r = Sim::new(&m, &config(Engine::Rapier)).unwrap();
         let clip = demo::wave(&m);
@@ -477,7 +478,7 @@ mod tests {
 
     #[test]
     fn pd_holds_a_pose_against_gravity() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for engine in ENGINES {
             let mut sim = Sim::new(&m, &config(engine)).unwrap();
             let mut target = m.zero_pose();
@@ -512,7 +513,7 @@ mod tests {
     #[test]
     fn static_error_is_gravity_torque_over_kp() {
         // Arm straight out in front: gravity torque about the shoulder is m·g·r of the arm.
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut sim = Sim::new(&m, &config(Engine::Articulated)).unwrap();
         let mut target = m.zero_pose();
         let s = m.dof("right_shoulder_flexion_joint").unwrap();
@@ -547,7 +548,7 @@ mod tests {
 
     #[test]
     fn same_inputs_give_bitwise_identical_runs() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for engine in ENGINES {
             let mut a = Sim::new(&m, &config(engine)).unwrap();
             let mut b = Sim::new(&m, &config(engine)).unwrap();
@@ -561,7 +562,7 @@ mod tests {
 
     #[test]
     fn set_state_is_exact_and_replays() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for engine in ENGINES {
             let mut sim = Sim::new(&m, &config(engine)).unwrap();
             let clip = demo::wave(&m);
@@ -590,7 +591,7 @@ mod tests {
 
     #[test]
     fn targets_outside_limits_are_clamped_and_bad_input_refused() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
         let e = m.dof("right_elbow_joint").unwrap();
         let mut t = m.zero_pose();
@@ -611,7 +612,7 @@ mod tests {
 
     #[test]
     fn joint_limits_stop_the_joint() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for engine in ENGINES {
             let mut sim = Sim::new(&m, &config(engine)).unwrap();
             let e = m.dof("left_elbow_joint").unwrap();
@@ -634,7 +635,7 @@ mod tests {
 
     #[test]
     fn divergence_is_detected_and_reported() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         for engine in ENGINES {
             let mut sim = Sim::new(&m, &config(engine)).unwrap();
             sim.corrupt_for_test();
@@ -652,7 +653,7 @@ mod tests {
 
     #[test]
     fn a_bad_config_is_refused_naming_the_field() {
-        let m = Model::signbot();
+        let m = std::sync::Arc::new(Model::signbot());
         let cfg = SimConfig {
             physics_hz: 0.0,
             ..SimConfig::default()

@@ -23,6 +23,7 @@ use crate::sim::{Sim, SimConfig, SimError};
 use ppo::{gae, loss_and_grads, Adam, Agent, AgentGrads, LossStats, Minibatch};
 use rng::Rng;
 use serde::Serialize;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Why training failed.
@@ -177,7 +178,7 @@ fn rollout(
 
 /// Trains a policy to imitate `clip`; `progress` is called after every update.
 pub fn train(
-    model: &Model,
+    model: &Arc<Model>,
     sim_config: &SimConfig,
     reward_config: &RewardConfig,
     clip: &Clip,
@@ -438,7 +439,7 @@ mod tests {
 
     #[test]
     fn a_seed_repeats_a_run_exactly_and_another_seed_does_not() {
-        let model = Model::signbot();
+        let model = std::sync::Arc::new(Model::signbot());
         let clip = demo::wave(&model);
         let run = |seed| {
             train(
@@ -479,7 +480,7 @@ mod tests {
         assert_eq!(c.validate().unwrap_err().field, "train.n_envs");
         let mut c = TrainConfig::default();
         c.env.policy_hz = -30.0;
-        let model = Model::signbot();
+        let model = std::sync::Arc::new(Model::signbot());
         let clip = demo::wave(&model);
         let e = train(
             &model,

@@ -29,7 +29,7 @@ pub struct SignPolicy {
 
 /// Scores `controller`'s kind on `clip` the paper's way.
 fn score(
-    model: &Model,
+    model: &Arc<Model>,
     sim: &SimConfig,
     reward: &RewardConfig,
     clip: &Clip,
@@ -43,7 +43,7 @@ fn score(
 /// Trains a policy for the sign `sign` (its file, and `clip`, the reference it gives),
 /// exports it and checks the export.
 pub fn learn_sign(
-    model: &Model,
+    model: &Arc<Model>,
     sim: &SimConfig,
     reward: &RewardConfig,
     cfg: &TrainConfig,
@@ -81,8 +81,7 @@ pub fn learn_sign(
         sim.physics_hz,
         &sign.text,
         Path::new(CONTRACT_FILE),
-    )
-    ?;
+    )?;
     let policy = Arc::new(policy);
     let mut controller = policy.controller(model, sim.physics_hz, 0.0)?;
     // The contract states what the file scores when the node runs it, not the trainer's copy.

@@ -1,0 +1,81 @@
+//! The plant: what the control loop drives. Every tick the loop reads the plant's measured
+//! state, commands PD targets and lets the plant advance by one control period. The
+//! simulated body is one plant; a robot behind ROS 2 topics is another.
+
+use crate::config::SimConfig;
+use crate::imitation::{Command, State};
+use crate::model::Model;
+use crate::sim::{Sim, SimError};
+use std::sync::Arc;
+
+/// Why a plant could not take a command.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlantError {
+    /// The simulated body failed (a wrong-length or non-finite command, or divergence).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+/// What the control loop drives.
+pub trait Plant: Send {
+    /// The control period (s).
+    fn dt(&self) -> f64;
+    /// The measured state now.
+    fn state(&self) -> State<'_>;
+    /// Joint torques over the last period (N·m), measured or applied.
+    fn efforts(&self) -> &[f64];
+    /// Commands PD targets for the coming period and advances by one period.
+    fn apply(&mut self, command: &Command) -> Result<(), PlantError>;
+    /// What the plant is, for diagnostics (e.g. `signbot (simulated)`).
+    fn hardware_id(&self) -> String;
+}
+
+/// The simulated body as a plant.
+pub struct SimPlant {
+    sim: Sim,
+    name: String,
+}
+
+impl SimPlant {
+    /// The body of `model` simulated with `config`, at rest in `pose` and holding it.
+    pub fn new(model: &Arc<Model>, config: &SimConfig, pose: &[f64]) -> Result<Self, SimError> {
+        let mut sim = Sim::new(model, config)?;
+        sim.set_state(pose, &vec![0.0; model.ndofs()])?;
+        sim.set_targets(pose)?;
+        Ok(SimPlant {
+            sim,
+            name: model.name.clone(),
+        })
+    }
+
+    /// The simulator.
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+}
+
+impl Plant for SimPlant {
+    fn dt(&self) -> f64 {
+        self.sim.dt()
+    }
+
+    fn state(&self) -> State<'_> {
+        self.sim.state()
+    }
+
+    fn efforts(&self) -> &[f64] {
+        self.sim.torques()
+    }
+
+    fn apply(&mut self, command: &Command) -> Result<(), PlantError> {
+        self.sim.set_targets(&command.positions)?;
+        self.sim.set_target_velocities(&command.velocities)?;
+        self.sim.step()?;
+        Ok(())
+    }
+
+    fn hardware_id(&self) -> String {
+        format!("{} (simulated)", self.name)
+    }
+}
