@@ -23,7 +23,7 @@
 //! paper's). A trained policy is scored by [`super::evaluate`] through a [`PolicyController`],
 //! exactly like retargeting: 2000 physics steps from phase 0, no early end.
 
-use super::{BodyState, Command, ControlError, Controller, Reference, Reward, State};
+use super::{Command, ControlError, Controller, Reference, Reward, State};
 use crate::config::{ActionMode, EnvConfig, Invalid};
 use crate::model::Model;
 use crate::motion::Clip;
@@ -261,21 +261,9 @@ impl Env {
             self.sim.set_target_velocities(&self.cmd.velocities)?;
             self.sim.step()?;
             let links = self.sim.link_poses();
-            let ref_links = self.model.link_poses(&self.ref_q);
             let r = self
                 .reward
-                .step(
-                    &BodyState {
-                        q: self.sim.positions(),
-                        qd: self.sim.velocities(),
-                        links: &links,
-                    },
-                    &BodyState {
-                        q: &self.ref_q,
-                        qd: &self.ref_qd,
-                        links: &ref_links,
-                    },
-                )
+                .score(&self.sim.body_state(&links), &self.ref_q, &self.ref_qd)
                 .total;
             total += r;
             lowest = lowest.min(r);

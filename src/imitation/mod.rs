@@ -55,6 +55,15 @@ pub struct State<'a> {
 }
 
 impl Sim {
+    /// The simulated body as the reward sees it, with its link poses `links`.
+    pub fn body_state<'a>(&'a self, links: &'a [nalgebra::Isometry3<f64>]) -> BodyState<'a> {
+        BodyState {
+            q: self.positions(),
+            qd: self.velocities(),
+            links,
+        }
+    }
+
     /// The simulated body's state.
     pub fn state(&self) -> State<'_> {
         State {
@@ -225,20 +234,7 @@ pub fn evaluate(
         sim.step()?;
         clip.pose_into(t_next, &mut ref_q);
         clip.velocity_into(t_next, &mut ref_qd);
-        let ref_links = model.link_poses(&ref_q);
-        let sim_links = sim.link_poses();
-        let r = reward.step(
-            &BodyState {
-                q: sim.positions(),
-                qd: sim.velocities(),
-                links: &sim_links,
-            },
-            &BodyState {
-                q: &ref_q,
-                qd: &ref_qd,
-                links: &ref_links,
-            },
-        );
+        let r = reward.score(&sim.body_state(&sim.link_poses()), &ref_q, &ref_qd);
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
         score += r.total;

@@ -180,6 +180,21 @@ impl Reward {
         e
     }
 
+    /// The one scoring step of evaluation, training and performance: the reward of `body`
+    /// against the reference pose `ref_q` and velocity `ref_qd`, whose link poses come from
+    /// the model's forward kinematics.
+    pub fn score(&self, body: &BodyState, ref_q: &[f64], ref_qd: &[f64]) -> StepReward {
+        let links = self.model.link_poses(ref_q);
+        self.step(
+            body,
+            &BodyState {
+                q: ref_q,
+                qd: ref_qd,
+                links: &links,
+            },
+        )
+    }
+
     /// The reward of `sim` against `reference`.
     pub fn step(&self, sim: &BodyState, reference: &BodyState) -> StepReward {
         let errors = self.errors(sim, reference);

@@ -22,18 +22,24 @@
 //! a performance is a pure function of its requests and the tick at which each arrived. The
 //! only wall-clock reading is the optional measurement of policy inference latency.
 
+pub mod clock;
+pub mod lexicon;
+pub mod plant;
+
+pub use clock::{Clock, MockClock, SystemClock};
+pub use lexicon::Lexicon;
+pub use plant::{Plant, PlantError, SimPlant};
+
 use crate::config::PerformConfig;
 use crate::imitation::env::PolicyController;
 use crate::imitation::{BodyState, Command, Controller, Reference, Retarget, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::fingerspelling::{self, Token};
-use crate::motion::library::{self, LibraryError};
 use crate::motion::sign::{minimum_jerk, rest_pose};
 use crate::motion::{Clip, LoopMode};
-use crate::policy::{self, Policy};
-use crate::sim::{Sim, SimConfig, SimError};
+use crate::policy::Policy;
+use crate::sim::{SimConfig, SimError};
 use serde::Serialize;
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -252,7 +258,7 @@ enum Segment {
     Sign {
         index: usize,
         name: String,
-        clip: Clip,
+        clip: Arc<Clip>,
         policy: Option<Arc<Policy>>,
     },
 }
@@ -289,7 +295,7 @@ type SignKey = (u64, usize);
 /// A sign to play, or one letter of a fingerspelled word.
 struct Item {
     name: String,
-    clip: Clip,
+    clip: Arc<Clip>,
     policy: Option<Arc<Policy>>,
     /// For a letter: the request token of its word.
     word: Option<usize>,
@@ -299,7 +305,8 @@ struct Item {
 pub struct Performer {
     config: PerformConfig,
     model: Arc<Model>,
-    sim: Sim,
+    plant: Box<dyn Plant>,
+    lexicon: Arc<Lexicon>,
     reward: Reward,
     controller: Box<dyn Controller + Send>,
     idle: Vec<f64>,
@@ -310,8 +317,6 @@ pub struct Performer {
     hold: Vec<f64>,
     last_command: Vec<f64>,
     finished: Vec<Outcome>,
-    clips: HashMap<String, Clip>,
-    policies: HashMap<String, Option<Arc<Policy>>>,
     /// The policy playing now: (request id, sign index) and its controller.
     active: Option<(SignKey, PolicyController<Arc<Policy>>)>,
     measure_latency: bool,
@@ -320,7 +325,8 @@ pub struct Performer {
 }
 
 impl Performer {
-    /// A performer holding the idle pose, with the retargeting controller.
+    /// A performer on the simulated body, holding the idle pose, with the signs of
+    /// `config.signs_dir` (and the built-in ones) loaded.
     pub fn new(
         model: &Arc<Model>,
         sim_config: &SimConfig,
@@ -328,15 +334,39 @@ impl Performer {
         config: &PerformConfig,
     ) -> Result<Self, PerformError> {
         config.validate()?;
+        let plant = SimPlant::new(model, sim_config, &rest_pose(model))?;
+        let lexicon = Lexicon::load(
+            &config.signs_dir,
+            model,
+            sim_config.physics_hz,
+            config.use_policies,
+        );
+        Self::with_plant(
+            model,
+            Box::new(plant),
+            Arc::new(lexicon),
+            reward_config,
+            config,
+        )
+    }
+
+    /// A performer driving `plant` (which should be at rest in the idle pose), playing the
+    /// signs of `lexicon`.
+    pub fn with_plant(
+        model: &Arc<Model>,
+        plant: Box<dyn Plant>,
+        lexicon: Arc<Lexicon>,
+        reward_config: &RewardConfig,
+        config: &PerformConfig,
+    ) -> Result<Self, PerformError> {
+        config.validate()?;
         let idle = rest_pose(model);
-        let mut sim = Sim::new(model, sim_config)?;
-        sim.set_state(&idle, &vec![0.0; model.ndofs()])?;
-        sim.set_targets(&idle)?;
         let reward = Reward::new(model, reward_config)?;
         Ok(Performer {
             config: config.clone(),
             model: Arc::clone(model),
-            sim,
+            plant,
+            lexicon,
             reward,
             controller: Box::new(Retarget),
             idle: idle.clone(),
@@ -347,8 +377,6 @@ impl Performer {
             hold: idle.clone(),
             last_command: idle,
             finished: Vec::new(),
-            clips: HashMap::new(),
-            policies: HashMap::new(),
             active: None,
             measure_latency: false,
             latency: 0.0,
@@ -368,18 +396,33 @@ impl Performer {
     }
 
     /// The model.
-    pub fn model(&self) -> &Model {
+    pub fn model(&self) -> &Arc<Model> {
         &self.model
     }
 
-    /// The physics step (s).
+    /// The plant driven.
+    pub fn plant(&self) -> &dyn Plant {
+        self.plant.as_ref()
+    }
+
+    /// The signs it plays.
+    pub fn lexicon(&self) -> &Arc<Lexicon> {
+        &self.lexicon
+    }
+
+    /// The control period (s).
     pub fn dt(&self) -> f64 {
-        self.sim.dt()
+        self.plant.dt()
     }
 
     /// Ticks so far.
     pub fn ticks(&self) -> u64 {
         self.tick
+    }
+
+    /// Time (s): ticks × the control period, never a clock's reading.
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.plant.dt()
     }
 
     /// True while a request is in progress.
@@ -389,64 +432,13 @@ impl Performer {
 
     /// The signs available: name and where it comes from.
     pub fn list_signs(&self) -> Vec<(String, String)> {
-        library::list(&self.config.signs_dir)
+        self.lexicon.list()
     }
 
-    fn clip(&mut self, name: &str) -> Result<Clip, LibraryError> {
-        if let Some(c) = self.clips.get(name) {
-            return Ok(c.clone());
-        }
-        let (clip, _) = library::clip(&self.config.signs_dir, name, &self.model)?;
-        self.clips.insert(name.to_owned(), clip.clone());
-        Ok(clip)
-    }
-
-    /// The sign's policy, if it has one and policies are in use; an error if it has one that
-    /// does not load or does not fit.
-    fn policy(&mut self, name: &str) -> Result<Option<Arc<Policy>>, String> {
-        if !self.config.use_policies {
-            return Ok(None);
-        }
-        if let Some(p) = self.policies.get(name) {
-            return Ok(p.clone());
-        }
-        let dir = self.config.signs_dir.join(name);
-        let loaded = if policy::exists(&dir) {
-            let source =
-                library::source(&self.config.signs_dir, name).map_err(|e| e.to_string())?;
-            let p = Policy::load(
-                &dir,
-                &self.model,
-                self.sim.config().physics_hz,
-                &source.text,
-            )
-            .map_err(|e| e.to_string())?;
-            tracing::info!(
-                "sign `{name}` plays through its policy {}",
-                p.origin().display()
-            );
-            Some(Arc::new(p))
-        } else {
-            None
-        };
-        self.policies.insert(name.to_owned(), loaded.clone());
-        Ok(loaded)
-    }
-
-    /// Loads the policy of every sign available now; for each sign, whether it has one (or
-    /// why it does not load).
-    pub fn load_policies(&mut self) -> Vec<(String, Result<bool, String>)> {
-        self.list_signs()
-            .into_iter()
-            .map(|(name, _)| {
-                let r = self.policy(&name).map(|p| p.is_some());
-                if r.is_err() {
-                    // Not cached: a fixed file is picked up by the next request.
-                    self.policies.remove(&name);
-                }
-                (name, r)
-            })
-            .collect()
+    /// The clip and (if policies are in use) policy of a sign, or why it cannot be played.
+    fn sign(&self, name: &str) -> Result<(Arc<Clip>, Option<Arc<Policy>>), String> {
+        let (clip, policy) = self.lexicon.get(name)?;
+        Ok((clip, policy.filter(|_| self.config.use_policies)))
     }
 
     /// Starts a request; refused (and nothing changes) if it is malformed or the performer is
@@ -484,8 +476,7 @@ impl Performer {
             };
             match fingerspelling::parse(token).map_err(reject)? {
                 Token::Sign(name) => {
-                    let clip = self.clip(&name).map_err(|e| reject(e.to_string()))?;
-                    let policy = self.policy(&name).map_err(reject)?;
+                    let (clip, policy) = self.sign(&name).map_err(reject)?;
                     items.push(Item {
                         name,
                         clip,
@@ -495,8 +486,8 @@ impl Performer {
                 }
                 Token::Spell(letters) => {
                     for name in letters {
-                        let clip = self
-                            .clip(&name)
+                        let (clip, _) = self
+                            .sign(&name)
                             .map_err(|e| reject(format!("letter `{name}`: {e}")))?;
                         // A letter in a word plays at the spelling rate, not its own timing,
                         // so no policy plays it.
@@ -516,12 +507,12 @@ impl Performer {
                 max: self.config.max_signs,
             });
         }
-        let now = self.sim.time();
+        let now = self.time();
         let id = self.next_id;
         self.next_id += 1;
         let mut segments = Vec::new();
         let mut t = now;
-        let mut pose = self.sim.positions().to_vec();
+        let mut pose = self.plant.state().positions.to_vec();
         // One letter's time in a word, and the part of it spent moving into the letter.
         let period = 1.0 / (self.config.fingerspelling_rate * req.speed);
         let transition = self.config.fingerspelling_transition * period;
@@ -588,8 +579,8 @@ impl Performer {
     /// Stops the request in progress: the body blends from where it is back to idle and the
     /// request ends unsuccessfully. Also clears a fault. Returns whether anything was stopped.
     pub fn stop(&mut self) -> bool {
-        let now = self.sim.time();
-        let pose = self.sim.positions().to_vec();
+        let now = self.time();
+        let pose = self.plant.state().positions.to_vec();
         let d = self.blend_duration(&pose, &self.idle);
         let cleared = self.fault.take().is_some();
         match &mut self.program {
@@ -669,7 +660,7 @@ impl Performer {
     }
 
     fn current_sign(&self, p: &Program) -> Option<(usize, String)> {
-        match Self::segment_at(p, self.sim.time()) {
+        match Self::segment_at(p, self.time()) {
             Some(Timed {
                 segment: Segment::Sign { index, name, .. },
                 ..
@@ -681,8 +672,8 @@ impl Performer {
     /// One control tick: reference, controller, limits, physics, scoring.
     pub fn tick(&mut self) -> Result<TickRecord, PerformError> {
         let n = self.model.ndofs();
-        let dt = self.sim.dt();
-        let t_next = self.sim.time() + dt;
+        let dt = self.plant.dt();
+        let t_next = self.time() + dt;
         let mut ref_q = vec![0.0; n];
         let mut ref_qd = vec![0.0; n];
         let held = if self.fault.is_some() {
@@ -722,7 +713,7 @@ impl Performer {
             let result = match policy_here {
                 Some((key, start, pol)) => {
                     if self.active.as_ref().map(|a| a.0) != Some(key) {
-                        let physics_hz = self.sim.config().physics_hz;
+                        let physics_hz = 1.0 / self.plant.dt();
                         self.active = pol
                             .controller(&self.model, physics_hz, start)
                             .map(|c| (key, c))
@@ -734,7 +725,7 @@ impl Performer {
                     match self.active.as_mut() {
                         Some((_, c)) => {
                             let timer = (self.measure_latency && c.acts_next()).then(Instant::now);
-                            let r = c.command(&self.sim.state(), &reference, t_next, &mut cmd);
+                            let r = c.command(&self.plant.state(), &reference, t_next, &mut cmd);
                             if let Some(t0) = timer {
                                 self.latency = t0.elapsed().as_secs_f64();
                             }
@@ -745,7 +736,7 @@ impl Performer {
                 }
                 None => self
                     .controller
-                    .command(&self.sim.state(), &reference, t_next, &mut cmd)
+                    .command(&self.plant.state(), &reference, t_next, &mut cmd)
                     .map_err(|e| format!("controller `{}`: {e}", self.controller.name())),
             };
             if let Err(e) = result {
@@ -757,7 +748,7 @@ impl Performer {
         }
         if let Some(f) = &fault {
             tracing::error!("{f}; holding the current pose");
-            self.hold = self.sim.positions().to_vec();
+            self.hold = self.plant.state().positions.to_vec();
             self.fault = Some(f.clone());
             if let Some(p) = self.program.take() {
                 self.finished.push(Outcome {
@@ -765,7 +756,7 @@ impl Performer {
                     success: false,
                     message: format!("fault: {f}"),
                     signs: p.scores,
-                    duration: self.sim.time() - p.started,
+                    duration: self.time() - p.started,
                 });
             }
         }
@@ -785,18 +776,16 @@ impl Performer {
             cmd.positions[i] = c;
             cmd.velocities[i] = cmd.velocities[i].clamp(-d.velocity, d.velocity);
         }
-        self.sim.set_targets(&cmd.positions)?;
-        self.sim.set_target_velocities(&cmd.velocities)?;
-        self.sim.step()?;
+        self.plant.apply(&cmd)?;
         self.tick += 1;
-        let effort = self.sim.torques();
+        let effort = self.plant.efforts();
         saturated += effort
             .iter()
-            .zip(self.sim.gains())
-            .filter(|(t, g)| t.abs() >= g.max_torque - 1e-9)
+            .enumerate()
+            .filter(|(d, t)| t.abs() >= self.model.pd(*d).max_torque - 1e-9)
             .count();
         self.last_command.copy_from_slice(&cmd.positions);
-        let position = self.sim.positions().to_vec();
+        let position = self.plant.state().positions.to_vec();
         let tracking_error = position
             .iter()
             .zip(&ref_q)
@@ -805,21 +794,17 @@ impl Performer {
         // Score the step against the sign's reference while a sign plays.
         let mut reward = None;
         if let (Some((index, name)), Some(p)) = (&playing, &mut self.program) {
-            let links = self.sim.link_poses();
-            let ref_links = self.model.link_poses(&ref_q);
+            let links = self.plant.link_poses();
             let r = self
                 .reward
-                .step(
+                .score(
                     &BodyState {
                         q: &position,
-                        qd: self.sim.velocities(),
+                        qd: self.plant.state().velocities,
                         links: &links,
                     },
-                    &BodyState {
-                        q: &ref_q,
-                        qd: &ref_qd,
-                        links: &ref_links,
-                    },
+                    &ref_q,
+                    &ref_qd,
                 )
                 .total;
             reward = Some(r);
@@ -839,7 +824,7 @@ impl Performer {
         }
         // A program ends when its last blend is done.
         if let Some(p) = &self.program {
-            if self.sim.time() >= p.end() - 1e-9 {
+            if self.time() >= p.end() - 1e-9 {
                 let p = self.program.take().expect("checked");
                 let total = p.total;
                 let success = !p.stopping && p.scores.len() == total;
@@ -857,7 +842,7 @@ impl Performer {
                         success,
                         message,
                         signs: p.scores,
-                        duration: self.sim.time() - p.started,
+                        duration: self.time() - p.started,
                     });
                 }
             }
@@ -866,7 +851,7 @@ impl Performer {
             None if self.fault.is_some() => (Phase::Fault, None, None, 0.0),
             None => (Phase::Idle, None, None, 0.0),
             Some(p) => {
-                let now = self.sim.time();
+                let now = self.time();
                 let span = (p.end() - p.started).max(1e-9);
                 let progress = ((now - p.started) / span).clamp(0.0, 1.0);
                 let phase = match Self::segment_at(p, now) {
@@ -884,9 +869,9 @@ impl Performer {
         };
         let record = TickRecord {
             tick: self.tick,
-            time: self.sim.time(),
+            time: self.time(),
             position,
-            velocity: self.sim.velocities().to_vec(),
+            velocity: self.plant.state().velocities.to_vec(),
             effort,
             command: cmd.positions.clone(),
             command_velocity: cmd.velocities.clone(),
@@ -950,6 +935,9 @@ pub enum PerformError {
     /// The physics failed.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The plant refused a command.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
 }
 
 #[cfg(test)]

@@ -24,7 +24,10 @@ pub trait Plant: Send {
     /// The measured state now.
     fn state(&self) -> State<'_>;
     /// Joint torques over the last period (N·m), measured or applied.
-    fn efforts(&self) -> &[f64];
+    fn efforts(&self) -> Vec<f64>;
+    /// World poses of the model's links now (a robot's by forward kinematics of its
+    /// measured joints).
+    fn link_poses(&self) -> Vec<nalgebra::Isometry3<f64>>;
     /// Commands PD targets for the coming period and advances by one period.
     fn apply(&mut self, command: &Command) -> Result<(), PlantError>;
     /// What the plant is, for diagnostics (e.g. `signbot (simulated)`).
@@ -64,8 +67,12 @@ impl Plant for SimPlant {
         self.sim.state()
     }
 
-    fn efforts(&self) -> &[f64] {
+    fn efforts(&self) -> Vec<f64> {
         self.sim.torques()
+    }
+
+    fn link_poses(&self) -> Vec<nalgebra::Isometry3<f64>> {
+        self.sim.link_poses()
     }
 
     fn apply(&mut self, command: &Command) -> Result<(), PlantError> {

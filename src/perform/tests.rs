@@ -58,7 +58,8 @@ fn performs_a_sign_blending_in_and_out() {
     assert!(o.signs[0].mean_reward > 0.95, "{:?}", o.signs[0]);
     assert_eq!(o.signs[0].steps, (last_sign - first_sign + 1) as u64);
     // The sign plays once at its authored length.
-    let (clip, _) = library::clip(std::path::Path::new("policies"), "yes", p.model()).unwrap();
+    let (clip, _) =
+        crate::motion::library::clip(std::path::Path::new("policies"), "yes", p.model()).unwrap();
     let played = o.signs[0].steps as f64 * p.dt();
     assert!(
         (played - clip.duration()).abs() < 2.0 * p.dt(),

@@ -421,12 +421,15 @@ pub fn serve(
 
     let mut performer = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
     performer.set_measure_latency(true);
-    // Load (and check) every policy now, not in the middle of the first request.
-    for (sign, loaded) in performer.load_policies() {
-        match loaded {
-            Ok(true) => tracing::info!("sign `{sign}`: learned policy"),
-            Ok(false) => tracing::info!("sign `{sign}`: retargeting (no policy)"),
-            Err(e) => tracing::error!("sign `{sign}`: requests will be refused: {e}"),
+    // Every sign was compiled, and every policy loaded and checked, when the performer was
+    // made, not in the middle of a request.
+    for (sign, entry) in performer.lexicon().entries() {
+        match (&entry.clip, &entry.policy) {
+            (Err(e), _) | (_, Err(e)) => {
+                tracing::error!("sign `{sign}`: requests will be refused: {e}")
+            }
+            (Ok(_), Ok(Some(_))) => tracing::info!("sign `{sign}`: learned policy"),
+            (Ok(_), Ok(None)) => tracing::debug!("sign `{sign}`: retargeting (no policy)"),
         }
     }
     let dt = performer.dt();
