@@ -1,9 +1,27 @@
-//! The learning curve as CSV and as a small PNG plot (no plotting library: a few lines,
-//! dots and a 3×5 digit font are all it needs).
+//! The learning curve as CSV and as a PNG chart drawn with [`plotters`].
 //!
-//! The plot shows, against environment samples, the deterministic evaluation score (blue
-//! dots) beside ideal retargeting's score (red dashes), and below it the rollouts' mean
-//! per-step reward × 2000 (grey: the stochastic policy while it explores).
+//! The chart has two panels against environment samples: on top the deterministic
+//! evaluation score (blue dots joined by a line) beside ideal retargeting's score (a red
+//! dashed line), and below it the rollouts' mean per-step reward × 2000 (grey: the
+//! stochastic policy while it explores), each with a title, axis labels and, on top, a
+//! legend.
+//!
+//! It used to be drawn by hand (pixel lines, dots and a 3×5 digit font); plotters was
+//! asked for so that the axes, tick labels and legends are a well-kept library's. Only
+//! its bitmap backend and line series are built (no system fonts, no `image` crate):
+//! plotters draws into an RGB buffer, which the `png` crate encodes, and its text uses
+//! DejaVu Sans, embedded from `assets/fonts` and rasterised by `ab_glyph` (an ASCII subset
+//! made by `scripts/font-subset`, which also says how it keeps plotters from losing the
+//! glyphs' left bearings; licence beside it). The same curve gives the same bytes.
+
+use std::ops::Range;
+use std::sync::Once;
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
 
 use super::{CurvePoint, EVAL_STEPS};
 
@@ -30,219 +48,122 @@ pub fn csv(curve: &[CurvePoint]) -> String {
     s
 }
 
-const W: usize = 720;
-const H: usize = 560;
-const LEFT: usize = 70;
-const RIGHT: usize = 20;
-const TOP: usize = 24;
-const BOTTOM: usize = 40;
+/// The picture's size in pixels.
+const W: u32 = 720;
+const H: u32 = 560;
+/// The first pixel row of the bottom panel.
+const SPLIT: u32 = 330;
 
-const WHITE: [u8; 3] = [255, 255, 255];
-const AXIS: [u8; 3] = [40, 40, 40];
-const GRID: [u8; 3] = [225, 225, 225];
-const BLUE: [u8; 3] = [31, 90, 200];
-const GREY: [u8; 3] = [150, 150, 150];
-const RED: [u8; 3] = [210, 40, 40];
+/// The font family every text of the chart asks for ("sans-serif" is plotters' default).
+const FONT: &str = "sans-serif";
+/// DejaVu Sans, printable ASCII and "×" (see `scripts/font-subset`).
+static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-struct Canvas {
-    px: Vec<u8>,
+const BLUE: RGBColor = RGBColor(31, 90, 200);
+const RED: RGBColor = RGBColor(210, 40, 40);
+/// The rollouts' line: a grey with a touch of blue, so no anti-aliased black text matches it.
+const GREY: RGBColor = RGBColor(120, 124, 136);
+const INK: RGBColor = RGBColor(40, 40, 40);
+
+/// What drawing into the in-memory bitmap can fail with.
+type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
+/// A panel's chart: samples across, values up.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Registers the embedded font with plotters, once per process.
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        assert!(
+            register_font(FONT, FontStyle::Normal, DEJAVU_SANS).is_ok(),
+            "the embedded DejaVu Sans is a valid font"
+        );
+    });
 }
 
-impl Canvas {
-    fn new() -> Self {
-        Canvas {
-            px: WHITE.iter().copied().cycle().take(W * H * 3).collect(),
-        }
-    }
-
-    fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
-        if (0..W as i64).contains(&x) && (0..H as i64).contains(&y) {
-            let i = (y as usize * W + x as usize) * 3;
-            self.px[i..i + 3].copy_from_slice(&c);
-        }
-    }
-
-    fn line(&mut self, (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 3], dash: bool) {
-        let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
-        for i in 0..=n {
-            if dash && (i / 6) % 2 == 1 {
-                continue;
-            }
-            let u = i as f64 / n as f64;
-            self.set(
-                (x0 + (x1 - x0) * u).round() as i64,
-                (y0 + (y1 - y0) * u).round() as i64,
-                c,
-            );
-        }
-    }
-
-    fn dot(&mut self, (x, y): (f64, f64), c: [u8; 3]) {
-        for dx in -2..=2 {
-            for dy in -2..=2 {
-                if dx * dx + dy * dy <= 5 {
-                    self.set(x.round() as i64 + dx, y.round() as i64 + dy, c);
-                }
-            }
-        }
-    }
-
-    /// Draws `text` (digits, letters, `.,-()`) at 2× scale with its top left at (x, y).
-    fn text(&mut self, x: i64, y: i64, text: &str, c: [u8; 3]) {
-        for (k, ch) in text.chars().enumerate() {
-            let rows = glyph(ch);
-            for (r, bits) in rows.iter().enumerate() {
-                for col in 0..3 {
-                    if bits & (0b100 >> col) != 0 {
-                        for (sx, sy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                            self.set(x + (k as i64 * 4 + col) * 2 + sx, y + r as i64 * 2 + sy, c);
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-fn glyph(c: char) -> [u8; 5] {
-    match c {
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [7, 1, 7, 4, 7],
-        '3' => [7, 1, 7, 1, 7],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 7, 1, 7],
-        '6' => [7, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 1, 1],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 7],
-        '.' => [0, 0, 0, 0, 2],
-        '-' => [0, 0, 7, 0, 0],
-        'k' => [4, 5, 6, 5, 5],
-        '(' => [1, 2, 2, 2, 1],
-        ')' => [4, 2, 2, 2, 4],
-        ',' => [0, 0, 0, 2, 4],
-        c if c.is_ascii_alphabetic() => LETTERS[(c.to_ascii_uppercase() as u8 - b'A') as usize],
-        _ => [0; 5],
-    }
-}
-
-/// A to Z, 3 × 5 pixels, rows top to bottom, bit 2 the left column.
-const LETTERS: [[u8; 5]; 26] = [
-    [2, 5, 7, 5, 5],
-    [6, 5, 6, 5, 6],
-    [3, 4, 4, 4, 3],
-    [6, 5, 5, 5, 6],
-    [7, 4, 6, 4, 7],
-    [7, 4, 6, 4, 4],
-    [3, 4, 5, 5, 3],
-    [5, 5, 7, 5, 5],
-    [7, 2, 2, 2, 7],
-    [1, 1, 1, 5, 2],
-    [5, 5, 6, 5, 5],
-    [4, 4, 4, 4, 7],
-    [5, 7, 7, 5, 5],
-    [6, 5, 5, 5, 5],
-    [2, 5, 5, 5, 2],
-    [6, 5, 6, 4, 4],
-    [2, 5, 5, 6, 3],
-    [6, 5, 6, 5, 5],
-    [3, 4, 2, 1, 6],
-    [7, 2, 2, 2, 2],
-    [5, 5, 5, 5, 7],
-    [5, 5, 5, 5, 2],
-    [5, 5, 7, 7, 5],
-    [5, 5, 2, 5, 5],
-    [5, 5, 2, 2, 2],
-    [7, 1, 2, 4, 7],
-];
-
+/// A sample count as a tick label: 0, 250k, 500k, 1M, 1.5M, 2M.
 fn samples_label(v: f64) -> String {
-    if v >= 1e6 {
-        format!("{:.1}M", v / 1e6)
-    } else if v >= 1e3 {
-        format!("{:.0}k", v / 1e3)
+    let short = |x: f64| {
+        let s = format!("{x:.2}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    if v.abs() >= 1e6 {
+        format!("{}M", short(v / 1e6))
+    } else if v.abs() >= 1e3 {
+        format!("{}k", short(v / 1e3))
     } else {
         format!("{v:.0}")
     }
 }
 
-/// One series of a panel.
-struct Series<'a> {
-    points: &'a [(f64, f64)],
-    color: [u8; 3],
-    dots: bool,
+/// Where the samples axis ends: the last update's samples rounded up to a quarter of their
+/// power of ten (1998848 → 2M, 1.1M → 1.25M), so the axis closes on a round tick.
+fn samples_axis_end(samples: u64) -> f64 {
+    let v = (samples as f64).max(1.0);
+    let quarter = 10f64.powf(v.log10().floor()) / 4.0;
+    (v / quarter).ceil() * quarter
 }
 
-/// Draws a panel `top..top + height` pixels high: grid, labels, a dashed reference line
-/// and the series, all against the same x range.
-fn panel(
-    c: &mut Canvas,
-    top: usize,
-    height: usize,
-    series: &[Series],
-    reference: Option<f64>,
-    xmax: f64,
-) {
-    let ys = series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
-        .chain(reference)
-        .filter(|v| v.is_finite());
-    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
+/// The y range that holds `values`, padded by 8 % (at least 0.05) on both sides;
+/// 0..2000 when there is no finite value.
+fn value_range(values: impl IntoIterator<Item = f64>) -> Range<f64> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
-        (lo, hi) = (0.0, EVAL_STEPS as f64);
+        return 0.0..EVAL_STEPS as f64;
     }
     let pad = ((hi - lo) * 0.08).max(0.05);
-    let (lo, hi) = (lo - pad, hi + pad);
-    let (pw, ph) = ((W - LEFT - RIGHT) as f64, height as f64);
-    let map = |(x, y): (f64, f64)| {
-        (
-            LEFT as f64 + x / xmax * pw,
-            top as f64 + (hi - y) / (hi - lo) * ph,
-        )
-    };
-    for i in 0..=4 {
-        let y = lo + (hi - lo) * i as f64 / 4.0;
-        let (_, py) = map((0.0, y));
-        c.line((LEFT as f64, py), ((W - RIGHT) as f64, py), GRID, false);
-        let label = if hi - lo < 2.0 {
-            format!("{y:.2}")
-        } else if hi - lo < 20.0 {
-            format!("{y:.1}")
-        } else {
-            format!("{y:.0}")
-        };
-        c.text(4, py as i64 - 5, &label, AXIS);
-    }
-    for i in 0..=5 {
-        let (px, _) = map((xmax * i as f64 / 5.0, lo));
-        c.line((px, top as f64), (px, (top + height) as f64), GRID, false);
-    }
-    let origin = map((0.0, lo));
-    c.line(origin, map((xmax, lo)), AXIS, false);
-    c.line(origin, map((0.0, hi)), AXIS, false);
-    if let Some(r) = reference {
-        c.line(map((0.0, r)), map((xmax, r)), RED, true);
-    }
-    for s in series {
-        for w in s.points.windows(2) {
-            c.line(map(w[0]), map(w[1]), s.color, false);
-        }
-        if s.dots {
-            for p in s.points {
-                c.dot(map(*p), s.color);
-            }
-        }
-    }
+    lo - pad..hi + pad
 }
 
-/// The plot as PNG bytes: the evaluation score beside retargeting's (top) and the rollouts'
-/// mean reward × 2000 (bottom), against samples.
-pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
-    let mut c = Canvas::new();
+/// A y tick label with as many decimals as a sixth of the range needs.
+fn value_label(v: f64, range: &Range<f64>) -> String {
+    let step = (range.end - range.start) / 6.0;
+    let decimals = (-step.log10()).ceil().clamp(0.0, 4.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// Draws one panel's frame (title, grid, tick labels, axis labels) and returns the chart
+/// to draw the series on.
+fn panel<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    title: &str,
+    x: Range<f64>,
+    y: Range<f64>,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>, DrawError> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 17).into_font().color(&INK))
+        .margin(8)
+        .margin_right(18)
+        .x_label_area_size(38)
+        .y_label_area_size(68)
+        .build_cartesian_2d(x, y.clone())?;
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&|v| samples_label(*v))
+        .y_label_formatter(&|v| value_label(*v, &y))
+        .x_desc("samples")
+        .y_desc(y_desc)
+        .label_style((FONT, 13).into_font().color(&INK))
+        .axis_desc_style((FONT, 14).into_font().color(&INK))
+        .axis_style(INK)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(TRANSPARENT)
+        .draw()?;
+    Ok(chart)
+}
+
+/// Draws the chart into `rgb` (W × H, 3 bytes a pixel, row by row).
+fn draw(rgb: &mut [u8], curve: &[CurvePoint], retarget: f64) -> Result<(), DrawError> {
+    register_fonts();
     let evals: Vec<(f64, f64)> = curve
         .iter()
         .filter_map(|p| p.eval_score.map(|s| (p.timesteps as f64, s)))
@@ -251,65 +172,72 @@ pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
         .iter()
         .map(|p| (p.timesteps as f64, p.mean_reward * EVAL_STEPS as f64))
         .collect();
-    let xmax = curve
-        .last()
-        .map(|p| p.timesteps as f64)
-        .unwrap_or(1.0)
-        .max(1.0);
-    let split = TOP + (H - TOP - BOTTOM) * 3 / 5;
-    c.text(
-        LEFT as i64,
-        4,
-        "EVALUATION SCORE (RETARGETING DASHED)",
-        AXIS,
-    );
-    c.text(
-        LEFT as i64,
-        split as i64 - 16,
-        "ROLLOUT MEAN REWARD x 2000",
-        AXIS,
-    );
-    panel(
-        &mut c,
-        TOP,
-        split - TOP - 30,
-        &[Series {
-            points: &evals,
-            color: BLUE,
-            dots: true,
-        }],
-        Some(retarget),
-        xmax,
-    );
-    panel(
-        &mut c,
-        split,
-        H - BOTTOM - split,
-        &[Series {
-            points: &rollouts,
-            color: GREY,
-            dots: false,
-        }],
-        None,
-        xmax,
-    );
-    for i in 0..=5 {
-        let x = xmax * i as f64 / 5.0;
-        let px = LEFT as f64 + x / xmax * (W - LEFT - RIGHT) as f64;
-        c.text(
-            px as i64 - 10,
-            (H - BOTTOM + 8) as i64,
-            &samples_label(x),
-            AXIS,
-        );
-    }
+    let xmax = samples_axis_end(curve.last().map_or(0, |p| p.timesteps));
+
+    let root = BitMapBackend::with_buffer(rgb, (W, H)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, bottom) = root.split_vertically(SPLIT);
+
+    let y = value_range(evals.iter().map(|p| p.1).chain([retarget]));
+    let mut chart = panel(
+        &top,
+        "Evaluation score (deterministic policy)",
+        0.0..xmax,
+        y,
+        &format!("score over {EVAL_STEPS} steps"),
+    )?;
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(0.0, retarget), (xmax, retarget)],
+            8,
+            5,
+            RED.stroke_width(2),
+        ))?
+        .label(format!("ideal retargeting ({retarget:.1})"))
+        .legend(|(x, y)| DashedPathElement::new([(x, y), (x + 20, y)], 8, 5, RED.stroke_width(2)));
+    chart.draw_series(LineSeries::new(evals.iter().copied(), BLUE))?;
+    chart
+        .draw_series(evals.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))?
+        .label("evaluation")
+        .legend(|(x, y)| {
+            EmptyElement::at((x + 10, y))
+                + PathElement::new([(-10, 0), (10, 0)], BLUE)
+                + Circle::new((0, 0), 3, BLUE.filled())
+        });
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .margin(10)
+        .label_font((FONT, 13).into_font().color(&INK))
+        .background_style(WHITE.mix(0.9))
+        .border_style(RGBColor(190, 190, 190))
+        .draw()?;
+
+    let y = value_range(rollouts.iter().map(|p| p.1));
+    let mut chart = panel(
+        &bottom,
+        &format!("Rollouts' mean reward × {EVAL_STEPS} (exploring policy)"),
+        0.0..xmax,
+        y,
+        &format!("reward × {EVAL_STEPS}"),
+    )?;
+    chart.draw_series(LineSeries::new(rollouts.iter().copied(), GREY))?;
+    root.present()?;
+    Ok(())
+}
+
+/// The plot as PNG bytes: the evaluation score beside retargeting's (top) and the rollouts'
+/// mean reward × 2000 (bottom), against samples.
+pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
+    let mut rgb = vec![255; (W * H * 3) as usize];
+    draw(&mut rgb, curve, retarget).expect("plotting into memory");
     let mut out = Vec::new();
     {
-        let mut enc = png::Encoder::new(&mut out, W as u32, H as u32);
+        let mut enc = png::Encoder::new(&mut out, W, H);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut w = enc.write_header().expect("in-memory PNG");
-        w.write_image_data(&c.px).expect("in-memory PNG");
+        w.write_image_data(&rgb).expect("in-memory PNG");
     }
     out
 }
@@ -381,16 +309,104 @@ mod tests {
         assert!(read_csv("h\n1,2,3\n").unwrap_err().contains("line 2"));
     }
 
+    /// The decoded picture: width, height and RGB bytes.
+    fn decode(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+        let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        buf.truncate(info.buffer_size());
+        (info.width, info.height, buf)
+    }
+
+    /// The pixels of colour `c` as (x, y).
+    fn pixels(rgb: &[u8], c: RGBColor) -> Vec<(u32, u32)> {
+        rgb.chunks(3)
+            .enumerate()
+            .filter(|(_, p)| *p == [c.0, c.1, c.2])
+            .map(|(i, _)| (i as u32 % W, i as u32 / W))
+            .collect()
+    }
+
+    fn median(mut v: Vec<u32>) -> u32 {
+        v.sort_unstable();
+        v[v.len() / 2]
+    }
+
     #[test]
     fn plot_is_a_png_with_the_curve_drawn() {
-        let bytes = png(&[point(1, Some(1990.0)), point(2, Some(1996.0))], 1993.0);
-        let dec = png::Decoder::new(std::io::Cursor::new(&bytes));
-        let mut r = dec.read_info().unwrap();
-        let mut buf = vec![0; r.output_buffer_size()];
-        r.next_frame(&mut buf).unwrap();
-        let count = |c: [u8; 3]| buf.chunks(3).filter(|p| *p == c).count();
-        assert!(count(BLUE) > 100, "evaluation line drawn");
-        assert!(count(RED) > 100, "retargeting line drawn");
-        assert!(count(GREY) > 100, "rollout line drawn");
+        // Scores 1990 for the first half, 1996 for the second; retargeting's 1993 halfway.
+        let curve: Vec<CurvePoint> = (1..=20)
+            .map(|u| point(u, Some(if u <= 10 { 1990.0 } else { 1996.0 })))
+            .collect();
+        let (w, h, rgb) = decode(&png(&curve, 1993.0));
+        assert_eq!((w, h), (W, H));
+
+        let blue = pixels(&rgb, BLUE);
+        assert!(blue.len() > 200, "evaluation dots drawn: {}", blue.len());
+        assert!(
+            blue.iter().all(|p| p.1 < SPLIT),
+            "evaluation in the top panel"
+        );
+        let grey = pixels(&rgb, GREY);
+        assert!(grey.len() > 200, "rollout line drawn: {}", grey.len());
+        assert!(
+            grey.iter().all(|p| p.1 >= SPLIT),
+            "rollouts in the bottom panel"
+        );
+
+        // The dashed line: the row with the most red, red over more than a third of the width.
+        let red = pixels(&rgb, RED);
+        let mut per_row = vec![0u32; H as usize];
+        for p in &red {
+            per_row[p.1 as usize] += 1;
+        }
+        let (row, n) = (0..H)
+            .map(|y| (y, per_row[y as usize]))
+            .max_by_key(|r| r.1)
+            .unwrap();
+        assert!(
+            n > W / 3,
+            "a dashed line across the panel: {n} red pixels in row {row}"
+        );
+        // It lies halfway between the low scores (left quarter) and the high (right quarter).
+        let low = median(blue.iter().filter(|p| p.0 < W / 4).map(|p| p.1).collect());
+        let high = median(
+            blue.iter()
+                .filter(|p| p.0 > W * 3 / 4)
+                .map(|p| p.1)
+                .collect(),
+        );
+        assert!(high + 40 < low, "1996 drawn above 1990: rows {high}, {low}");
+        assert!(
+            row.abs_diff((low + high) / 2) <= 2,
+            "retargeting's 1993 halfway between 1990 (row {low}) and 1996 (row {high}): row {row}"
+        );
+    }
+
+    #[test]
+    fn plot_is_the_same_bytes_for_the_same_curve() {
+        let curve = [
+            point(1, None),
+            point(2, Some(1995.5)),
+            point(3, Some(1997.0)),
+        ];
+        assert_eq!(png(&curve, 1996.0), png(&curve, 1996.0));
+        let (w, h, _) = decode(&png(&[], 1996.0));
+        assert_eq!((w, h), (W, H), "an empty curve is still a chart");
+    }
+
+    #[test]
+    fn samples_axis_ends_on_a_round_tick_and_ticks_read_short() {
+        assert_eq!(samples_axis_end(1_998_848), 2e6);
+        assert_eq!(samples_axis_end(1_100_000), 1.25e6);
+        assert_eq!(samples_axis_end(0), 1.0);
+        let labels: Vec<String> = [0.0, 250e3, 500e3, 1e6, 1.5e6, 2e6]
+            .into_iter()
+            .map(samples_label)
+            .collect();
+        assert_eq!(labels, ["0", "250k", "500k", "1M", "1.5M", "2M"]);
     }
 }
