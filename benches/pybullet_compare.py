@@ -2,12 +2,13 @@
 """PyBullet side of the physics benchmark: the same URDF, the same PD gains, the same clip.
 
     pip install pybullet
-    python3 benches/pybullet_compare.py CLIP.json [--steps 5000] [--config config/signbot.yaml]
+    pip install pybullet pyyaml
+    python3 benches/pybullet_compare.py CLIP.json [--steps 5000] [--body urdf/signbot.body.yaml]
 
 CLIP.json is a signbot clip (for example from `signbot import deepmimic`). The body is loaded
 with its root pinned to the world and the URDF's own inertias, gravity on, 240 Hz, one step per call, and every
 joint tracks the clip with PyBullet's stable PD (STABLE_PD_CONTROL) using the kp, kd and torque
-limit of its class from the config, target velocity = the clip's velocity, as `signbot bench`
+limit of its class from the body description, target velocity = the clip's velocity, as `signbot bench`
 does. It prints one JSON object like `signbot bench --json`, plus the mean tracking error.
 """
 
@@ -22,8 +23,6 @@ import pybullet as p
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-# Same rule as JointClass::from_joint_name in src/model/mod.rs.
-FINGERS = ("thumb", "index", "middle", "ring", "little")
 FRAMES = set()
 
 
@@ -33,53 +32,36 @@ def frame_links(urdf):
     return {l.get("name") for l in ET.parse(urdf).getroot().iter("link") if l.find("inertial") is None}
 
 
-def joint_class(name):
-    parts = name.split("_")
-    finger = any(f in parts for f in FINGERS)
-    if finger and "opposition" in parts:
-        return "thumb_opposition"
-    if finger and "abduction" in parts:
-        return "finger_abduction"
-    if finger:
-        return "finger"
-    for c in ("wrist", "elbow", "shoulder", "neck", "chest"):
-        if c in parts:
-            return c
-    raise ValueError(name)
-
-
-def load_gains(path):
-    """The pd section of a signbot parameters file (a tiny reader for the flow maps we ship)."""
-    gains = {}
-    in_pd = False
-    for line in open(path):
-        s = line.strip()
-        if s.startswith("pd:"):
-            in_pd = True
-            continue
-        if in_pd:
-            if not s or s.startswith("#"):
-                continue
-            if "{" not in s:
-                break
-            key, rest = s.split(":", 1)
-            fields = dict(
-                (k.strip(), float(v)) for k, v in (kv.split(":") for kv in rest.strip(" {}").split(","))
-            )
-            gains[key.strip()] = fields
-    return gains
+def load_gains(body_path, names):
+    """kp, kd and torque limit of each joint, from the body description's classes (the same
+    `*` patterns and `{side}` expansion as src/model/body.rs)."""
+    import fnmatch
+    import yaml
+    body = yaml.safe_load(open(body_path))
+    sides = body.get("sides", [])
+    out = {}
+    for spec in body["classes"].values():
+        for pattern in spec["joints"]:
+            expanded = [pattern.replace("{side}", s) for s in sides] if "{side}" in pattern else [pattern]
+            for pat in expanded:
+                for n in names:
+                    if fnmatch.fnmatchcase(n, pat):
+                        out[n] = spec
+    missing = [n for n in names if n not in out]
+    if missing:
+        raise SystemExit(f"{body_path}: no class for {missing}")
+    return out
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("clip")
     ap.add_argument("--steps", type=int, default=5000)
-    ap.add_argument("--config", default=os.path.join(ROOT, "config/signbot.yaml"))
+    ap.add_argument("--body", default=os.path.join(ROOT, "urdf/signbot.body.yaml"))
     ap.add_argument("--urdf", default=os.path.join(ROOT, "urdf/signbot.urdf"))
     args = ap.parse_args()
 
     clip = json.load(open(args.clip))
-    gains = load_gains(args.config)
     fps, frames, names = clip["fps"], clip["frames"], clip["joints"]
     wrap = clip["loop"] == "wrap"
 
@@ -103,9 +85,10 @@ def main():
             p.changeDynamics(body, j, mass=1e-9, localInertiaDiagonal=[1e-12] * 3)
     assert sorted(index) == sorted(names), "clip and URDF joints differ"
     joints = [index[n] for n in names]
-    kp = [gains[joint_class(n)]["kp"] for n in names]
-    kd = [gains[joint_class(n)]["kd"] for n in names]
-    fmax = [[gains[joint_class(n)]["max_torque"]] for n in names]
+    gains = load_gains(args.body, names)
+    kp = [gains[n]["kp"] for n in names]
+    kd = [gains[n]["kd"] for n in names]
+    fmax = [[gains[n]["max_torque"]] for n in names]
     # Turn off the default velocity motors so only the PD acts.
     p.setJointMotorControlArray(body, joints, p.VELOCITY_CONTROL, forces=[0.0] * len(joints))
 

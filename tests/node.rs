@@ -468,7 +468,13 @@ fn node_and_client_in_one_process() {
             domain_id: Some(17),
             ..Default::default()
         };
-        ros::serve(&model, &config, &opts, &ros::SystemClock::default(), flag)
+        ros::serve(
+            &model,
+            &config,
+            &opts,
+            &mut ros::SystemClock::default(),
+            flag,
+        )
     });
     let client = ClientOptions {
         domain_id: Some(17),

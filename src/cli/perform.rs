@@ -6,10 +6,11 @@ use super::{print_sign_scores, Ctx};
 use anyhow::Result;
 use clap::Args;
 use signbot::config::{Config, NODE_NAME};
-use signbot::interfaces::convert::{LoopStats, TickMessages};
+use signbot::interfaces::convert::{Fanout, MessageSink, TickMessages};
 use signbot::model::Model;
-use signbot::perform::{Outcome, Performer, Request};
-use signbot::record::{Distro, Recorder, TopicNames};
+use signbot::perform::run::{run, LoopOptions, Script};
+use signbot::perform::{Clock, MockClock, Outcome, Performer, Request, SystemClock};
+use signbot::record::{Distro, Recorder};
 use std::path::Path;
 
 #[derive(Args)]
@@ -71,8 +72,9 @@ impl PerformArgs {
     }
 }
 
-/// Performs `signs` with no ROS: a quarter second of idle, the request, back to idle and a
-/// quarter second more, recording every tick if asked.
+/// Performs `signs` with no ROS, on the node's loop with a mock clock (as fast as the
+/// machine allows): a quarter second of idle, the request, back to idle and a quarter second
+/// more, recording every tick if asked.
 fn perform_offline(
     model: &std::sync::Arc<Model>,
     config: &Config,
@@ -84,60 +86,57 @@ fn perform_offline(
     let mut p = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
     p.set_measure_latency(record.is_some());
     let dt = p.dt();
-    let epoch = epoch_ns.unwrap_or_else(|| {
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos() as u64)
-            .unwrap_or(0)
-    });
-    let stamp = |tick: u64| epoch + (tick as f64 * dt * 1e9).round() as u64;
-    let stats = LoopStats {
-        rate_hz: 1.0 / dt,
-        overruns: 0,
-    };
+    // The one reading of the wall clock: when the run is said to happen.
+    let epoch = epoch_ns.unwrap_or_else(|| SystemClock::default().epoch_ns());
+    let mut clock = MockClock::new(epoch);
     let mut recorder = match record {
         Some((dir, distro, split)) => Some(Recorder::create(
             dir,
             distro,
-            &TopicNames::for_node(NODE_NAME),
-            TickMessages::new(model, dt),
+            NODE_NAME,
             model.urdf(),
-            stamp(0),
+            epoch,
             (split / dt).round().max(1.0) as u64,
         )?),
         None => None,
     };
     let lead = (0.25 / dt).round() as u64;
-    let tick_once = |p: &mut Performer, rec: &mut Option<Recorder>| -> Result<()> {
-        let r = p.tick()?;
-        if let Some(rec) = rec {
-            rec.record(&r, stamp(r.tick), &stats)?;
-        }
-        Ok(())
-    };
-    for _ in 0..lead {
-        tick_once(&mut p, &mut recorder)?;
-    }
     let request = Request {
         signs: signs.to_vec(),
         speed,
     };
-    p.request(&request)?;
-    let limit = (600.0 / dt) as u64;
-    let mut n = 0;
-    while p.busy() && n < limit {
-        tick_once(&mut p, &mut recorder)?;
-        n += 1;
+    let mut script = Script::new(lead, request, lead);
+    let sinks: Vec<&mut dyn MessageSink> = recorder
+        .iter_mut()
+        .map(|r| r as &mut dyn MessageSink)
+        .collect();
+    let hardware = p.plant().hardware_id();
+    let mut fanout = Fanout::new(TickMessages::new(model, &hardware, dt), sinks);
+    let options = LoopOptions {
+        paced: false,
+        max_ticks: Some(2 * lead + (600.0 / dt) as u64),
+    };
+    run(
+        &mut p,
+        &mut script,
+        &mut [&mut fanout],
+        &mut clock,
+        options,
+        &|| false,
+    )?;
+    drop(fanout);
+    if let Some(rec) = &recorder {
+        eprintln!(
+            "recorded {} ticks into {}",
+            rec.ticks(),
+            rec.dir().display()
+        );
     }
-    for _ in 0..lead {
-        tick_once(&mut p, &mut recorder)?;
+    if let Some(refused) = script.refused() {
+        anyhow::bail!("{refused}");
     }
-    if let Some(rec) = recorder {
-        let ticks = rec.ticks();
-        let dir = rec.finish()?;
-        eprintln!("recorded {ticks} ticks into {}", dir.display());
-    }
-    p.take_finished()
-        .pop()
+    script
+        .outcome()
+        .cloned()
         .ok_or_else(|| anyhow::anyhow!("the performance did not finish within 600 s"))
 }

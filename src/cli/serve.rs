@@ -37,7 +37,7 @@ impl ServeArgs {
             &ctx.model,
             &ctx.config,
             &opts,
-            &SystemClock::default(),
+            &mut SystemClock::default(),
             shutdown,
         )?;
         Ok(())

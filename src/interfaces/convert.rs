@@ -1,16 +1,66 @@
-//! A control tick as the messages signbot publishes and records.
+//! A control tick as the messages signbot publishes and records, built once per tick and
+//! handed to every message sink (the node's publishers, the bag recorder).
 
 use super::*;
 use crate::model::Model;
+pub use crate::perform::run::LoopStats;
+use crate::perform::run::{PartError, TickSink};
 use crate::perform::{Phase, TickRecord};
 
-/// Loop statistics measured by whoever runs the loop (the node's pacing, or nothing offline).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LoopStats {
-    /// Measured control rate (Hz); the nominal rate offline.
-    pub rate_hz: f64,
-    /// Ticks that finished later than their deadline, so far.
-    pub overruns: u64,
+/// Something that takes a tick's messages: publishers, a recorder.
+pub trait MessageSink {
+    /// The messages of `record`, stamped `stamp_ns`.
+    fn on_messages(
+        &mut self,
+        record: &TickRecord,
+        messages: &Messages,
+        stamp_ns: u64,
+    ) -> Result<(), PartError>;
+    /// The loop has ended.
+    fn finish(&mut self) -> Result<(), PartError> {
+        Ok(())
+    }
+}
+
+/// A tick sink that builds each tick's messages once and hands them to every message sink.
+pub struct Fanout<'a> {
+    messages: TickMessages,
+    sinks: Vec<&'a mut dyn MessageSink>,
+}
+
+impl<'a> Fanout<'a> {
+    /// Messages built by `messages`, for `sinks`.
+    pub fn new(messages: TickMessages, sinks: Vec<&'a mut dyn MessageSink>) -> Self {
+        Fanout { messages, sinks }
+    }
+}
+
+impl TickSink for Fanout<'_> {
+    fn on_tick(
+        &mut self,
+        record: &TickRecord,
+        stamp_ns: u64,
+        stats: &LoopStats,
+    ) -> Result<(), PartError> {
+        if self.sinks.is_empty() {
+            return Ok(());
+        }
+        let m = self.messages.build(record, stamp_ns, stats);
+        for s in self.sinks.iter_mut() {
+            s.on_messages(record, &m, stamp_ns)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), PartError> {
+        let mut result = Ok(());
+        for s in self.sinks.iter_mut() {
+            if let Err(e) = s.finish() {
+                result = result.and(Err(e));
+            }
+        }
+        result
+    }
 }
 
 /// Builds the messages of each tick for one model.
@@ -37,12 +87,13 @@ pub struct Messages {
 }
 
 impl TickMessages {
-    /// For `model`, ticking every `dt` seconds.
-    pub fn new(model: &Model, dt: f64) -> Self {
+    /// For `model` driven as `hardware_id` (see [`crate::perform::Plant::hardware_id`]),
+    /// ticking every `dt` seconds.
+    pub fn new(model: &Model, hardware_id: &str, dt: f64) -> Self {
         TickMessages {
             names: model.dof_names(),
             frame_id: String::new(),
-            hardware_id: format!("{} (simulated)", model.name),
+            hardware_id: hardware_id.to_owned(),
             dt,
         }
     }

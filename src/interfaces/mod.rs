@@ -9,6 +9,7 @@
 pub mod convert;
 pub mod signbot;
 pub mod std_msgs;
+pub mod topics;
 
 pub use std_msgs::*;
 

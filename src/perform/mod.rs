@@ -25,6 +25,7 @@
 pub mod clock;
 pub mod lexicon;
 pub mod plant;
+pub mod run;
 
 pub use clock::{Clock, MockClock, SystemClock};
 pub use lexicon::Lexicon;

@@ -39,31 +39,15 @@ impl Distro {
     }
 }
 
-/// The QoS a topic was offered with (as recorded in the bag).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Qos {
-    /// Reliable (else best effort).
-    pub reliable: bool,
-    /// Transient local (latched), else volatile.
-    pub transient_local: bool,
-    /// History depth (keep last).
-    pub depth: u32,
+pub use crate::interfaces::topics::Qos;
+
+/// How a QoS is written into a bag.
+trait BagQos {
+    fn fields(&self) -> [(&'static str, String); 5];
+    fn yaml(&self, indent: &str) -> String;
 }
 
-impl Qos {
-    /// Reliable, volatile, keep last 10: the ROS default for data topics.
-    pub const DEFAULT: Qos = Qos {
-        reliable: true,
-        transient_local: false,
-        depth: 10,
-    };
-    /// Reliable, transient local, keep last 1: latched topics such as `/robot_description`.
-    pub const LATCHED: Qos = Qos {
-        reliable: true,
-        transient_local: true,
-        depth: 1,
-    };
-
+impl BagQos for Qos {
     fn fields(&self) -> [(&'static str, String); 5] {
         [
             ("history", "1".into()),
@@ -473,99 +457,78 @@ impl Bag {
     }
 }
 
-use crate::interfaces::convert::{LoopStats, TickMessages};
-use crate::interfaces::{
-    DiagnosticArray, Float64MultiArray, JointState, JointTrajectory, StringMsg,
-};
+use crate::interfaces::convert::{MessageSink, Messages};
+use crate::interfaces::topics::{topics, Role};
+use crate::interfaces::StringMsg;
+use crate::perform::run::PartError;
 use crate::perform::TickRecord;
 
-/// Topic names of a recording (the node's names, so a bag replays onto the same graph).
-#[derive(Clone, Debug)]
-pub struct TopicNames {
-    /// Joint states.
-    pub joint_states: String,
-    /// Float64MultiArray commands.
-    pub commands: String,
-    /// JointTrajectory commands.
-    pub joint_trajectory: String,
-    /// Diagnostics.
-    pub diagnostics: String,
-    /// The URDF.
-    pub robot_description: String,
-}
-
-impl TopicNames {
-    /// The names used by the node `node` (private topics under `/<node>/`).
-    pub fn for_node(node: &str) -> Self {
-        TopicNames {
-            joint_states: "/joint_states".into(),
-            commands: format!("/{node}/commands"),
-            joint_trajectory: format!("/{node}/joint_trajectory"),
-            diagnostics: "/diagnostics".into(),
-            robot_description: "/robot_description".into(),
-        }
-    }
-}
-
-/// Writes every tick of a performance into a bag: one message per tick on each topic.
+/// Writes every tick of a performance into a bag: one message per tick on each recorded
+/// topic of [`crate::interfaces::topics`], and the robot description once.
 pub struct Recorder {
-    bag: Bag,
-    messages: TickMessages,
-    ids: [TopicId; 4],
+    bag: Option<Bag>,
+    dir: PathBuf,
+    ids: Vec<(Role, TopicId)>,
     flush_every: u64,
     ticks: u64,
 }
 
 impl Recorder {
-    /// A new bag in `dir` with the robot description written once at `start_ns`.
+    /// A new bag in `dir` for the node `node`, with the robot description `urdf` written once
+    /// at `start_ns`; a new MCAP file starts every `flush_every` ticks.
     pub fn create(
         dir: &Path,
         distro: Distro,
-        names: &TopicNames,
-        messages: TickMessages,
+        node: &str,
         urdf: &str,
         start_ns: u64,
         flush_every: u64,
     ) -> Result<Self, RecordError> {
         let mut bag = Bag::create(dir, distro)?;
-        let ids = [
-            bag.add::<JointState>(&names.joint_states, Qos::DEFAULT)?,
-            bag.add::<Float64MultiArray>(&names.commands, Qos::DEFAULT)?,
-            bag.add::<JointTrajectory>(&names.joint_trajectory, Qos::DEFAULT)?,
-            bag.add::<DiagnosticArray>(&names.diagnostics, Qos::DEFAULT)?,
-        ];
-        let desc = bag.add::<StringMsg>(&names.robot_description, Qos::LATCHED)?;
-        bag.write(
-            desc,
-            start_ns,
-            &StringMsg {
-                data: urdf.to_string(),
-            },
-        )?;
+        let mut ids = Vec::new();
+        let mut description = None;
+        for t in topics(node).into_iter().filter(|t| t.recorded) {
+            let id = bag.add_topic(&t.name, t.ros_type, t.qos)?;
+            match t.role {
+                Role::RobotDescription => description = Some(id),
+                role => ids.push((role, id)),
+            }
+        }
+        if let Some(id) = description {
+            bag.write(
+                id,
+                start_ns,
+                &StringMsg {
+                    data: urdf.to_string(),
+                },
+            )?;
+        }
         Ok(Recorder {
-            bag,
-            messages,
+            bag: Some(bag),
+            dir: dir.to_owned(),
             ids,
             flush_every: flush_every.max(1),
             ticks: 0,
         })
     }
 
-    /// Records one tick.
-    pub fn record(
-        &mut self,
-        tick: &TickRecord,
-        stamp_ns: u64,
-        stats: &LoopStats,
-    ) -> Result<(), RecordError> {
-        let m = self.messages.build(tick, stamp_ns, stats);
-        self.bag.write(self.ids[0], stamp_ns, &m.joint_state)?;
-        self.bag.write(self.ids[1], stamp_ns, &m.commands)?;
-        self.bag.write(self.ids[2], stamp_ns, &m.trajectory)?;
-        self.bag.write(self.ids[3], stamp_ns, &m.diagnostics)?;
+    /// Records the messages of one tick.
+    pub fn record(&mut self, m: &Messages, stamp_ns: u64) -> Result<(), RecordError> {
+        let Some(bag) = self.bag.as_mut() else {
+            return Ok(());
+        };
+        for (role, id) in &self.ids {
+            match role {
+                Role::JointStates => bag.write(*id, stamp_ns, &m.joint_state)?,
+                Role::Commands => bag.write(*id, stamp_ns, &m.commands)?,
+                Role::JointTrajectory => bag.write(*id, stamp_ns, &m.trajectory)?,
+                Role::Diagnostics => bag.write(*id, stamp_ns, &m.diagnostics)?,
+                _ => {}
+            }
+        }
         self.ticks += 1;
         if self.ticks.is_multiple_of(self.flush_every) {
-            self.bag.flush()?;
+            bag.flush()?;
         }
         Ok(())
     }
@@ -575,9 +538,33 @@ impl Recorder {
         self.ticks
     }
 
-    /// Finishes the bag.
-    pub fn finish(self) -> Result<PathBuf, RecordError> {
-        self.bag.finish()
+    /// The bag's folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Finishes the bag (again: nothing).
+    pub fn close(&mut self) -> Result<(), RecordError> {
+        match self.bag.take() {
+            Some(bag) => bag.finish().map(|_| ()),
+            None => Ok(()),
+        }
+    }
+}
+
+impl MessageSink for Recorder {
+    fn on_messages(
+        &mut self,
+        _record: &TickRecord,
+        messages: &Messages,
+        stamp_ns: u64,
+    ) -> Result<(), PartError> {
+        self.record(messages, stamp_ns)
+            .map_err(|e| PartError::new("recorder", e))
+    }
+
+    fn finish(&mut self) -> Result<(), PartError> {
+        self.close().map_err(|e| PartError::new("recorder", e))
     }
 }
 
