@@ -36,17 +36,6 @@ pub struct Report {
     pub closed_loop: Option<LoopBench>,
 }
 
-/// A policy file that could not be read.
-#[derive(Debug, thiserror::Error)]
-#[error("reading {}", path.display())]
-pub struct ReadError {
-    /// The file.
-    pub path: PathBuf,
-    /// Why.
-    #[source]
-    pub source: std::io::Error,
-}
-
 /// What the untrained export is called in the inference benchmark.
 pub const UNTRAINED: &str = "untrained export of the configured network";
 
@@ -58,16 +47,13 @@ pub fn inference_model(
     signs: &Path,
     model: &Model,
     ppo: &PpoConfig,
-) -> Result<(Vec<u8>, String), ReadError> {
+) -> Result<(Vec<u8>, String), crate::file::FileError> {
     let file = file.map_or_else(
         || signs.join("yes").join(crate::policy::ONNX_FILE),
         Path::to_path_buf,
     );
     if file.is_file() {
-        let bytes = std::fs::read(&file).map_err(|source| ReadError {
-            path: file.clone(),
-            source,
-        })?;
+        let bytes = crate::file::read_bytes(&file)?;
         return Ok((bytes, file.display().to_string()));
     }
     let n = model.ndofs();

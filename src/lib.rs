@@ -8,11 +8,13 @@
 //! bags), both speaking the message types of [`interfaces`]. [`config`]
 //! gathers every stage's settings from one ROS 2 parameters file, [`bench`] measures speed,
 //! [`render`] draws clips as pictures and [`choice`] names the fixed choices (engine, bag
-//! flavour, ...) as config files and the command line spell them.
+//! flavour, ...) as config files and the command line spell them; [`file`] is the one error
+//! type for files that cannot be read or parsed.
 
 pub mod bench;
 pub mod choice;
 pub mod config;
+pub mod file;
 pub mod imitation;
 pub mod interfaces;
 pub mod model;

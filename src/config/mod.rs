@@ -66,22 +66,10 @@ pub(crate) fn require(
 /// Errors reading a configuration file.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    /// The file could not be read.
-    #[error("cannot read config {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The YAML is malformed or has an unknown or mistyped field (with line and column).
-    #[error("{path}: {message}")]
-    Parse {
-        /// The file.
-        path: String,
-        /// The parser's message.
-        message: String,
-    },
+    /// The file could not be read, or its YAML is malformed or has an unknown or mistyped
+    /// field (with line and column).
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// A value is out of range.
     #[error("{path}: {field} {problem}")]
     Invalid {
@@ -137,19 +125,13 @@ struct NodeSection {
 impl Config {
     /// Reads a ROS 2 parameters file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::file::read_text(path)?;
         Self::from_yaml(&text, &path.display().to_string())
     }
 
     /// Parses parameters-file YAML; `origin` names it in errors.
     pub fn from_yaml(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let file: ParamsFile = serde_yaml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: origin.into(),
-            message: e.to_string(),
-        })?;
+        let file: ParamsFile = crate::file::parse_yaml(text, origin)?;
         let c = file.signbot.params;
         c.validate().map_err(|e| ConfigError::invalid(origin, e))?;
         Ok(c)

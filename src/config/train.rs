@@ -39,10 +39,7 @@ impl Default for TrainConfig {
 impl TrainConfig {
     /// Reads a training config (YAML; every field optional).
     pub fn from_yaml(text: &str, origin: &str) -> Result<Self, super::ConfigError> {
-        let c: TrainConfig = serde_yaml::from_str(text).map_err(|e| super::ConfigError::Parse {
-            path: origin.into(),
-            message: e.to_string(),
-        })?;
+        let c: TrainConfig = crate::file::parse_yaml(text, origin)?;
         c.validate()
             .map_err(|e| super::ConfigError::invalid(origin, e))?;
         Ok(c)

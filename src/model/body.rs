@@ -121,10 +121,7 @@ pub(super) struct Anatomy {
 impl BodyFile {
     /// Parses description YAML; `origin` names it in errors.
     pub fn from_yaml(text: &str, origin: &str) -> Result<Self, ModelError> {
-        let body: BodyFile = serde_yaml::from_str(text).map_err(|e| ModelError::Parse {
-            origin: origin.to_owned(),
-            message: e.to_string(),
-        })?;
+        let body: BodyFile = crate::file::parse_yaml(text, origin)?;
         let bad = |field: &str, problem: String| ModelError::Body {
             origin: origin.to_owned(),
             field: field.to_owned(),

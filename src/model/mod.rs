@@ -31,22 +31,10 @@ pub const SIGNBOT_BODY: &str = include_str!("../../urdf/signbot.body.yaml");
 /// Errors from reading a URDF and its body description into a [`Model`].
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    /// The file could not be read.
-    #[error("cannot read URDF {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The XML is not a valid URDF.
-    #[error("cannot parse URDF {origin}: {message}")]
-    Parse {
-        /// The file, or `<string>`.
-        origin: String,
-        /// The parser's message.
-        message: String,
-    },
+    /// A file could not be read, the XML is not a valid URDF, or the description's YAML
+    /// does not parse.
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// A joint names a link that does not exist.
     #[error("joint `{joint}` refers to unknown link `{link}`")]
     UnknownLink {
@@ -334,13 +322,15 @@ impl Model {
     pub fn from_urdf_file(path: &Path) -> Result<Self, ModelError> {
         let body = path.with_extension("body.yaml");
         if !body.is_file() {
-            return Err(ModelError::Io {
-                path: body,
-                source: std::io::Error::new(
+            return Err(crate::file::FileError::io(
+                &body,
+                "read",
+                std::io::Error::new(
                     std::io::ErrorKind::NotFound,
                     "the URDF's body description (which joint is which) must sit beside it",
                 ),
-            });
+            )
+            .into());
         }
         let origin = body.display().to_string();
         let file = BodyFile::from_yaml(&read(&body)?, &origin)?;
@@ -607,10 +597,7 @@ impl Model {
 }
 
 fn read(path: &Path) -> Result<String, ModelError> {
-    std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        path: path.to_owned(),
-        source,
-    })
+    Ok(crate::file::read_text(path)?)
 }
 
 #[cfg(test)]

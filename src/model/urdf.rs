@@ -29,9 +29,9 @@ pub(super) struct Tree {
 
 /// Parses URDF text; `origin` names it in errors.
 pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| crate::file::FileError::Parse {
         origin: origin.to_owned(),
-        message: e.to_string(),
+        message: format!("not a valid URDF: {e}"),
     })?;
     let robot = &robot;
 

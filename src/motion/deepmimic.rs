@@ -210,10 +210,7 @@ fn default_loop() -> String {
 
 /// Reads a DeepMimic file into a clip for `model`.
 pub fn import_file(model: &Model, path: &Path) -> Result<(Clip, ImportReport), MotionError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MotionError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = crate::file::read_text(path)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -228,11 +225,7 @@ pub fn import_str(
     origin: &str,
     name: &str,
 ) -> Result<(Clip, ImportReport), MotionError> {
-    let file: DeepMimicFile =
-        serde_json::from_str(&nonfinite_to_null(text)).map_err(|e| MotionError::Json {
-            path: origin.into(),
-            message: e.to_string(),
-        })?;
+    let file: DeepMimicFile = crate::file::parse_json(&nonfinite_to_null(text), origin)?;
     let bad = |place: String, problem: String| MotionError::Bad {
         path: origin.into(),
         place,

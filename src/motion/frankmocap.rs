@@ -84,10 +84,8 @@ pub fn import_dir(
     } else {
         dir.to_owned()
     };
-    let entries = std::fs::read_dir(&folder).map_err(|source| MotionError::Io {
-        path: folder.clone(),
-        source,
-    })?;
+    let entries = std::fs::read_dir(&folder)
+        .map_err(|source| crate::file::FileError::io(&folder, "list", source))?;
     let mut files: Vec<(usize, PathBuf)> = Vec::new();
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
@@ -131,10 +129,7 @@ pub fn import_dir(
         ..Report::default()
     };
     for (num, path) in &files {
-        let bytes = std::fs::read(path).map_err(|source| MotionError::Io {
-            path: path.clone(),
-            source,
-        })?;
+        let bytes = crate::file::read_bytes(path)?;
         let root = pickle::parse(&bytes).map_err(|e| bad(path, "pickle", e.to_string()))?;
         let list = match root.get("pred_output_list") {
             Some(Value::List(l)) => l,

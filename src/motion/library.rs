@@ -275,10 +275,7 @@ pub fn source(dir: &Path, name: &str) -> Result<SignSource, LibraryError> {
     match present.as_slice() {
         [kind] => {
             let path = folder.join(kind.file_name());
-            let text = std::fs::read_to_string(&path).map_err(|source| MotionError::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let text = crate::file::read_text(&path)?;
             return Ok(SignSource {
                 name: name.into(),
                 kind: *kind,

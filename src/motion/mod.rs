@@ -29,22 +29,10 @@ pub const CLIP_VERSION: u32 = 1;
 /// Errors reading, writing or checking motions.
 #[derive(Debug, thiserror::Error)]
 pub enum MotionError {
-    /// The file could not be read or written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The file is not valid JSON or misses a field; the message has line and column.
-    #[error("{path}: {message}")]
-    Json {
-        /// The file.
-        path: String,
-        /// serde_json's message, with line and column.
-        message: String,
-    },
+    /// The file could not be read or written, or is not valid JSON or misses a field (the
+    /// message has line and column).
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// A value in the file is unusable.
     #[error("{path}: {place}: {problem}")]
     Bad {
@@ -122,19 +110,13 @@ impl Clip {
 
     /// Reads a clip file.
     pub fn load(path: &Path) -> Result<Self, MotionError> {
-        let text = std::fs::read_to_string(path).map_err(|source| MotionError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::file::read_text(path)?;
         Self::from_json(&text, &path.display().to_string())
     }
 
     /// Parses clip JSON; `origin` names the source in errors.
     pub fn from_json(text: &str, origin: &str) -> Result<Self, MotionError> {
-        let clip: Clip = serde_json::from_str(text).map_err(|e| MotionError::Json {
-            path: origin.into(),
-            message: e.to_string(),
-        })?;
+        let clip: Clip = crate::file::parse_json(text, origin)?;
         clip.validate(origin)?;
         Ok(clip)
     }
@@ -143,10 +125,7 @@ impl Clip {
     /// so a failed write never destroys an existing clip.
     pub fn save(&self, path: &Path) -> Result<(), MotionError> {
         let text = serde_json::to_string(self).expect("clips serialise");
-        let io = |source| MotionError::Io {
-            path: path.to_owned(),
-            source,
-        };
+        let io = |source| crate::file::FileError::io(path, "write", source);
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -355,15 +334,9 @@ pub fn load_any(
     model: &Model,
     path: &Path,
 ) -> Result<(Clip, Option<deepmimic::ImportReport>), MotionError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MotionError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = crate::file::read_text(path)?;
     let origin = path.display().to_string();
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| MotionError::Json {
-        path: origin.clone(),
-        message: e.to_string(),
-    })?;
+    let value: serde_json::Value = crate::file::parse_json(&text, &origin)?;
     if value.get("format").is_some() {
         let clip = Clip::from_json(&text, &origin)?.conform(model, &origin)?;
         Ok((clip, None))

@@ -38,13 +38,8 @@ pub const MAX_V00_PADDING: usize = 1 << 26;
 #[derive(Debug, thiserror::Error)]
 pub enum PoseError {
     /// The file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// Why.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// The file ends inside a field.
     #[error("{origin}: byte {offset}: truncated in {field}: need {need} bytes, {left} left")]
     Truncated {
@@ -151,10 +146,7 @@ impl PoseFile {
     /// Reads a file.
     pub fn load(path: &Path) -> Result<PoseFile, PoseError> {
         let origin = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| PoseError::Io {
-            path: origin.clone(),
-            source,
-        })?;
+        let bytes = crate::file::read_bytes(path)?;
         PoseFile::read(&bytes, &origin)
     }
 

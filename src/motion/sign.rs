@@ -48,22 +48,10 @@ use std::path::{Path, PathBuf};
 /// Errors reading or compiling a sign.
 #[derive(Debug, thiserror::Error)]
 pub enum SignError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// The TOML is malformed or has an unknown or mistyped field.
-    #[error("{path}: {message}")]
-    Parse {
-        /// The file.
-        path: String,
-        /// The parser's message, with line and column.
-        message: String,
-    },
+    /// The file could not be read, or its TOML is malformed or has an unknown or mistyped
+    /// field (with line and column).
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// A value is wrong; `place` names the key and field.
     #[error("{path}: {place}: {problem}")]
     Invalid {
@@ -282,19 +270,13 @@ struct HandState {
 impl Sign {
     /// Reads a sign file.
     pub fn load(path: &Path) -> Result<Self, SignError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SignError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::file::read_text(path)?;
         Self::from_toml(&text, &path.display().to_string())
     }
 
     /// Parses sign TOML; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, SignError> {
-        let sign: Sign = toml::from_str(text).map_err(|e| SignError::Parse {
-            path: origin.into(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let sign: Sign = crate::file::parse_toml(text, origin)?;
         let bad = |place: &str, problem: String| SignError::Invalid {
             path: origin.into(),
             place: place.into(),

@@ -467,7 +467,32 @@ impl Performer {
                 max: self.config.max_speed,
             });
         }
-        // Tokens become items: signs, and the letters of fingerspelled words.
+        let items = self.items(req)?;
+        if items.len() > self.config.max_signs {
+            return Err(Rejection::TooMany {
+                count: items.len(),
+                max: self.config.max_signs,
+            });
+        }
+        let now = self.time();
+        let id = self.next_id;
+        self.next_id += 1;
+        let segments = self.schedule(items, req.speed, now);
+        let total = segments.len() / 2;
+        self.fault = None;
+        self.program = Some(Program {
+            id,
+            total,
+            started: now,
+            segments,
+            scores: Vec::new(),
+            stopping: false,
+        });
+        Ok(id)
+    }
+
+    /// The request's tokens as items: signs, and the letters of fingerspelled words.
+    fn items(&self, req: &Request) -> Result<Vec<Item>, Rejection> {
         let mut items: Vec<Item> = Vec::with_capacity(req.signs.len());
         for (i, token) in req.signs.iter().enumerate() {
             let reject = |reason: String| Rejection::Sign {
@@ -502,20 +527,17 @@ impl Performer {
                 }
             }
         }
-        if items.len() > self.config.max_signs {
-            return Err(Rejection::TooMany {
-                count: items.len(),
-                max: self.config.max_signs,
-            });
-        }
-        let now = self.time();
-        let id = self.next_id;
-        self.next_id += 1;
+        Ok(items)
+    }
+
+    /// The segments of a performance starting at `now` from the measured pose: a blend into
+    /// each item, the item, and a blend back to idle.
+    fn schedule(&self, items: Vec<Item>, speed: f64, now: f64) -> Vec<Timed> {
         let mut segments = Vec::new();
         let mut t = now;
         let mut pose = self.plant.state().positions.to_vec();
         // One letter's time in a word, and the part of it spent moving into the letter.
-        let period = 1.0 / (self.config.fingerspelling_rate * req.speed);
+        let period = 1.0 / (self.config.fingerspelling_rate * speed);
         let transition = self.config.fingerspelling_transition * period;
         let mut previous_word = None;
         for (i, item) in items.into_iter().enumerate() {
@@ -538,7 +560,7 @@ impl Performer {
             t += d;
             let length = match item.word {
                 Some(_) => (period - transition).max(self.fastest_playback(&item.clip)),
-                None => item.clip.duration() / req.speed,
+                None => item.clip.duration() / speed,
             };
             let end_pose = item.clip.pose(item.clip.duration());
             segments.push(Timed {
@@ -547,7 +569,7 @@ impl Performer {
                     name: item.name,
                     clip: item.clip,
                     // A policy knows only the timing it was trained on.
-                    policy: item.policy.filter(|_| req.speed == 1.0),
+                    policy: item.policy.filter(|_| speed == 1.0),
                 },
                 start: t,
                 duration: length,
@@ -564,17 +586,7 @@ impl Performer {
             start: t,
             duration: d,
         });
-        let total = segments.len() / 2;
-        self.fault = None;
-        self.program = Some(Program {
-            id,
-            total,
-            started: now,
-            segments,
-            scores: Vec::new(),
-            stopping: false,
-        });
-        Ok(id)
+        segments
     }
 
     /// Stops the request in progress: the body blends from where it is back to idle and the
@@ -675,108 +687,17 @@ impl Performer {
         let n = self.model.ndofs();
         let dt = self.plant.dt();
         let t_next = self.time() + dt;
-        let mut ref_q = vec![0.0; n];
-        let mut ref_qd = vec![0.0; n];
-        let held = if self.fault.is_some() {
-            &self.hold
-        } else {
-            &self.idle
-        };
-        let reference = ProgramRef {
-            program: self.program.as_ref(),
-            held,
-        };
-        let playing = reference.sample(t_next, &mut ref_q, &mut ref_qd);
-        // The sign's policy, if one plays the segment at t_next.
-        let policy_here = self
-            .program
-            .as_ref()
-            .and_then(|p| match Self::segment_at(p, t_next) {
-                Some(Timed {
-                    segment:
-                        Segment::Sign {
-                            index,
-                            policy: Some(pol),
-                            ..
-                        },
-                    start,
-                    ..
-                }) => Some(((p.id, *index), *start, Arc::clone(pol))),
-                _ => None,
-            });
-        let by_policy = policy_here.is_some();
-        if !by_policy {
-            self.active = None;
-        }
-        let mut fault = None;
+        let (mut ref_q, mut ref_qd) = (vec![0.0; n], vec![0.0; n]);
         let mut cmd = std::mem::replace(&mut self.cmd, Command::zeros(0));
-        if self.fault.is_none() {
-            let result = match policy_here {
-                Some((key, start, pol)) => {
-                    if self.active.as_ref().map(|a| a.0) != Some(key) {
-                        let physics_hz = 1.0 / self.plant.dt();
-                        self.active = pol
-                            .controller(&self.model, physics_hz, start)
-                            .map(|c| (key, c))
-                            .map_err(|e| {
-                                fault = Some(format!("policy of `{}`: {e}", pol.contract().sign))
-                            })
-                            .ok();
-                    }
-                    match self.active.as_mut() {
-                        Some((_, c)) => {
-                            let timer = (self.measure_latency && c.acts_next()).then(Instant::now);
-                            let r = c.command(&self.plant.state(), &reference, t_next, &mut cmd);
-                            if let Some(t0) = timer {
-                                self.latency = t0.elapsed().as_secs_f64();
-                            }
-                            r.map_err(|e| format!("policy of `{}`: {e}", pol.contract().sign))
-                        }
-                        None => Ok(()),
-                    }
-                }
-                None => self
-                    .controller
-                    .command(&self.plant.state(), &reference, t_next, &mut cmd)
-                    .map_err(|e| format!("controller `{}`: {e}", self.controller.name())),
-            };
-            if let Err(e) = result {
-                fault = Some(e);
-            }
-            if fault.is_none() {
-                fault = self.check_command(&cmd);
-            }
-        }
+        let (playing, by_policy, fault) = self.control(t_next, &mut ref_q, &mut ref_qd, &mut cmd);
         if let Some(f) = &fault {
-            tracing::error!("{f}; holding the current pose");
-            self.hold = self.plant.state().positions.to_vec();
-            self.fault = Some(f.clone());
-            if let Some(p) = self.program.take() {
-                self.finished.push(Outcome {
-                    id: p.id,
-                    success: false,
-                    message: format!("fault: {f}"),
-                    signs: p.scores,
-                    duration: self.time() - p.started,
-                });
-            }
+            self.enter_fault(f);
         }
         if self.fault.is_some() {
             cmd.positions.copy_from_slice(&self.hold);
             cmd.velocities.iter_mut().for_each(|v| *v = 0.0);
         }
-        // Limits: position, then how far a target may move in one step.
-        let mut saturated = 0;
-        for (i, d) in self.model.dofs().iter().enumerate() {
-            let mut c = d.clamp(cmd.positions[i]);
-            let step = d.velocity * dt;
-            c = c.clamp(self.last_command[i] - step, self.last_command[i] + step);
-            if (c - cmd.positions[i]).abs() > 1e-12 {
-                saturated += 1;
-            }
-            cmd.positions[i] = c;
-            cmd.velocities[i] = cmd.velocities[i].clamp(-d.velocity, d.velocity);
-        }
+        let mut saturated = self.limit(&mut cmd, dt);
         self.plant.apply(&cmd)?;
         self.tick += 1;
         let effort = self.plant.efforts();
@@ -792,82 +713,9 @@ impl Performer {
             .zip(&ref_q)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
-        // Score the step against the sign's reference while a sign plays.
-        let mut reward = None;
-        if let (Some((index, name)), Some(p)) = (&playing, &mut self.program) {
-            let links = self.plant.link_poses();
-            let r = self
-                .reward
-                .score(
-                    &BodyState {
-                        q: &position,
-                        qd: self.plant.state().velocities,
-                        links: &links,
-                    },
-                    &ref_q,
-                    &ref_qd,
-                )
-                .total;
-            reward = Some(r);
-            if p.scores.len() <= *index {
-                p.scores.push(SignScore {
-                    sign: name.clone(),
-                    controller: if by_policy { "policy" } else { "retarget" }.into(),
-                    score: 0.0,
-                    steps: 0,
-                    mean_reward: 0.0,
-                });
-            }
-            let s = &mut p.scores[*index];
-            s.score += r;
-            s.steps += 1;
-            s.mean_reward = s.score / s.steps as f64;
-        }
-        // A program ends when its last blend is done.
-        if let Some(p) = &self.program {
-            if self.time() >= p.end() - 1e-9 {
-                let p = self.program.take().expect("checked");
-                let total = p.total;
-                let success = !p.stopping && p.scores.len() == total;
-                let names: Vec<&str> = p.scores.iter().map(|s| s.sign.as_str()).collect();
-                let message = if p.id == 0 {
-                    "returned to idle after a fault".to_string()
-                } else if success {
-                    format!("performed {}", names.join(" "))
-                } else {
-                    format!("stopped after {} of {} sign(s)", p.scores.len(), total)
-                };
-                if p.id != 0 {
-                    self.finished.push(Outcome {
-                        id: p.id,
-                        success,
-                        message,
-                        signs: p.scores,
-                        duration: self.time() - p.started,
-                    });
-                }
-            }
-        }
-        let (phase, request, sign, progress) = match &self.program {
-            None if self.fault.is_some() => (Phase::Fault, None, None, 0.0),
-            None => (Phase::Idle, None, None, 0.0),
-            Some(p) => {
-                let now = self.time();
-                let span = (p.end() - p.started).max(1e-9);
-                let progress = ((now - p.started) / span).clamp(0.0, 1.0);
-                let phase = match Self::segment_at(p, now) {
-                    Some(Timed {
-                        segment: Segment::Sign { .. },
-                        ..
-                    }) => Phase::Signing,
-                    _ if p.stopping || now >= p.segments.last().map(|s| s.start).unwrap_or(now) => {
-                        Phase::Returning
-                    }
-                    _ => Phase::Blending,
-                };
-                (phase, Some(p.id), playing.clone(), progress)
-            }
-        };
+        let reward = self.score_step(playing.as_ref(), &position, &ref_q, &ref_qd, by_policy);
+        self.end_program_if_done();
+        let (phase, request, sign, progress) = self.phase(playing);
         let record = TickRecord {
             tick: self.tick,
             time: self.time(),
@@ -890,6 +738,203 @@ impl Performer {
         };
         self.cmd = cmd;
         Ok(record)
+    }
+
+    /// Samples the reference at `t_next` and asks the controller that plays it (the sign's
+    /// policy, else retargeting) for a command. Returns the sign playing, whether a policy
+    /// plays it, and a fault if the controller failed or its command is unusable.
+    fn control(
+        &mut self,
+        t_next: f64,
+        ref_q: &mut [f64],
+        ref_qd: &mut [f64],
+        cmd: &mut Command,
+    ) -> (Option<(usize, String)>, bool, Option<String>) {
+        let held = if self.fault.is_some() {
+            &self.hold
+        } else {
+            &self.idle
+        };
+        let reference = ProgramRef {
+            program: self.program.as_ref(),
+            held,
+        };
+        let playing = reference.sample(t_next, ref_q, ref_qd);
+        // The sign's policy, if one plays the segment at t_next.
+        let policy_here = self
+            .program
+            .as_ref()
+            .and_then(|p| match Self::segment_at(p, t_next) {
+                Some(Timed {
+                    segment:
+                        Segment::Sign {
+                            index,
+                            policy: Some(pol),
+                            ..
+                        },
+                    start,
+                    ..
+                }) => Some(((p.id, *index), *start, Arc::clone(pol))),
+                _ => None,
+            });
+        let by_policy = policy_here.is_some();
+        if !by_policy {
+            self.active = None;
+        }
+        if self.fault.is_some() {
+            return (playing, by_policy, None);
+        }
+        let result = match policy_here {
+            Some((key, start, pol)) => {
+                let failed = |e: &dyn std::fmt::Display| {
+                    format!("policy of `{}`: {e}", pol.contract().sign)
+                };
+                if self.active.as_ref().map(|a| a.0) != Some(key) {
+                    let physics_hz = 1.0 / self.plant.dt();
+                    match pol.controller(&self.model, physics_hz, start) {
+                        Ok(c) => self.active = Some((key, c)),
+                        Err(e) => return (playing, by_policy, Some(failed(&e))),
+                    }
+                }
+                let (_, c) = self.active.as_mut().expect("set above");
+                let timer = (self.measure_latency && c.acts_next()).then(Instant::now);
+                let r = c.command(&self.plant.state(), &reference, t_next, cmd);
+                if let Some(t0) = timer {
+                    self.latency = t0.elapsed().as_secs_f64();
+                }
+                r.map_err(|e| failed(&e))
+            }
+            None => self
+                .controller
+                .command(&self.plant.state(), &reference, t_next, cmd)
+                .map_err(|e| format!("controller `{}`: {e}", self.controller.name())),
+        };
+        let fault = result.err().or_else(|| self.check_command(cmd));
+        (playing, by_policy, fault)
+    }
+
+    /// Holds the current pose and ends the request in progress with the fault.
+    fn enter_fault(&mut self, fault: &str) {
+        tracing::error!("{fault}; holding the current pose");
+        self.hold = self.plant.state().positions.to_vec();
+        self.fault = Some(fault.to_owned());
+        if let Some(p) = self.program.take() {
+            self.finished.push(Outcome {
+                id: p.id,
+                success: false,
+                message: format!("fault: {fault}"),
+                signs: p.scores,
+                duration: self.time() - p.started,
+            });
+        }
+    }
+
+    /// Limits a command in position, then in how far a target may move in one step; returns
+    /// how many joints were limited.
+    fn limit(&self, cmd: &mut Command, dt: f64) -> usize {
+        let mut saturated = 0;
+        for (i, d) in self.model.dofs().iter().enumerate() {
+            let mut c = d.clamp(cmd.positions[i]);
+            let step = d.velocity * dt;
+            c = c.clamp(self.last_command[i] - step, self.last_command[i] + step);
+            if (c - cmd.positions[i]).abs() > 1e-12 {
+                saturated += 1;
+            }
+            cmd.positions[i] = c;
+            cmd.velocities[i] = cmd.velocities[i].clamp(-d.velocity, d.velocity);
+        }
+        saturated
+    }
+
+    /// Scores the step against the sign's reference while a sign plays, adding it to that
+    /// sign's score.
+    fn score_step(
+        &mut self,
+        playing: Option<&(usize, String)>,
+        position: &[f64],
+        ref_q: &[f64],
+        ref_qd: &[f64],
+        by_policy: bool,
+    ) -> Option<f64> {
+        let ((index, name), p) = (playing?, self.program.as_mut()?);
+        let links = self.plant.link_poses();
+        let state = BodyState {
+            q: position,
+            qd: self.plant.state().velocities,
+            links: &links,
+        };
+        let r = self.reward.score(&state, ref_q, ref_qd).total;
+        if p.scores.len() <= *index {
+            p.scores.push(SignScore {
+                sign: name.clone(),
+                controller: if by_policy { "policy" } else { "retarget" }.into(),
+                score: 0.0,
+                steps: 0,
+                mean_reward: 0.0,
+            });
+        }
+        let s = &mut p.scores[*index];
+        s.score += r;
+        s.steps += 1;
+        s.mean_reward = s.score / s.steps as f64;
+        Some(r)
+    }
+
+    /// Ends the program when its last blend is done, with its outcome.
+    fn end_program_if_done(&mut self) {
+        match &self.program {
+            Some(p) if self.time() >= p.end() - 1e-9 => {}
+            _ => return,
+        }
+        let p = self.program.take().expect("checked");
+        if p.id == 0 {
+            // The return to idle after a fault answers no request.
+            return;
+        }
+        let success = !p.stopping && p.scores.len() == p.total;
+        let message = if success {
+            let names: Vec<&str> = p.scores.iter().map(|s| s.sign.as_str()).collect();
+            format!("performed {}", names.join(" "))
+        } else {
+            format!("stopped after {} of {} sign(s)", p.scores.len(), p.total)
+        };
+        self.finished.push(Outcome {
+            id: p.id,
+            success,
+            message,
+            signs: p.scores,
+            duration: self.time() - p.started,
+        });
+    }
+
+    /// The phase, request, sign and progress that the tick reports.
+    #[allow(clippy::type_complexity)]
+    fn phase(
+        &self,
+        playing: Option<(usize, String)>,
+    ) -> (Phase, Option<u64>, Option<(usize, String)>, f64) {
+        let Some(p) = &self.program else {
+            let phase = if self.fault.is_some() {
+                Phase::Fault
+            } else {
+                Phase::Idle
+            };
+            return (phase, None, None, 0.0);
+        };
+        let now = self.time();
+        let span = (p.end() - p.started).max(1e-9);
+        let progress = ((now - p.started) / span).clamp(0.0, 1.0);
+        let phase = match Self::segment_at(p, now) {
+            Some(Timed {
+                segment: Segment::Sign { .. },
+                ..
+            }) => Phase::Signing,
+            _ if p.stopping || now >= p.segments.last().map(|s| s.start).unwrap_or(now) => {
+                Phase::Returning
+            }
+            _ => Phase::Blending,
+        };
+        (phase, Some(p.id), playing, progress)
     }
 
     fn check_command(&self, cmd: &Command) -> Option<String> {

@@ -31,13 +31,8 @@ pub fn tract_plan(onnx: &[u8], batch: usize, inputs: usize) -> TractResult<Arc<T
 #[derive(Debug, thiserror::Error)]
 pub enum PolicyError {
     /// A file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// The contract does not parse.
     #[error("{path}: {message}")]
     Contract {
@@ -99,19 +94,13 @@ impl Policy {
         sign_text: &str,
     ) -> Result<Self, PolicyError> {
         let path = dir.join(CONTRACT_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|source| PolicyError::Io {
-            path: path.clone(),
-            source,
-        })?;
+        let text = crate::file::read_text(&path)?;
         let contract = Contract::from_yaml(&text).map_err(|message| PolicyError::Contract {
             path: path.clone(),
             message,
         })?;
         let onnx_path = dir.join(&contract.onnx.file);
-        let bytes = std::fs::read(&onnx_path).map_err(|source| PolicyError::Io {
-            path: onnx_path.clone(),
-            source,
-        })?;
+        let bytes = crate::file::read_bytes(&onnx_path)?;
         Self::from_parts(contract, &bytes, model, physics_hz, sign_text, &path)
     }
 

@@ -8,6 +8,7 @@
 //! `ros2 bag record --max-bag-duration` splits a bag. A recorder killed mid-performance thus
 //! leaves a bag readable up to its last flush; an existing folder is never written into.
 
+use crate::file::FileError;
 use crate::interfaces::{schema, to_cdr, Message};
 use mcap::records::MessageHeader;
 use serde::{Deserialize, Serialize};
@@ -89,13 +90,8 @@ pub enum RecordError {
     )]
     Exists(PathBuf),
     /// A file operation failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
     /// The MCAP writer failed.
     #[error("{path}: {message}")]
     Mcap {
@@ -158,17 +154,13 @@ pub struct TopicId(usize);
 impl Bag {
     /// Creates the bag folder `dir` (which must not exist, or be empty).
     pub fn create(dir: &Path, distro: Distro) -> Result<Bag, RecordError> {
-        let io = |path: &Path| {
-            let path = path.to_owned();
-            move |source| RecordError::Io { path, source }
-        };
         if dir.exists() {
-            let mut entries = std::fs::read_dir(dir).map_err(io(dir))?;
+            let mut entries = std::fs::read_dir(dir).map_err(|e| FileError::io(dir, "list", e))?;
             if entries.next().is_some() {
                 return Err(RecordError::Exists(dir.to_owned()));
             }
         }
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        crate::file::create_dir(dir)?;
         let stem = dir
             .file_name()
             .map(|s| s.to_string_lossy().into_owned())
@@ -203,10 +195,7 @@ impl Bag {
     fn open_file(&mut self) -> Result<(), RecordError> {
         let name = format!("{}_{}.mcap", self.stem, self.files.len());
         let path = self.dir.join(&name);
-        let f = File::create(&path).map_err(|source| RecordError::Io {
-            path: path.clone(),
-            source,
-        })?;
+        let f = File::create(&path).map_err(|e| FileError::io(&path, "create", e))?;
         let writer = mcap::WriteOptions::new()
             .profile("ros2")
             .compression(None)
@@ -357,7 +346,7 @@ impl Bag {
             let open = self.open.take().expect("open");
             let path = self.dir.join(&open.name);
             drop(open);
-            std::fs::remove_file(&path).map_err(|source| RecordError::Io { path, source })?;
+            std::fs::remove_file(&path).map_err(|e| FileError::io(&path, "remove", e))?;
         } else {
             self.close_file()?;
         }
@@ -448,12 +437,8 @@ impl Bag {
     fn write_metadata(&self) -> Result<(), RecordError> {
         let path = self.dir.join("metadata.yaml");
         let tmp = self.dir.join(".metadata.yaml.partial");
-        let io = |source| RecordError::Io {
-            path: path.clone(),
-            source,
-        };
-        std::fs::write(&tmp, self.metadata_yaml()).map_err(io)?;
-        std::fs::rename(&tmp, &path).map_err(io)
+        crate::file::write(&tmp, self.metadata_yaml())?;
+        std::fs::rename(&tmp, &path).map_err(|e| FileError::io(&path, "write", e).into())
     }
 }
 

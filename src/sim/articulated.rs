@@ -20,6 +20,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use super::Servo;
 
 /// One body of the tree, in the frame of its joint.
 #[derive(Clone, Debug)]
@@ -38,17 +39,6 @@ pub(super) struct Body {
     pub com: Vector3<f64>,
     /// Inertia about the centre of mass, in this body's frame.
     pub inertia: Matrix3<f64>,
-}
-
-/// PD servo inputs, per canonical DoF.
-pub(super) struct Servo<'a> {
-    pub target: &'a [f64],
-    pub target_velocity: &'a [f64],
-    pub kp: &'a [f64],
-    pub kd: &'a [f64],
-    pub max_torque: &'a [f64],
-    pub lower: &'a [f64],
-    pub upper: &'a [f64],
 }
 
 /// The engine. Bodies are stored parents first; body 0 is the fixed root.
@@ -427,6 +417,28 @@ impl Articulated {
     #[cfg(test)]
     fn saturation(&self) -> &[f64] {
         &self.saturated
+    }
+}
+
+impl super::Solver for Articulated {
+    fn step(&mut self, servo: &Servo, dt: f64, substeps: usize, q: &mut [f64], qd: &mut [f64]) -> bool {
+        let h = dt / substeps as f64;
+        (0..substeps).all(|_| Articulated::step(self, q, qd, servo, h))
+    }
+
+    fn set_state(&mut self, q: &[f64], qd: &[f64], q_out: &mut [f64], qd_out: &mut [f64]) {
+        q_out.copy_from_slice(q);
+        qd_out.copy_from_slice(qd);
+        self.forward_kinematics(q);
+    }
+
+    fn body_pose(&self, body: usize) -> Isometry3<f64> {
+        self.poses()[body]
+    }
+
+    #[cfg(test)]
+    fn corrupt(&mut self, qd: &mut [f64]) {
+        qd[5] = f64::INFINITY;
     }
 }
 

@@ -24,7 +24,7 @@ pub use crate::config::{Engine, SimConfig};
 pub use crate::model::Pd;
 
 use crate::model::Model;
-use articulated::{Articulated, Body, Servo};
+use articulated::{Articulated, Body};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use plan::Placement;
 use rapier::RapierWorld;
@@ -71,9 +71,33 @@ pub enum SimError {
     },
 }
 
-enum Physics {
-    Articulated(Box<Articulated>),
-    Rapier(Box<RapierWorld>),
+/// PD servo inputs, per canonical DoF.
+struct Servo<'a> {
+    target: &'a [f64],
+    target_velocity: &'a [f64],
+    kp: &'a [f64],
+    kd: &'a [f64],
+    max_torque: &'a [f64],
+    lower: &'a [f64],
+    upper: &'a [f64],
+}
+
+/// What [`Sim`] asks of a physics engine (a solver). Every engine integrates the same body under the
+/// same implicit PD servo; limits, clamping, state checks and divergence stay in `Sim`, so
+/// an engine is only this.
+trait Solver: Send {
+    /// Advances `q`, `qd` by one control step of `dt` (split into `substeps` where the engine
+    /// substeps itself); false when the solver failed.
+    fn step(&mut self, servo: &Servo, dt: f64, substeps: usize, q: &mut [f64], qd: &mut [f64])
+        -> bool;
+    /// Puts the body into the state `q`, `qd` (within limits) and returns in `q_out`, `qd_out`
+    /// the state the engine holds (rapier stores it in f32).
+    fn set_state(&mut self, q: &[f64], qd: &[f64], q_out: &mut [f64], qd_out: &mut [f64]);
+    /// World pose of physics body `body` after the last step or set state.
+    fn body_pose(&self, body: usize) -> Isometry3<f64>;
+    /// Corrupts the solver state as a blow-up would (tests only).
+    #[cfg(test)]
+    fn corrupt(&mut self, qd: &mut [f64]);
 }
 
 /// The simulated signer.
@@ -81,7 +105,7 @@ pub struct Sim {
     model: Arc<Model>,
     config: SimConfig,
     gains: Vec<Pd>,
-    physics: Physics,
+    physics: Box<dyn Solver>,
     placements: Vec<Placement>,
     kp: Vec<f64>,
     kd: Vec<f64>,
@@ -113,7 +137,7 @@ impl Sim {
                 .map(|_| (f64::NEG_INFINITY, f64::INFINITY))
                 .unzip()
         };
-        let physics = match config.engine {
+        let physics: Box<dyn Solver> = match config.engine {
             Engine::Articulated => {
                 let bodies = bodies
                     .iter()
@@ -133,7 +157,7 @@ impl Sim {
                         }
                     })
                     .collect();
-                Physics::Articulated(Box::new(Articulated::new(bodies, config.gravity)))
+                Box::new(Articulated::new(bodies, config.gravity))
             }
             Engine::Rapier => {
                 let limits: Vec<(f64, f64)> =
@@ -150,8 +174,19 @@ impl Sim {
                 let n = model.ndofs();
                 let zero = model.zero_pose();
                 let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-                world.step(&zero, &vec![0.0; n], &gains, &mut q, &mut qd);
-                Physics::Rapier(Box::new(world))
+                let kp: Vec<f64> = gains.iter().map(|g| g.kp).collect();
+                let kd: Vec<f64> = gains.iter().map(|g| g.kd).collect();
+                let servo = Servo {
+                    target: &zero,
+                    target_velocity: &vec![0.0; n],
+                    kp: &kp,
+                    kd: &kd,
+                    max_torque: &kp,
+                    lower: &lower,
+                    upper: &upper,
+                };
+                world.step(&servo, config.dt(), config.substeps, &mut q, &mut qd);
+                Box::new(world)
             }
         };
         let n = model.ndofs();
@@ -272,31 +307,19 @@ impl Sim {
         if let Some(e) = &self.diverged {
             return Err(e.clone());
         }
-        let solved = match &mut self.physics {
-            Physics::Rapier(w) => {
-                w.step(
-                    &self.targets,
-                    &self.target_velocities,
-                    &self.gains,
-                    &mut self.q,
-                    &mut self.qd,
-                );
-                true
-            }
-            Physics::Articulated(a) => {
-                let servo = Servo {
-                    target: &self.targets,
-                    target_velocity: &self.target_velocities,
-                    kp: &self.kp,
-                    kd: &self.kd,
-                    max_torque: &self.max_torque,
-                    lower: &self.lower,
-                    upper: &self.upper,
-                };
-                let h = self.config.dt() / self.config.substeps as f64;
-                (0..self.config.substeps).all(|_| a.step(&mut self.q, &mut self.qd, &servo, h))
-            }
+        let servo = Servo {
+            target: &self.targets,
+            target_velocity: &self.target_velocities,
+            kp: &self.kp,
+            kd: &self.kd,
+            max_torque: &self.max_torque,
+            lower: &self.lower,
+            upper: &self.upper,
         };
+        let (dt, substeps) = (self.config.dt(), self.config.substeps);
+        let solved = self
+            .physics
+            .step(&servo, dt, substeps, &mut self.q, &mut self.qd);
         self.steps += 1;
         let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
         let found = if solved {
@@ -341,17 +364,8 @@ impl Sim {
             .zip(self.model.dofs())
             .map(|(v, d)| d.clamp(*v))
             .collect();
-        match &mut self.physics {
-            Physics::Rapier(w) => {
-                w.set_state(&q, qd);
-                w.read_state(&mut self.q, &mut self.qd);
-            }
-            Physics::Articulated(a) => {
-                self.q.copy_from_slice(&q);
-                self.qd.copy_from_slice(qd);
-                a.forward_kinematics(&self.q);
-            }
-        }
+        self.physics
+            .set_state(&q, qd, &mut self.q, &mut self.qd);
         Ok(())
     }
 
@@ -365,18 +379,13 @@ impl Sim {
     /// World pose of one model link.
     pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
         let p = self.placements[link];
-        let body = match &self.physics {
-            Physics::Rapier(w) => w.body_pose(p.body),
-            Physics::Articulated(a) => a.poses()[p.body],
-        };
-        body * p.offset
+        self.physics.body_pose(p.body) * p.offset
     }
 
     /// Number of physics bodies (fixed links merged).
     pub fn body_count(&self) -> usize {
-        match &self.physics {
-            Physics::Rapier(_) | Physics::Articulated(_) => 1 + self.model.ndofs(),
-        }
+        // Fixed links are merged into their parents: the root and one body per DoF.
+        1 + self.model.ndofs()
     }
 
     fn check(&self, what: &'static str, v: &[f64]) -> Result<(), SimError> {
@@ -402,10 +411,7 @@ impl Sim {
     /// Corrupts the state as a numerical blow-up would (tests only).
     #[cfg(test)]
     fn corrupt_for_test(&mut self) {
-        match &mut self.physics {
-            Physics::Rapier(w) => w.corrupt(),
-            Physics::Articulated(_) => self.qd[5] = f64::INFINITY,
-        }
+        self.physics.corrupt(&mut self.qd);
     }
 }
 

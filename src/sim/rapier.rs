@@ -2,7 +2,7 @@
 //! revolute multibody joints with force-based motors as the PD servos.
 
 use super::plan::{BodyPlan, MassSum};
-use super::Pd;
+use super::{Pd, Servo};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::glamx::{Mat3, Quat, Vec3};
 use rapier3d::math::Pose;
@@ -114,33 +114,27 @@ impl RapierWorld {
             .expect("multibody exists")
     }
 
-    /// One physics step toward the PD targets; then reads the state into `q`, `qd`.
-    pub fn step(
-        &mut self,
-        targets: &[f64],
-        target_velocities: &[f64],
-        gains: &[Pd],
-        q: &mut [f64],
-        qd: &mut [f64],
-    ) {
+    /// One physics step toward the PD targets; then reads the state into `q`, `qd`. The
+    /// step length and solver iterations were fixed at construction.
+    fn advance(&mut self, servo: &Servo, q: &mut [f64], qd: &mut [f64]) {
         let dt = self.params.dt as f64;
         let links = self.dof_links.clone();
         let mb = self.multibody_mut();
         for (d, &link) in links.iter().enumerate() {
-            let pd = gains[d];
+            let (kp, kd) = (servo.kp[d], servo.kd[d]);
             // Rapier drives the velocity toward v* − kp/(dt·kp + kd)·(q − q*); scaling v* by
             // kd/(dt·kp + kd) makes that exactly τ = kp(q* − q − dt·q̇) + kd(q̇* − q̇).
-            let v = target_velocities[d] * pd.kd / (dt * pd.kp + pd.kd);
+            let v = servo.target_velocity[d] * kd / (dt * kp + kd);
             mb.link_mut(link)
                 .expect("link exists")
                 .joint
                 .data
                 .set_motor(
                     JointAxis::AngX,
-                    targets[d] as f32,
+                    servo.target[d] as f32,
                     v as f32,
-                    pd.kp as f32,
-                    pd.kd as f32,
+                    kp as f32,
+                    kd as f32,
                 );
         }
         self.pipeline.step(
@@ -162,7 +156,7 @@ impl RapierWorld {
     }
 
     /// Joint positions and velocities of the multibody.
-    pub fn read_state(&self, q: &mut [f64], qd: &mut [f64]) {
+    fn read_state(&self, q: &mut [f64], qd: &mut [f64]) {
         let mb = self
             .multibody_joints
             .get_multibody(self.multibody)
@@ -176,7 +170,7 @@ impl RapierWorld {
     }
 
     /// Sets joint positions and velocities, and the rigid bodies to match.
-    pub fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+    fn write_state(&mut self, q: &[f64], qd: &[f64]) {
         let links = self.dof_links.clone();
         let mb = self
             .multibody_joints
@@ -204,14 +198,25 @@ impl RapierWorld {
         }
     }
 
-    /// World pose of a physics body.
-    pub fn body_pose(&self, body: usize) -> Isometry3<f64> {
+}
+
+impl super::Solver for RapierWorld {
+    fn step(&mut self, servo: &Servo, _dt: f64, _substeps: usize, q: &mut [f64], qd: &mut [f64]) -> bool {
+        self.advance(servo, q, qd);
+        true
+    }
+
+    fn set_state(&mut self, q: &[f64], qd: &[f64], q_out: &mut [f64], qd_out: &mut [f64]) {
+        self.write_state(q, qd);
+        self.read_state(q_out, qd_out);
+    }
+
+    fn body_pose(&self, body: usize) -> Isometry3<f64> {
         from_pose(self.bodies[self.handles[body]].position())
     }
 
-    /// Corrupts the solver state, as a numerical blow-up would (tests only).
     #[cfg(test)]
-    pub fn corrupt(&mut self) {
+    fn corrupt(&mut self, _qd: &mut [f64]) {
         self.multibody_mut().generalized_velocity_mut()[5] = f32::INFINITY;
     }
 }

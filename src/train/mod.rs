@@ -49,13 +49,8 @@ pub enum TrainError {
     #[error("the exported policy does not load back: {0}")]
     Export(#[from] crate::policy::PolicyError),
     /// A file could not be written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: std::path::PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::file::FileError),
 }
 
 /// Physics steps of every evaluation (the paper's 2000 at 240 Hz).
@@ -255,92 +250,17 @@ pub fn train(
         let snapshot = agent.clone();
         let rollouts = collect(&mut workers, &snapshot)?;
         timesteps += per_update;
-        // Flatten, with advantages per worker.
-        let mut data = Rollout {
-            obs_raw: Vec::new(),
-            obs: Vec::new(),
-            actions: Vec::new(),
-            logp: Vec::new(),
-            values: Vec::new(),
-            rewards: Vec::new(),
-            ends: Vec::new(),
-            bootstrap: Vec::new(),
-        };
-        let mut advantages = Vec::new();
-        let mut returns = Vec::new();
-        for r in &rollouts {
-            let (adv, ret) = gae(
-                &r.rewards,
-                &r.values,
-                &r.ends,
-                &r.bootstrap,
-                cfg.ppo.gamma,
-                cfg.ppo.gae_lambda,
-            );
-            advantages.extend(adv);
-            returns.extend(ret);
-            data.obs_raw.extend_from_slice(&r.obs_raw);
-            data.obs.extend_from_slice(&r.obs);
-            data.actions.extend_from_slice(&r.actions);
-            data.logp.extend_from_slice(&r.logp);
-            data.rewards.extend_from_slice(&r.rewards);
-        }
+        let (data, advantages, returns) = flatten(&rollouts, &cfg.ppo);
         let rows = data.logp.len();
         let mean_reward = data.rewards.iter().map(|x| *x as f64).sum::<f64>() / rows as f64;
-        let mut last = LossStats::default();
-        let mut order: Vec<usize> = (0..rows).collect();
-        'epochs: for _ in 0..cfg.ppo.n_epochs {
-            rng.shuffle(&mut order);
-            let mut kl_sum = 0.0;
-            let mut batches = 0;
-            for chunk in order.chunks(cfg.ppo.batch_size) {
-                let mb = gather(&data, &advantages, &returns, chunk, obs_n, act_n);
-                let parts = cfg.n_envs.min(chunk.len()).max(1);
-                let per = chunk.len().div_ceil(parts);
-                let results: Vec<(LossStats, AgentGrads)> = std::thread::scope(|s| {
-                    let handles: Vec<_> = (0..parts)
-                        .map(|p| {
-                            let (lo, hi) = (p * per, ((p + 1) * per).min(chunk.len()));
-                            let (mb, agent, ppo) = (&mb, &agent, &cfg.ppo);
-                            s.spawn(move || {
-                                let part = Minibatch {
-                                    obs: &mb.0[lo * obs_n..hi * obs_n],
-                                    actions: &mb.1[lo * act_n..hi * act_n],
-                                    old_logp: &mb.2[lo..hi],
-                                    advantages: &mb.3[lo..hi],
-                                    returns: &mb.4[lo..hi],
-                                    rows: hi - lo,
-                                };
-                                loss_and_grads(agent, ppo, &part, chunk.len())
-                            })
-                        })
-                        .collect();
-                    handles
-                        .into_iter()
-                        .map(|h| h.join().expect("gradient thread"))
-                        .collect()
-                });
-                let mut grads = AgentGrads::zeros(&agent);
-                let mut stats = LossStats::default();
-                for (st, g) in &results {
-                    grads.add(g);
-                    stats.policy += st.policy;
-                    stats.value += st.value;
-                    stats.approx_kl += st.approx_kl;
-                    stats.clip_fraction += st.clip_fraction;
-                    stats.entropy = st.entropy;
-                }
-                ppo::apply(&mut agent, &mut grads, &mut adam, &cfg.ppo);
-                kl_sum += stats.approx_kl;
-                batches += 1;
-                last = stats;
-            }
-            if let Some(target) = cfg.ppo.target_kl {
-                if kl_sum / batches.max(1) as f64 > 1.5 * target {
-                    break 'epochs;
-                }
-            }
-        }
+        let last = optimise(
+            &mut agent,
+            &mut adam,
+            &mut rng,
+            (&data, &advantages, &returns),
+            cfg,
+            (obs_n, act_n),
+        );
         // Statistics of this rollout's raw observations, for the next one.
         agent.normalizer.update(&data.obs_raw, rows);
         let eval_score = if update % cfg.eval_every == 0 || update == updates {
@@ -380,6 +300,121 @@ pub fn train(
         timesteps,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The workers' rollouts as one batch, with advantages and returns computed per worker.
+fn flatten(rollouts: &[Rollout], ppo: &crate::config::PpoConfig) -> (Rollout, Vec<f32>, Vec<f32>) {
+    let mut data = Rollout {
+        obs_raw: Vec::new(),
+        obs: Vec::new(),
+        actions: Vec::new(),
+        logp: Vec::new(),
+        values: Vec::new(),
+        rewards: Vec::new(),
+        ends: Vec::new(),
+        bootstrap: Vec::new(),
+    };
+    let mut advantages = Vec::new();
+    let mut returns = Vec::new();
+    for r in rollouts {
+        let (adv, ret) = gae(
+            &r.rewards,
+            &r.values,
+            &r.ends,
+            &r.bootstrap,
+            ppo.gamma,
+            ppo.gae_lambda,
+        );
+        advantages.extend(adv);
+        returns.extend(ret);
+        data.obs_raw.extend_from_slice(&r.obs_raw);
+        data.obs.extend_from_slice(&r.obs);
+        data.actions.extend_from_slice(&r.actions);
+        data.logp.extend_from_slice(&r.logp);
+        data.rewards.extend_from_slice(&r.rewards);
+    }
+    (data, advantages, returns)
+}
+
+/// PPO's epochs over one batch: shuffled minibatches, each one Adam step, stopping early
+/// when the mean KL passes 1.5 × `target_kl`. Returns the last minibatch's statistics.
+fn optimise(
+    agent: &mut Agent,
+    adam: &mut Adam,
+    rng: &mut Rng,
+    (data, advantages, returns): (&Rollout, &[f32], &[f32]),
+    cfg: &TrainConfig,
+    (obs_n, act_n): (usize, usize),
+) -> LossStats {
+    let rows = data.logp.len();
+    let mut last = LossStats::default();
+    let mut order: Vec<usize> = (0..rows).collect();
+    for _ in 0..cfg.ppo.n_epochs {
+        rng.shuffle(&mut order);
+        let mut kl_sum = 0.0;
+        let mut batches = 0;
+        for chunk in order.chunks(cfg.ppo.batch_size) {
+            let mb = gather(data, advantages, returns, chunk, obs_n, act_n);
+            let (stats, mut grads) = minibatch_grads(agent, &mb, chunk.len(), cfg, (obs_n, act_n));
+            ppo::apply(agent, &mut grads, adam, &cfg.ppo);
+            kl_sum += stats.approx_kl;
+            batches += 1;
+            last = stats;
+        }
+        if let Some(target) = cfg.ppo.target_kl {
+            if kl_sum / batches.max(1) as f64 > 1.5 * target {
+                break;
+            }
+        }
+    }
+    last
+}
+
+/// The loss and gradients of one minibatch, computed in `n_envs` parts on as many threads
+/// and summed in a fixed order, so a run repeats exactly.
+fn minibatch_grads(
+    agent: &Agent,
+    mb: &Gathered,
+    rows: usize,
+    cfg: &TrainConfig,
+    (obs_n, act_n): (usize, usize),
+) -> (LossStats, AgentGrads) {
+    let parts = cfg.n_envs.min(rows).max(1);
+    let per = rows.div_ceil(parts);
+    let results: Vec<(LossStats, AgentGrads)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..parts)
+            .map(|p| {
+                let (lo, hi) = (p * per, ((p + 1) * per).min(rows));
+                let ppo = &cfg.ppo;
+                s.spawn(move || {
+                    let part = Minibatch {
+                        obs: &mb.0[lo * obs_n..hi * obs_n],
+                        actions: &mb.1[lo * act_n..hi * act_n],
+                        old_logp: &mb.2[lo..hi],
+                        advantages: &mb.3[lo..hi],
+                        returns: &mb.4[lo..hi],
+                        rows: hi - lo,
+                    };
+                    loss_and_grads(agent, ppo, &part, rows)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("gradient thread"))
+            .collect()
+    });
+    let mut grads = AgentGrads::zeros(agent);
+    let mut stats = LossStats::default();
+    for (st, g) in &results {
+        grads.add(g);
+        stats.policy += st.policy;
+        stats.value += st.value;
+        stats.approx_kl += st.approx_kl;
+        stats.clip_fraction += st.clip_fraction;
+        stats.entropy = st.entropy;
+    }
+    (stats, grads)
 }
 
 type Gathered = (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>);

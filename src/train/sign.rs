@@ -99,15 +99,11 @@ impl SignPolicy {
     /// (created if needed), and the sign's file (`sign.toml` or `clip.json`) if the folder
     /// has neither.
     pub fn save(&self, dir: &Path, sign: &SignSource) -> Result<Vec<PathBuf>, TrainError> {
-        let io = |p: &Path, source: std::io::Error| TrainError::Io {
-            path: p.to_owned(),
-            source,
-        };
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        crate::file::create_dir(dir)?;
         let mut written = Vec::new();
         let mut put = |name: &str, bytes: &[u8]| -> Result<(), TrainError> {
             let p = dir.join(name);
-            std::fs::write(&p, bytes).map_err(|e| io(&p, e))?;
+            crate::file::write(&p, bytes)?;
             written.push(p);
             Ok(())
         };
