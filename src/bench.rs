@@ -14,7 +14,7 @@ use crate::motion::Clip;
 use crate::perform::{Performer, Request};
 use crate::sim::{Sim, SimConfig, SimError};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 

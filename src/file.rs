@@ -88,7 +88,11 @@ mod tests {
     #[test]
     fn errors_name_the_file_and_the_place() {
         let e = read_text(Path::new("/nonexistent/x.yaml")).unwrap_err();
-        assert!(e.to_string().starts_with("/nonexistent/x.yaml: cannot read: "), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/x.yaml: cannot read: "),
+            "{e}"
+        );
         let e = parse_yaml::<Vec<u32>>("[1, x]", "a.yaml").unwrap_err();
         assert!(e.to_string().starts_with("a.yaml: "), "{e}");
         assert!(e.to_string().contains("line 1"), "{e}");

@@ -11,6 +11,8 @@
 //! flavour, ...) as config files and the command line spell them; [`file`] is the one error
 //! type for files that cannot be read or parsed.
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod choice;
 pub mod config;

@@ -55,9 +55,20 @@ fn capture(signs: &[&str]) -> (Capture, Script) {
         paced: true,
         max_ticks: Some(100_000),
     };
-    run(&mut p, &mut script, &mut [&mut sink], &mut clock, options, &|| false).unwrap();
+    run(
+        &mut p,
+        &mut script,
+        &mut [&mut sink],
+        &mut clock,
+        options,
+        &|| false,
+    )
+    .unwrap();
     // Paced on the mock clock: it waited exactly until every tick was due.
-    assert_eq!(clock.now_ns(), signbot::perform::clock::tick_ns(p.ticks(), 240.0));
+    assert_eq!(
+        clock.now_ns(),
+        signbot::perform::clock::tick_ns(p.ticks(), 240.0)
+    );
     (sink, script)
 }
 
@@ -92,7 +103,10 @@ fn close(a: &Value, b: &Value, path: &str) {
     match (a, b) {
         (Value::Number(x), Value::Number(y)) => {
             let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-            assert!((x - y).abs() <= 1e-9 * (1.0 + y.abs()), "{path}: {x} vs golden {y}");
+            assert!(
+                (x - y).abs() <= 1e-9 * (1.0 + y.abs()),
+                "{path}: {x} vs golden {y}"
+            );
         }
         (Value::Array(x), Value::Array(y)) => {
             assert_eq!(x.len(), y.len(), "{path}: length");
@@ -152,7 +166,15 @@ fn a_refused_request_ends_the_script_and_the_loop() {
             paced: false,
             max_ticks: Some(1000),
         };
-        run(&mut p, &mut script, &mut [&mut sink], &mut clock, opts, &|| false).unwrap();
+        run(
+            &mut p,
+            &mut script,
+            &mut [&mut sink],
+            &mut clock,
+            opts,
+            &|| false,
+        )
+        .unwrap();
         (sink, script)
     };
     let e = script.refused().unwrap().to_string();

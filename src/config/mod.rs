@@ -25,7 +25,7 @@ pub use sim::{Engine, SimConfig};
 pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};
 
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The node name under which parameters are read.
 pub const NODE_NAME: &str = "signbot";

@@ -196,18 +196,74 @@ pub(super) fn resolve(
     tree: &TreeView,
     origin: &str,
 ) -> Result<Anatomy, ModelError> {
-    let bad = |field: String, problem: String| ModelError::Body {
-        origin: origin.to_owned(),
-        field,
-        problem,
-    };
-    let n = tree.dof_names.len();
-    // Classes: every joint in exactly one.
-    let mut classes: Vec<Option<JointClass>> = vec![None; n];
-    let mut gains = BTreeMap::new();
-    for (class, spec) in &body.classes {
-        let key = class.key();
-        let field = |f: &str| format!("classes.{key}.{f}");
+    let r = Resolver { body, tree, origin };
+    let (classes, gains) = r.classes()?;
+    Ok(Anatomy {
+        classes,
+        gains,
+        groups: r.groups()?,
+        locations: r.locations()?,
+        hands: r.hands()?,
+    })
+}
+
+/// The description being resolved against one URDF.
+struct Resolver<'a> {
+    body: &'a BodyFile,
+    tree: &'a TreeView<'a>,
+    origin: &'a str,
+}
+
+impl Resolver<'_> {
+    fn bad(&self, field: String, problem: String) -> ModelError {
+        ModelError::Body {
+            origin: self.origin.to_owned(),
+            field,
+            problem,
+        }
+    }
+
+    /// Every joint's class (each in exactly one) and each class's gains.
+    fn classes(&self) -> Result<(Vec<JointClass>, BTreeMap<JointClass, Pd>), ModelError> {
+        let tree = self.tree;
+        let mut classes: Vec<Option<JointClass>> = vec![None; tree.dof_names.len()];
+        let mut gains = BTreeMap::new();
+        for (class, spec) in &self.body.classes {
+            let pd = self.gains(*class, spec)?;
+            gains.insert(*class, pd);
+            for (i, pattern) in spec.joints.iter().enumerate() {
+                let field = format!("classes.{}.joints[{i}]", class.key());
+                let mut hit = false;
+                for (p, _) in expand(pattern, &self.body.sides) {
+                    for (d, name) in tree.dof_names.iter().enumerate() {
+                        if matches(&p, name) {
+                            hit = true;
+                            self.assign(&mut classes[d], *class, pd, d, &field, pattern)?;
+                        }
+                    }
+                }
+                if !hit {
+                    let problem = format!("`{pattern}` matches no revolute joint of the URDF");
+                    return Err(self.bad(field, problem));
+                }
+            }
+        }
+        let classes = classes
+            .into_iter()
+            .enumerate()
+            .map(|(d, c)| {
+                c.ok_or_else(|| {
+                    let problem = format!("joint `{}` is in no class", tree.dof_names[d]);
+                    self.bad("classes".into(), problem)
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok((classes, gains))
+    }
+
+    /// A class's gains, checked.
+    fn gains(&self, class: JointClass, spec: &ClassSpec) -> Result<Pd, ModelError> {
+        let field = |f: &str| format!("classes.{}.{f}", class.key());
         let pd = Pd {
             kp: spec.kp,
             kd: spec.kd,
@@ -215,166 +271,159 @@ pub(super) fn resolve(
         };
         for (f, v) in [("kp", pd.kp), ("max_torque", pd.max_torque)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(bad(field(f), format!("must be a positive number, got {v}")));
+                return Err(self.bad(field(f), format!("must be a positive number, got {v}")));
             }
         }
         if !(pd.kd.is_finite() && pd.kd >= 0.0) {
-            return Err(bad(field("kd"), format!("must be >= 0, got {}", pd.kd)));
+            return Err(self.bad(field("kd"), format!("must be >= 0, got {}", pd.kd)));
         }
-        gains.insert(*class, pd);
-        for (i, pattern) in spec.joints.iter().enumerate() {
-            let mut hit = false;
-            for (p, _) in expand(pattern, &body.sides) {
-                for (d, name) in tree.dof_names.iter().enumerate() {
-                    if !matches(&p, name) {
-                        continue;
-                    }
-                    hit = true;
-                    match classes[d] {
-                        Some(other) if other != *class => {
-                            return Err(bad(
-                                field(&format!("joints[{i}]")),
-                                format!(
-                                    "`{pattern}` puts `{name}` in class {key}, but it is in class {} already",
-                                    other.key()
-                                ),
-                            ))
-                        }
-                        _ => classes[d] = Some(*class),
-                    }
-                    if pd.max_torque > tree.efforts[d] + 1e-9 {
-                        return Err(bad(
-                            field("max_torque"),
-                            format!(
-                                "{} N·m exceeds the URDF effort limit of `{name}` ({} N·m)",
-                                pd.max_torque, tree.efforts[d]
-                            ),
-                        ));
-                    }
-                }
-            }
-            if !hit {
-                return Err(bad(
-                    field(&format!("joints[{i}]")),
-                    format!("`{pattern}` matches no revolute joint of the URDF"),
-                ));
-            }
-        }
+        Ok(pd)
     }
-    let classes: Vec<JointClass> = classes
-        .into_iter()
-        .enumerate()
-        .map(|(d, c)| {
-            c.ok_or_else(|| {
-                bad(
-                    "classes".into(),
-                    format!("joint `{}` is in no class", tree.dof_names[d]),
-                )
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    let dof = |field: String, name: &str| {
-        tree.dof_index.get(name).copied().ok_or_else(|| {
-            bad(
+
+    /// Puts joint `d` in `class`, refusing a second class or a torque above the URDF's.
+    fn assign(
+        &self,
+        slot: &mut Option<JointClass>,
+        class: JointClass,
+        pd: Pd,
+        d: usize,
+        field: &str,
+        pattern: &str,
+    ) -> Result<(), ModelError> {
+        let name = self.tree.dof_names[d];
+        match *slot {
+            Some(other) if other != class => {
+                return Err(self.bad(
+                    field.to_owned(),
+                    format!(
+                        "`{pattern}` puts `{name}` in class {}, but it is in class {} already",
+                        class.key(),
+                        other.key()
+                    ),
+                ))
+            }
+            _ => *slot = Some(class),
+        }
+        let effort = self.tree.efforts[d];
+        if pd.max_torque > effort + 1e-9 {
+            return Err(self.bad(
+                format!("classes.{}.max_torque", class.key()),
+                format!(
+                    "{} N·m exceeds the URDF effort limit of `{name}` ({effort} N·m)",
+                    pd.max_torque
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn dof(&self, field: String, name: &str) -> Result<usize, ModelError> {
+        self.tree.dof_index.get(name).copied().ok_or_else(|| {
+            self.bad(
                 field,
                 format!("`{name}` is not a revolute joint of the URDF"),
             )
         })
-    };
-    // Groups: existing joints, each in one group, forming a chain.
-    let mut grouped = vec![false; n];
-    let mut groups = Vec::new();
-    for (name, joints) in &body.groups {
-        for (gname, side) in expand(name, &body.sides) {
-            let field = format!("groups.{name}");
-            let mut dofs = Vec::with_capacity(joints.len());
-            for (i, j) in joints.iter().enumerate() {
-                let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
-                let d = dof(format!("{field}[{i}]"), &j)?;
-                if std::mem::replace(&mut grouped[d], true) {
-                    return Err(bad(
-                        format!("{field}[{i}]"),
-                        format!("`{j}` is in two groups"),
-                    ));
-                }
-                if let Some(&prev) = dofs.last() {
-                    if tree.parent_dof[d] != Some(prev) {
-                        return Err(bad(
-                            format!("{field}[{i}]"),
-                            format!(
-                                "`{j}` does not come right after `{}` in the URDF: a group is a chain of joints",
-                                tree.dof_names[prev]
-                            ),
-                        ));
+    }
+
+    /// Groups: existing joints, each in one group, forming a chain; a joint in no group is
+    /// a group of its own.
+    fn groups(&self) -> Result<Vec<(String, Vec<usize>)>, ModelError> {
+        let tree = self.tree;
+        let mut grouped = vec![false; tree.dof_names.len()];
+        let mut groups = Vec::new();
+        for (name, joints) in &self.body.groups {
+            for (gname, side) in expand(name, &self.body.sides) {
+                let field = format!("groups.{name}");
+                let mut dofs = Vec::with_capacity(joints.len());
+                for (i, j) in joints.iter().enumerate() {
+                    let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
+                    let d = self.dof(format!("{field}[{i}]"), &j)?;
+                    if std::mem::replace(&mut grouped[d], true) {
+                        return Err(
+                            self.bad(format!("{field}[{i}]"), format!("`{j}` is in two groups"))
+                        );
                     }
+                    if let Some(&prev) = dofs.last() {
+                        if tree.parent_dof[d] != Some(prev) {
+                            return Err(self.bad(
+                                format!("{field}[{i}]"),
+                                format!(
+                                    "`{j}` does not come right after `{}` in the URDF: a group is a chain of joints",
+                                    tree.dof_names[prev]
+                                ),
+                            ));
+                        }
+                    }
+                    dofs.push(d);
                 }
-                dofs.push(d);
+                if dofs.is_empty() {
+                    return Err(self.bad(field, "a group needs at least one joint".into()));
+                }
+                groups.push((gname, dofs));
             }
-            if dofs.is_empty() {
-                return Err(bad(field, "a group needs at least one joint".into()));
+        }
+        for (d, &in_group) in grouped.iter().enumerate() {
+            if !in_group {
+                let name = tree.dof_names[d];
+                groups.push((
+                    name.strip_suffix("_joint").unwrap_or(name).to_owned(),
+                    vec![d],
+                ));
             }
-            groups.push((gname, dofs));
         }
+        Ok(groups)
     }
-    for (d, &in_group) in grouped.iter().enumerate() {
-        if !in_group {
-            let name = tree.dof_names[d];
-            groups.push((
-                name.strip_suffix("_joint").unwrap_or(name).to_owned(),
-                vec![d],
-            ));
-        }
-    }
-    let site = |field: String, spec: &SiteSpec, side: Option<&str>| -> Result<Site, ModelError> {
+
+    fn site(&self, field: String, spec: &SiteSpec, side: Option<&str>) -> Result<Site, ModelError> {
         let link = side
             .map(|s| with_side(&spec.link, s))
             .unwrap_or_else(|| spec.link.clone());
-        let l = tree.link_index.get(&link).copied().ok_or_else(|| {
-            bad(
+        let l = self.tree.link_index.get(&link).copied().ok_or_else(|| {
+            self.bad(
                 format!("{field}.link"),
                 format!("`{link}` is not a link of the URDF"),
             )
         })?;
         if !spec.offset.iter().all(|v| v.is_finite()) {
-            return Err(bad(format!("{field}.offset"), "must be finite".into()));
+            return Err(self.bad(format!("{field}.offset"), "must be finite".into()));
         }
         Ok(Site {
             link: l,
             offset: nalgebra::Vector3::from(spec.offset),
         })
-    };
-    let mut locations = BTreeMap::new();
-    for (name, spec) in &body.locations {
-        for (lname, side) in expand(name, &body.sides) {
-            locations.insert(lname, site(format!("locations.{name}"), spec, side)?);
-        }
     }
-    let mut hands = BTreeMap::new();
-    for (name, spec) in &body.hands {
-        for (hname, side) in expand(name, &body.sides) {
-            let field = format!("hands.{name}");
-            let mut arm = Vec::with_capacity(spec.arm.len());
-            for (i, j) in spec.arm.iter().enumerate() {
-                let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
-                arm.push(dof(format!("{field}.arm[{i}]"), &j)?);
+
+    fn locations(&self) -> Result<BTreeMap<String, Site>, ModelError> {
+        let mut locations = BTreeMap::new();
+        for (name, spec) in &self.body.locations {
+            for (lname, side) in expand(name, &self.body.sides) {
+                locations.insert(lname, self.site(format!("locations.{name}"), spec, side)?);
             }
-            let mut sites = BTreeMap::new();
-            for (sname, s) in &spec.sites {
-                sites.insert(
-                    sname.clone(),
-                    site(format!("{field}.sites.{sname}"), s, side)?,
-                );
-            }
-            hands.insert(hname, Hand { arm, sites });
         }
+        Ok(locations)
     }
-    Ok(Anatomy {
-        classes,
-        gains,
-        groups,
-        locations,
-        hands,
-    })
+
+    fn hands(&self) -> Result<BTreeMap<String, Hand>, ModelError> {
+        let mut hands = BTreeMap::new();
+        for (name, spec) in &self.body.hands {
+            for (hname, side) in expand(name, &self.body.sides) {
+                let field = format!("hands.{name}");
+                let mut arm = Vec::with_capacity(spec.arm.len());
+                for (i, j) in spec.arm.iter().enumerate() {
+                    let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
+                    arm.push(self.dof(format!("{field}.arm[{i}]"), &j)?);
+                }
+                let mut sites = BTreeMap::new();
+                for (sname, s) in &spec.sites {
+                    let site = self.site(format!("{field}.sites.{sname}"), s, side)?;
+                    sites.insert(sname.clone(), site);
+                }
+                hands.insert(hname, Hand { arm, sites });
+            }
+        }
+        Ok(hands)
+    }
 }
 
 #[cfg(test)]

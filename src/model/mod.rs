@@ -20,7 +20,7 @@ pub use kinematics::{geodesic_angle, DecomposeError, GroupKinematics};
 
 use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};
 use std::collections::{BTreeMap, HashMap};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The URDF shipped in `urdf/signbot.urdf`, built into the binary so that it runs from any
 /// directory.

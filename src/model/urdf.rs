@@ -33,8 +33,62 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
         origin: origin.to_owned(),
         message: format!("not a valid URDF: {e}"),
     })?;
-    let robot = &robot;
+    let (mut links, link_index) = read_links(&robot)?;
+    let ordered = order_joints(&robot, &links, &link_index)?;
+    // Revolute joints keep the file order as the canonical DoF order.
+    let file_rank: HashMap<&str, usize> = robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (j.name.as_str(), i))
+        .collect();
+    let mut revolute_names: Vec<&str> = ordered
+        .iter()
+        .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
+        .map(|j| j.name.as_str())
+        .collect();
+    revolute_names.sort_by_key(|n| file_rank[n]);
+    let dof_index: HashMap<String, usize> = revolute_names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.to_string(), i))
+        .collect();
 
+    let mut joints = Vec::with_capacity(ordered.len());
+    let mut dofs: Vec<Option<TreeDof>> = vec![None; revolute_names.len()];
+    for j in ordered {
+        let dof = match j.joint_type {
+            urdf_rs::JointType::Fixed => None,
+            urdf_rs::JointType::Revolute => Some(dof_index[&j.name]),
+            ref other => {
+                return Err(ModelError::UnsupportedJoint {
+                    joint: j.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                })
+            }
+        };
+        let (joint, tree_dof) = read_joint(j, dof, &link_index, joints.len())?;
+        if let (Some(d), Some(t)) = (dof, tree_dof) {
+            dofs[d] = Some(t);
+        }
+        links[joint.child].parent_joint = Some(joints.len());
+        joints.push(joint);
+    }
+    let dofs = dofs
+        .into_iter()
+        .map(|d| d.expect("every DoF placed"))
+        .collect();
+    Ok(Tree {
+        links,
+        joints,
+        dofs,
+        link_index,
+        dof_index,
+    })
+}
+
+/// The links in file order, and their index by name (a name defined twice is refused).
+fn read_links(robot: &urdf_rs::Robot) -> Result<(Vec<Link>, HashMap<String, usize>), ModelError> {
     let mut link_index = HashMap::new();
     let mut links = Vec::with_capacity(robot.links.len());
     for l in &robot.links {
@@ -46,6 +100,17 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
             )));
         }
     }
+    Ok((links, link_index))
+}
+
+/// The joints in file order but with every parent before its children; refuses unknown
+/// links, a link with two parents, more or fewer than one root, and joints not connected
+/// to the root.
+fn order_joints<'r>(
+    robot: &'r urdf_rs::Robot,
+    links: &[Link],
+    link_index: &HashMap<String, usize>,
+) -> Result<Vec<&'r urdf_rs::Joint>, ModelError> {
     let find = |joint: &str, link: &str| {
         link_index
             .get(link)
@@ -55,8 +120,6 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
                 link: link.to_owned(),
             })
     };
-
-    // Keep the file order of joints but make sure every parent comes before its children.
     let mut pending: Vec<&urdf_rs::Joint> = robot.joints.iter().collect();
     let mut has_parent = vec![false; links.len()];
     for j in &pending {
@@ -100,98 +163,63 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
             )));
         }
     }
-    // Revolute joints keep the file order as the canonical DoF order.
-    let file_rank: HashMap<&str, usize> = robot
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.name.as_str(), i))
-        .collect();
-    let mut revolute_names: Vec<&str> = ordered
-        .iter()
-        .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
-        .map(|j| j.name.as_str())
-        .collect();
-    revolute_names.sort_by_key(|n| file_rank[n]);
-    let dof_index: HashMap<String, usize> = revolute_names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.to_string(), i))
-        .collect();
+    Ok(ordered)
+}
 
-    let mut joints = Vec::with_capacity(ordered.len());
-    let mut dofs: Vec<Option<TreeDof>> = vec![None; revolute_names.len()];
-    for j in ordered {
-        let parent = link_index[&j.parent.link];
-        let child = link_index[&j.child.link];
-        let origin = pose(&j.origin);
-        let dof = match j.joint_type {
-            urdf_rs::JointType::Fixed => None,
-            urdf_rs::JointType::Revolute => Some(dof_index[&j.name]),
-            ref other => {
-                return Err(ModelError::UnsupportedJoint {
-                    joint: j.name.clone(),
-                    kind: format!("{other:?}").to_lowercase(),
-                })
-            }
-        };
-        let axis = Vector3::from(j.axis.xyz.0);
-        let bad = |problem: String| ModelError::BadJoint {
-            joint: j.name.clone(),
-            problem,
-        };
-        let axis = if dof.is_some() {
-            if !axis.iter().all(|v| v.is_finite()) || axis.norm() < 1e-9 {
-                return Err(bad(format!("axis {axis:?} is not a direction")));
-            }
-            Unit::new_normalize(axis)
-        } else {
-            Vector3::x_axis()
-        };
-        if let Some(d) = dof {
-            let l = &j.limit;
-            if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
-                return Err(bad(format!(
-                    "limits [{}, {}] are not an interval",
-                    l.lower, l.upper
-                )));
-            }
-            if !(l.effort > 0.0 && l.velocity > 0.0) {
-                return Err(bad(format!(
-                    "effort {} and velocity {} must be positive",
-                    l.effort, l.velocity
-                )));
-            }
-            dofs[d] = Some(TreeDof {
-                name: j.name.clone(),
-                joint: joints.len(),
-                lower: l.lower,
-                upper: l.upper,
-                effort: l.effort,
-                velocity: l.velocity,
-            });
+/// One joint (the `index`th in tree order), with its DoF's limits when it is revolute;
+/// refuses an axis that is no direction and limits that are no interval.
+fn read_joint(
+    j: &urdf_rs::Joint,
+    dof: Option<usize>,
+    link_index: &HashMap<String, usize>,
+    index: usize,
+) -> Result<(Joint, Option<TreeDof>), ModelError> {
+    let bad = |problem: String| ModelError::BadJoint {
+        joint: j.name.clone(),
+        problem,
+    };
+    let axis = Vector3::from(j.axis.xyz.0);
+    let axis = if dof.is_some() {
+        if !axis.iter().all(|v| v.is_finite()) || axis.norm() < 1e-9 {
+            return Err(bad(format!("axis {axis:?} is not a direction")));
         }
-        links[child].parent_joint = Some(joints.len());
-        joints.push(Joint {
+        Unit::new_normalize(axis)
+    } else {
+        Vector3::x_axis()
+    };
+    let mut tree_dof = None;
+    if dof.is_some() {
+        let l = &j.limit;
+        if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
+            return Err(bad(format!(
+                "limits [{}, {}] are not an interval",
+                l.lower, l.upper
+            )));
+        }
+        if !(l.effort > 0.0 && l.velocity > 0.0) {
+            return Err(bad(format!(
+                "effort {} and velocity {} must be positive",
+                l.effort, l.velocity
+            )));
+        }
+        tree_dof = Some(TreeDof {
             name: j.name.clone(),
-            parent,
-            child,
-            origin,
-            axis,
-            dof,
+            joint: index,
+            lower: l.lower,
+            upper: l.upper,
+            effort: l.effort,
+            velocity: l.velocity,
         });
     }
-    let dofs = dofs
-        .into_iter()
-        .map(|d| d.expect("every DoF placed"))
-        .collect();
-    Ok(Tree {
-        links,
-        joints,
-        dofs,
-        link_index,
-        dof_index,
-    })
+    let joint = Joint {
+        name: j.name.clone(),
+        parent: link_index[&j.parent.link],
+        child: link_index[&j.child.link],
+        origin: pose(&j.origin),
+        axis,
+        dof,
+    };
+    Ok((joint, tree_dof))
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {

@@ -275,7 +275,7 @@ pub fn source(dir: &Path, name: &str) -> Result<SignSource, LibraryError> {
     match present.as_slice() {
         [kind] => {
             let path = folder.join(kind.file_name());
-            let text = crate::file::read_text(&path)?;
+            let text = crate::file::read_text(&path).map_err(MotionError::from)?;
             return Ok(SignSource {
                 name: name.into(),
                 kind: *kind,

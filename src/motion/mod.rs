@@ -19,7 +19,7 @@ pub mod sign;
 
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The `format` field of a clip file.
 pub const CLIP_FORMAT: &str = "signbot-clip";
@@ -134,7 +134,7 @@ impl Clip {
         std::fs::write(&tmp, text + "\n").map_err(io)?;
         std::fs::rename(&tmp, path).map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
-            io(e)
+            io(e).into()
         })
     }
 

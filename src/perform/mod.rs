@@ -786,9 +786,8 @@ impl Performer {
         }
         let result = match policy_here {
             Some((key, start, pol)) => {
-                let failed = |e: &dyn std::fmt::Display| {
-                    format!("policy of `{}`: {e}", pol.contract().sign)
-                };
+                let failed =
+                    |e: &dyn std::fmt::Display| format!("policy of `{}`: {e}", pol.contract().sign);
                 if self.active.as_ref().map(|a| a.0) != Some(key) {
                     let physics_hz = 1.0 / self.plant.dt();
                     match pol.controller(&self.model, physics_hz, start) {

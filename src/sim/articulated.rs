@@ -19,8 +19,8 @@
 // Matrix code indexes several arrays by the same joint index; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use super::Servo;
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 /// One body of the tree, in the frame of its joint.
 #[derive(Clone, Debug)]
@@ -312,89 +312,116 @@ impl Articulated {
         // and released when the stop would have to pull. A few passes settle both.
         self.stopped.iter_mut().for_each(|s| *s = None);
         for _ in 0..8 {
-            self.factor.copy_from_slice(&self.mass_matrix);
-            for k in 0..n {
-                let d = self.bodies[k + 1].dof;
-                if self.saturated[k] == 0.0 {
-                    self.factor[k * n + k] += servo.kp[d] * dt * dt + servo.kd[d] * dt;
-                    self.rhs[k] = tau_ff[k] - self.bias[k];
-                } else {
-                    self.rhs[k] = self.saturated[k] * servo.max_torque[d] - self.bias[k];
-                }
-            }
-            // The system before the stops are imposed, to read their forces afterwards.
-            if self.stopped.iter().any(Option::is_some) {
-                self.system.copy_from_slice(&self.factor);
-            }
-            self.qdd.copy_from_slice(&self.rhs);
-            for k in 0..n {
-                if let Some(a) = self.stopped[k] {
-                    // Fix q̈_k = a: move its column to the right-hand side, make its row trivial.
-                    for i in 0..n {
-                        if i != k {
-                            self.qdd[i] -= self.factor[i * n + k] * a;
-                            self.factor[i * n + k] = 0.0;
-                            self.factor[k * n + i] = 0.0;
-                        }
-                    }
-                    self.factor[k * n + k] = 1.0;
-                    self.qdd[k] = a;
-                }
-            }
-            for k in 0..n {
-                if let Some(a) = self.stopped[k] {
-                    self.qdd[k] = a;
-                }
-            }
+            self.assemble(servo, dt, &tau_ff);
             if !self.factorise() {
                 return false;
             }
             let mut x = std::mem::take(&mut self.qdd);
             self.solve(&mut x);
             self.qdd = x;
-            let mut changed = false;
-            for k in 0..n {
-                let d = self.bodies[k + 1].dof;
-                match self.stopped[k] {
-                    None => {
-                        let tau =
-                            tau_ff[k] - (servo.kp[d] * dt * dt + servo.kd[d] * dt) * self.qdd[k];
-                        if self.saturated[k] == 0.0 && tau.abs() > servo.max_torque[d] {
-                            self.saturated[k] = tau.signum();
-                            changed = true;
-                        }
-                        let next = q[d] + dt * (qd[d] + dt * self.qdd[k]);
-                        let limit = if next > servo.upper[d] {
-                            Some(servo.upper[d])
-                        } else if next < servo.lower[d] {
-                            Some(servo.lower[d])
-                        } else {
-                            None
-                        };
-                        if let Some(l) = limit {
-                            self.stopped[k] = Some(((l - q[d]) / dt - qd[d]) / dt);
-                            changed = true;
-                        }
-                    }
-                    Some(_) => {
-                        // The stop's force: what the joint's own equation lacks. An upper stop
-                        // may only push down, a lower one only up.
-                        let row: f64 = (0..n).map(|j| self.system[k * n + j] * self.qdd[j]).sum();
-                        let force = row - self.rhs[k];
-                        let at_upper =
-                            q[d] + dt * (qd[d] + dt * self.qdd[k]) >= servo.upper[d] - 1e-12;
-                        if (at_upper && force > 0.0) || (!at_upper && force < 0.0) {
-                            self.stopped[k] = None;
-                            changed = true;
-                        }
-                    }
-                }
-            }
-            if !changed {
+            if !self.update_active_sets(q, qd, servo, dt, &tau_ff) {
                 break;
             }
         }
+        self.integrate(q, qd, servo, dt);
+        self.forward_kinematics(q);
+        true
+    }
+
+    /// The implicit-PD system for the current active sets, in `factor` and `qdd` (the
+    /// right-hand side), with stopped joints' accelerations fixed; `system` keeps it before
+    /// the stops are imposed, to read their forces afterwards.
+    fn assemble(&mut self, servo: &Servo, dt: f64, tau_ff: &[f64]) {
+        let n = self.n();
+        self.factor.copy_from_slice(&self.mass_matrix);
         for k in 0..n {
+            let d = self.bodies[k + 1].dof;
+            if self.saturated[k] == 0.0 {
+                self.factor[k * n + k] += servo.kp[d] * dt * dt + servo.kd[d] * dt;
+                self.rhs[k] = tau_ff[k] - self.bias[k];
+            } else {
+                self.rhs[k] = self.saturated[k] * servo.max_torque[d] - self.bias[k];
+            }
+        }
+        if self.stopped.iter().any(Option::is_some) {
+            self.system.copy_from_slice(&self.factor);
+        }
+        self.qdd.copy_from_slice(&self.rhs);
+        for k in 0..n {
+            if let Some(a) = self.stopped[k] {
+                // Fix q̈_k = a: move its column to the right-hand side, make its row trivial.
+                for i in 0..n {
+                    if i != k {
+                        self.qdd[i] -= self.factor[i * n + k] * a;
+                        self.factor[i * n + k] = 0.0;
+                        self.factor[k * n + i] = 0.0;
+                    }
+                }
+                self.factor[k * n + k] = 1.0;
+                self.qdd[k] = a;
+            }
+        }
+        for k in 0..n {
+            if let Some(a) = self.stopped[k] {
+                self.qdd[k] = a;
+            }
+        }
+    }
+
+    /// Updates the active sets from the solved accelerations: a joint whose PD torque passes
+    /// its limit saturates, one that would pass a position limit stops on it, a stop that
+    /// would have to pull is released. Returns whether anything changed.
+    fn update_active_sets(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        servo: &Servo,
+        dt: f64,
+        tau_ff: &[f64],
+    ) -> bool {
+        let n = self.n();
+        let mut changed = false;
+        for k in 0..n {
+            let d = self.bodies[k + 1].dof;
+            match self.stopped[k] {
+                None => {
+                    let tau = tau_ff[k] - (servo.kp[d] * dt * dt + servo.kd[d] * dt) * self.qdd[k];
+                    if self.saturated[k] == 0.0 && tau.abs() > servo.max_torque[d] {
+                        self.saturated[k] = tau.signum();
+                        changed = true;
+                    }
+                    let next = q[d] + dt * (qd[d] + dt * self.qdd[k]);
+                    let limit = if next > servo.upper[d] {
+                        Some(servo.upper[d])
+                    } else if next < servo.lower[d] {
+                        Some(servo.lower[d])
+                    } else {
+                        None
+                    };
+                    if let Some(l) = limit {
+                        self.stopped[k] = Some(((l - q[d]) / dt - qd[d]) / dt);
+                        changed = true;
+                    }
+                }
+                Some(_) => {
+                    // The stop's force: what the joint's own equation lacks. An upper stop
+                    // may only push down, a lower one only up.
+                    let row: f64 = (0..n).map(|j| self.system[k * n + j] * self.qdd[j]).sum();
+                    let force = row - self.rhs[k];
+                    let at_upper = q[d] + dt * (qd[d] + dt * self.qdd[k]) >= servo.upper[d] - 1e-12;
+                    if (at_upper && force > 0.0) || (!at_upper && force < 0.0) {
+                        self.stopped[k] = None;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        changed
+    }
+
+    /// Semi-implicit Euler with the solved accelerations, clamped at the position limits.
+    fn integrate(&self, q: &mut [f64], qd: &mut [f64], servo: &Servo, dt: f64) {
+        for k in 0..self.n() {
             let d = self.bodies[k + 1].dof;
             let v = qd[d] + dt * self.qdd[k];
             let mut p = q[d] + dt * v;
@@ -409,8 +436,6 @@ impl Articulated {
             q[d] = p;
             qd[d] = v;
         }
-        self.forward_kinematics(q);
-        true
     }
 
     /// The PD torques of the last step's active set: +1/−1 where a joint hit its limit.
@@ -421,7 +446,14 @@ impl Articulated {
 }
 
 impl super::Solver for Articulated {
-    fn step(&mut self, servo: &Servo, dt: f64, substeps: usize, q: &mut [f64], qd: &mut [f64]) -> bool {
+    fn step(
+        &mut self,
+        servo: &Servo,
+        dt: f64,
+        substeps: usize,
+        q: &mut [f64],
+        qd: &mut [f64],
+    ) -> bool {
         let h = dt / substeps as f64;
         (0..substeps).all(|_| Articulated::step(self, q, qd, servo, h))
     }

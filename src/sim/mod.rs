@@ -88,8 +88,14 @@ struct Servo<'a> {
 trait Solver: Send {
     /// Advances `q`, `qd` by one control step of `dt` (split into `substeps` where the engine
     /// substeps itself); false when the solver failed.
-    fn step(&mut self, servo: &Servo, dt: f64, substeps: usize, q: &mut [f64], qd: &mut [f64])
-        -> bool;
+    fn step(
+        &mut self,
+        servo: &Servo,
+        dt: f64,
+        substeps: usize,
+        q: &mut [f64],
+        qd: &mut [f64],
+    ) -> bool;
     /// Puts the body into the state `q`, `qd` (within limits) and returns in `q_out`, `qd_out`
     /// the state the engine holds (rapier stores it in f32).
     fn set_state(&mut self, q: &[f64], qd: &[f64], q_out: &mut [f64], qd_out: &mut [f64]);
@@ -364,8 +370,7 @@ impl Sim {
             .zip(self.model.dofs())
             .map(|(v, d)| d.clamp(*v))
             .collect();
-        self.physics
-            .set_state(&q, qd, &mut self.q, &mut self.qd);
+        self.physics.set_state(&q, qd, &mut self.q, &mut self.qd);
         Ok(())
     }
 

@@ -197,11 +197,17 @@ impl RapierWorld {
             rb.set_angvel(Vec3::new(bv[3], bv[4], bv[5]), false);
         }
     }
-
 }
 
 impl super::Solver for RapierWorld {
-    fn step(&mut self, servo: &Servo, _dt: f64, _substeps: usize, q: &mut [f64], qd: &mut [f64]) -> bool {
+    fn step(
+        &mut self,
+        servo: &Servo,
+        _dt: f64,
+        _substeps: usize,
+        q: &mut [f64],
+        qd: &mut [f64],
+    ) -> bool {
         self.advance(servo, q, qd);
         true
     }

@@ -193,16 +193,17 @@ pub fn train(
     drop(probe);
     let mut agent = Agent::new(obs_n, act_n, &cfg.ppo, &mut rng);
     let duration = clip.duration();
-    let mut workers = Vec::with_capacity(cfg.n_envs);
-    for i in 0..cfg.n_envs {
-        let mut w = Worker {
-            env: make_env()?,
-            rng: Rng::new(cfg.seed.wrapping_mul(1_000_003).wrapping_add(1 + i as u64)),
-            obs: vec![0.0; obs_n],
-        };
-        random_reset(&mut w, duration)?;
-        workers.push(w);
-    }
+    let mut workers = (0..cfg.n_envs)
+        .map(|i| {
+            let mut w = Worker {
+                env: make_env()?,
+                rng: Rng::new(cfg.seed.wrapping_mul(1_000_003).wrapping_add(1 + i as u64)),
+                obs: vec![0.0; obs_n],
+            };
+            random_reset(&mut w, duration)?;
+            Ok(w)
+        })
+        .collect::<Result<Vec<_>, TrainError>>()?;
     let mut eval_sim = Sim::new(model, sim_config)?;
     let eval_reward = Reward::new(model, reward_config)?;
     let mut score = |agent: &Agent| -> Result<f64, TrainError> {
@@ -228,17 +229,7 @@ pub fn train(
     // One rollout of the initial policy only to start the observation statistics, so the
     // first gradients see normalised inputs; its samples count.
     let warm = collect(&mut workers, &agent)?;
-    let (mut sum, mut rows) = (0.0, 0usize);
-    for r in &warm {
-        agent.normalizer.update(&r.obs_raw, r.logp.len());
-        sum += r.rewards.iter().map(|x| *x as f64).sum::<f64>();
-        rows += r.rewards.len();
-    }
-    // Start the value head at the return of always earning the mean reward: the value loss
-    // then starts near the small variations that carry the advantages, not at ~(1/(1-γ))².
-    let mean_reward = sum / rows.max(1) as f64;
-    agent.value.layers.last_mut().expect("layers").b[0] =
-        (mean_reward / (1.0 - cfg.ppo.gamma)) as f32;
+    warm_start(&mut agent, &warm, cfg.ppo.gamma);
     let mut timesteps = per_update;
     let initial_score = score(&agent)?;
     let mut best = (initial_score, agent.clone(), 0usize);
@@ -300,6 +291,21 @@ pub fn train(
         timesteps,
         seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// Starts the observation statistics from the initial policy's rollout, so the first
+/// gradients see normalised inputs, and the value head at the return of always earning the
+/// mean reward: the value loss then starts near the small variations that carry the
+/// advantages, not at ~(1/(1-γ))².
+fn warm_start(agent: &mut Agent, warm: &[Rollout], gamma: f64) {
+    let (mut sum, mut rows) = (0.0, 0usize);
+    for r in warm {
+        agent.normalizer.update(&r.obs_raw, r.logp.len());
+        sum += r.rewards.iter().map(|x| *x as f64).sum::<f64>();
+        rows += r.rewards.len();
+    }
+    let mean_reward = sum / rows.max(1) as f64;
+    agent.value.layers.last_mut().expect("layers").b[0] = (mean_reward / (1.0 - gamma)) as f32;
 }
 
 /// The workers' rollouts as one batch, with advantages and returns computed per worker.
