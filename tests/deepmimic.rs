@@ -145,15 +145,7 @@ fn every_pybullet_motion_imports_or_is_refused_clearly() {
             rotation = worst_rotation_error(&model, frames, &clip);
             assert!(rotation < bound, "{name}: rotations off by {rotation} rad");
         }
-        let out = signbot_ok(&[
-            "evaluate",
-            "--motion",
-            s(&path),
-            "--controller",
-            "retarget",
-            "--json",
-        ]);
-        let e: Value = serde_json::from_str(&out).unwrap();
+        let e = retarget_motion(&path);
         let score = e["score"].as_f64().unwrap();
         let floor = beyond.map_or(WITHIN_SCORE, |b| b.1);
         eprintln!(

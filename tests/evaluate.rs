@@ -73,15 +73,7 @@ fn import_and_evaluate(columns: usize) -> Value {
         saved["joints"].as_array().unwrap().len(),
         signbot::model::Model::signbot().ndofs()
     );
-    let out = signbot_ok(&[
-        "evaluate",
-        "--motion",
-        s(&clip),
-        "--controller",
-        "retarget",
-        "--json",
-    ]);
-    serde_json::from_str(&out).unwrap()
+    retarget_motion(&clip)
 }
 
 #[test]
@@ -139,15 +131,7 @@ fn tuning_motion_scores_like_the_papers_retargeting() {
     let Some(path) = shared_data("tuning_motion_whole.json") else {
         return;
     };
-    let out = signbot_ok(&[
-        "evaluate",
-        "--motion",
-        s(&path),
-        "--controller",
-        "retarget",
-        "--json",
-    ]);
-    let e: Value = serde_json::from_str(&out).unwrap();
+    let e = retarget_motion(&path);
     let score = e["score"].as_f64().unwrap();
     eprintln!("tuning motion retargeting score: {score:.1}");
     assert!(score >= 1900.0, "{e}");

@@ -27,18 +27,11 @@ fn fixture(dir: &Path, protocol: u32) -> Option<Value> {
         eprintln!("skipping: numpy not installed");
         return None;
     }
-    let out = Command::new("python3")
-        .arg(root().join("tests/fixtures/frankmocap_fixture.py"))
-        .arg(dir)
-        .args(["--protocol", &protocol.to_string()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    Some(serde_json::from_slice(&out.stdout).unwrap())
+    let protocol = protocol.to_string();
+    Some(fixture_json(
+        "frankmocap_fixture.py",
+        &[s(dir), "--protocol", &protocol],
+    ))
 }
 
 #[test]

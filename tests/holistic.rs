@@ -26,21 +26,10 @@ fn lexicon() -> Option<PathBuf> {
     {
         return None;
     }
-    let out = Command::new("python3")
-        .args([
-            "-c",
-            "import spoken_to_signed, os, importlib.metadata as m; \
-             print(m.version('spoken-to-signed')); \
-             print(os.path.join(os.path.dirname(spoken_to_signed.__file__), 'assets', 'fingerspelling_lexicon'))",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let code = "import spoken_to_signed, os, importlib.metadata as m; \
+         print(m.version('spoken-to-signed')); \
+         print(os.path.join(os.path.dirname(spoken_to_signed.__file__), 'assets', 'fingerspelling_lexicon'))";
+    let text = String::from_utf8(python(&["-c".as_ref(), code.as_ref()])).unwrap();
     let (version, path) = text.trim().split_once('\n').unwrap();
     assert_eq!(version, "0.4.0", "these tests need {PACKAGE}");
     Some(PathBuf::from(path))
@@ -48,18 +37,7 @@ fn lexicon() -> Option<PathBuf> {
 
 /// Every `.pose` file of the lexicon, relative to it (`lang/name.pose`), sorted.
 fn pose_files(root: &Path) -> Vec<String> {
-    let mut found = Vec::new();
-    for lang in std::fs::read_dir(root).unwrap() {
-        let lang = lang.unwrap().path();
-        for f in std::fs::read_dir(&lang).into_iter().flatten() {
-            let f = f.unwrap().path();
-            if f.extension().is_some_and(|e| e == "pose") {
-                found.push(f.strip_prefix(root).unwrap().display().to_string());
-            }
-        }
-    }
-    found.sort();
-    found
+    files_one_below(root, "pose")
 }
 
 /// The ASL letters of `data.csv` (path,spoken_language,signed_language,start,end,words,...)

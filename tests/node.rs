@@ -215,22 +215,10 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
 
 /// `rcl_interfaces/ListParameters` on /signbot, as `ros2 param list` calls it.
 fn list_parameters(domain: u16) -> Vec<String> {
-    use ros2_client::dds::{Context, ServiceMapping};
+    use ros2_client::dds::ServiceMapping;
     use ros2_client::rcl_interfaces::{ListParametersRequest, ListParametersResponse};
-    use ros2_client::{Name, NodeName, NodeOptions, ServiceTypeName};
-    let env = ros::DdsEnv {
-        domain_id: domain,
-        localhost_only: false,
-    };
-    let ctx = Context::from_domain_participant(ros::participant(&env).unwrap()).unwrap();
-    let mut node = ctx
-        .new_node(
-            NodeName::new("/", "param_test").unwrap(),
-            NodeOptions::new(),
-        )
-        .unwrap();
-    let spinner = node.spinner().unwrap();
-    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+    use ros2_client::{Name, ServiceTypeName};
+    let mut node = test_node(domain, "param_test");
     let qos = ros::service_qos();
     let client = node
         .create_client::<ListParametersRequest, ListParametersResponse>(
@@ -250,6 +238,23 @@ fn list_parameters(domain: u16) -> Vec<String> {
         .unwrap();
     let r = futures::executor::block_on(client.async_receive_response(id)).unwrap();
     r.result.names
+}
+
+/// A ROS 2 node of the test's own on `domain`, spinning on a thread.
+fn test_node(domain: u16, name: &str) -> ros2_client::Node {
+    use ros2_client::dds::Context;
+    use ros2_client::{NodeName, NodeOptions};
+    let env = ros::DdsEnv {
+        domain_id: domain,
+        localhost_only: false,
+    };
+    let ctx = Context::from_domain_participant(ros::participant(&env).unwrap()).unwrap();
+    let mut node = ctx
+        .new_node(NodeName::new("/", name).unwrap(), NodeOptions::new())
+        .unwrap();
+    let spinner = node.spinner().unwrap();
+    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+    node
 }
 
 fn cyclone(domain: u16, args: &[&str]) -> Value {
@@ -332,26 +337,14 @@ fn serving_with_record_writes_one_message_per_tick() {
 fn the_perform_action_gives_feedback_results_and_can_be_canceled() {
     use ros2_client::action::ActionClientQosPolicies;
     use ros2_client::action_msgs::{CancelGoalResponseEnum, GoalStatusEnum};
-    use ros2_client::dds::{Context, ServiceMapping};
-    use ros2_client::{ActionTypeName, Name, NodeName, NodeOptions};
+    use ros2_client::dds::ServiceMapping;
+    use ros2_client::{ActionTypeName, Name};
     use signbot::interfaces::signbot::{PerformFeedback, PerformGoal, PerformResult};
     if !isolated() {
         return;
     }
     let node = Node::start(16, &[], None);
-    let env = ros::DdsEnv {
-        domain_id: node.domain,
-        localhost_only: false,
-    };
-    let ctx = Context::from_domain_participant(ros::participant(&env).unwrap()).unwrap();
-    let mut me = ctx
-        .new_node(
-            NodeName::new("/", "action_test").unwrap(),
-            NodeOptions::new(),
-        )
-        .unwrap();
-    let spinner = me.spinner().unwrap();
-    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+    let mut me = test_node(node.domain, "action_test");
     let sq = ros::service_qos();
     let qos = ActionClientQosPolicies {
         goal_service: sq.clone(),

@@ -12,7 +12,6 @@ use signbot::motion::library;
 use signbot::perform::{Performer, Request};
 use signbot::policy::{Policy, PolicyError};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
 /// A parameters file with a training budget of a few seconds and a signs folder of its own.
@@ -381,18 +380,8 @@ fn onnxruntime_agrees_with_tract() {
     let dir = scratch("policy-ort");
     let input = dir.join("rows.json");
     std::fs::write(&input, serde_json::json!({ "rows": rows }).to_string()).unwrap();
-    let out = Command::new("python3")
-        .arg(root().join("tests/fixtures/onnx_check.py"))
-        .arg(signs.join("yes/policy.onnx"))
-        .arg(&input)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let onnx = signs.join("yes/policy.onnx");
+    let v = fixture_json("onnx_check.py", &[s(&onnx), s(&input)]);
     assert_eq!(v["inputs"][0]["name"], "observation");
     assert_eq!(v["outputs_meta"][0]["name"], "action");
     let mut worst = 0.0f64;

@@ -8,24 +8,13 @@ use serde_json::Value;
 use sha2::{Digest, Sha256};
 use signbot::motion::pose::{Component, PoseFile, Version};
 use std::path::Path;
-use std::process::Command;
 
 /// Runs the fixture in `mode`; None to skip when `modules` cannot be imported.
 fn fixture(mode: &str, dir: &Path, modules: &str, package: &str) -> Option<Value> {
     if !have_tool("python3", "python3") || !have_python_modules("python3", modules, package) {
         return None;
     }
-    let out = Command::new("python3")
-        .arg(root().join("tests/fixtures/pose_fixture.py"))
-        .args([mode, s(dir)])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    Some(serde_json::from_slice(&out.stdout).unwrap())
+    Some(fixture_json("pose_fixture.py", &[mode, s(dir)]))
 }
 
 fn sha256_f32(values: &[f32]) -> String {
@@ -225,17 +214,7 @@ fn reads_every_file_of_the_fingerspelling_lexicon_like_pose_format() {
         );
     }
     // The fixture saw every file there is, and every file the index lists.
-    let mut found = Vec::new();
-    for lang in std::fs::read_dir(root).unwrap() {
-        let lang = lang.unwrap().path();
-        for f in std::fs::read_dir(&lang).into_iter().flatten() {
-            let f = f.unwrap().path();
-            if f.extension().is_some_and(|e| e == "pose") {
-                found.push(f.strip_prefix(root).unwrap().display().to_string());
-            }
-        }
-    }
-    found.sort();
+    let found = files_one_below(root, "pose");
     assert_eq!(found, files.keys().cloned().collect::<Vec<_>>());
     for listed in want["listed"].as_array().unwrap() {
         assert!(files.contains_key(listed.as_str().unwrap()), "{listed}");

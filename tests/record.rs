@@ -9,18 +9,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn read(dir: &std::path::Path, distro: &str) -> Value {
-    let out = Command::new("python3")
-        .arg(root().join("tests/fixtures/read_bag.py"))
-        .arg(dir)
-        .arg(distro)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    fixture_json("read_bag.py", &[s(dir), distro])
 }
 
 const TICK_TOPICS: [&str; 4] = [

@@ -15,19 +15,10 @@ fn committed_urdf_matches_its_generator() {
     if !have_tool("python3", "python3") {
         return;
     }
-    let out = Command::new("python3")
-        .arg(root().join("urdf/generate.py"))
-        .arg("--stdout")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let generated = python(&["urdf/generate.py".as_ref(), "--stdout".as_ref()]);
     let committed = std::fs::read_to_string(root().join("urdf/signbot.urdf")).unwrap();
     assert!(
-        String::from_utf8(out.stdout).unwrap() == committed,
+        String::from_utf8(generated).unwrap() == committed,
         "urdf/signbot.urdf is stale: run python3 urdf/generate.py"
     );
 }

@@ -87,3 +87,61 @@ pub fn scratch(name: &str) -> PathBuf {
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
+
+/// Runs `python3` with `args` (a script and its arguments, or `-c CODE`), failing the test
+/// with its stderr if it exits non-zero; returns stdout.
+pub fn python(args: &[&std::ffi::OsStr]) -> Vec<u8> {
+    let out = Command::new("python3")
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "python3 {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// Runs the fixture `tests/fixtures/SCRIPT` with `args` and parses what it prints as JSON.
+pub fn fixture_json(script: &str, args: &[&str]) -> serde_json::Value {
+    let script = root().join("tests/fixtures").join(script);
+    let mut all = vec![script.as_os_str()];
+    all.extend(args.iter().map(std::ffi::OsStr::new));
+    serde_json::from_slice(&python(&all)).expect("the fixture prints JSON")
+}
+
+/// Runs signbot with `args` (which should ask for `--json`) and parses its output.
+pub fn signbot_json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&signbot_ok(args)).expect("signbot prints JSON")
+}
+
+/// The retargeting evaluation of a motion file, as `signbot evaluate --json` prints it.
+pub fn retarget_motion(path: &Path) -> serde_json::Value {
+    signbot_json(&[
+        "evaluate",
+        "--motion",
+        s(path),
+        "--controller",
+        "retarget",
+        "--json",
+    ])
+}
+
+/// The files with extension `ext` one folder below `root` (`folder/name.ext`), relative to
+/// it, sorted.
+pub fn files_one_below(root: &Path, ext: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for folder in std::fs::read_dir(root).unwrap() {
+        let folder = folder.unwrap().path();
+        for f in std::fs::read_dir(&folder).into_iter().flatten() {
+            let f = f.unwrap().path();
+            if f.extension().is_some_and(|e| e == ext) {
+                found.push(f.strip_prefix(root).unwrap().display().to_string());
+            }
+        }
+    }
+    found.sort();
+    found
+}
