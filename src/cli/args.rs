@@ -2,7 +2,7 @@
 //! lets clap read the library's choices by their names.
 
 use super::Ctx;
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::Args;
 use signbot::choice::{Choice, UnknownChoice};
@@ -22,7 +22,16 @@ pub struct GlobalArgs {
     /// ROS 2 parameters file (defaults: built in, as in config/signbot.yaml).
     #[arg(long, global = true)]
     config: Option<PathBuf>,
-    /// URDF of the signer (default: the built-in urdf/signbot.urdf).
+    /// The body: a built-in one (signbot, gr1t2, g1) or a body description file
+    /// (NAME.body.yaml, naming its URDF).
+    #[arg(
+        long,
+        global = true,
+        default_value = "signbot",
+        conflicts_with = "urdf"
+    )]
+    body: String,
+    /// URDF of the signer, with its body description beside it (NAME.body.yaml).
     #[arg(long, global = true)]
     urdf: Option<PathBuf>,
     /// Physics engine, overriding the config's `sim.engine`.
@@ -42,7 +51,7 @@ impl GlobalArgs {
         }
         let model = match &self.urdf {
             Some(p) => Model::from_urdf_file(p)?,
-            None => Model::signbot(),
+            None => Model::body(&self.body).with_context(|| format!("body `{}`", self.body))?,
         };
         Ok(Ctx {
             config,

@@ -51,6 +51,20 @@ pub struct BodyFile {
     /// Arms and hands, by side.
     #[serde(default)]
     pub hands: BTreeMap<String, HandSpec>,
+    /// Effort and velocity limits for joints whose URDF states none (zero), by joint name
+    /// or pattern; a stated limit is never raised.
+    #[serde(default)]
+    pub limits: BTreeMap<String, LimitSpec>,
+}
+
+/// Limits a URDF leaves at zero.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LimitSpec {
+    /// Torque limit (N·m).
+    pub effort: f64,
+    /// Velocity limit (rad/s).
+    pub velocity: f64,
 }
 
 /// One actuator class.
@@ -143,14 +157,16 @@ impl BodyFile {
     }
 }
 
-/// Replaces `{side}` by `side`.
+/// Replaces `{side}` by `side` and `{S}` by its capitalised initial (robots that name their
+/// hands `R_...` and `L_...`).
 fn with_side(s: &str, side: &str) -> String {
-    s.replace("{side}", side)
+    let initial: String = side.chars().take(1).flat_map(char::to_uppercase).collect();
+    s.replace("{side}", side).replace("{S}", &initial)
 }
 
 /// Expands a name for every side if it holds `{side}`: (expanded, side it was made for).
 fn expand<'a>(name: &str, sides: &'a [String]) -> Vec<(String, Option<&'a str>)> {
-    if name.contains("{side}") {
+    if name.contains("{side}") || name.contains("{S}") {
         sides
             .iter()
             .map(|s| (with_side(name, s), Some(s.as_str())))
@@ -188,6 +204,59 @@ pub(super) struct TreeView<'a> {
     pub efforts: Vec<f64>,
     /// For each DoF, the DoF of the nearest revolute above it (through fixed joints), if any.
     pub parent_dof: Vec<Option<usize>>,
+}
+
+/// Fills the effort and velocity limits the URDF leaves at zero from the description's
+/// `limits`, then requires every joint to have both.
+pub(super) fn apply_limits(
+    body: &BodyFile,
+    dofs: &mut [super::urdf::TreeDof],
+    origin: &str,
+) -> Result<(), ModelError> {
+    let bad = |field: String, problem: String| ModelError::Body {
+        origin: origin.to_owned(),
+        field,
+        problem,
+    };
+    for (pattern, spec) in &body.limits {
+        let field = format!("limits.{pattern}");
+        for (f, v) in [("effort", spec.effort), ("velocity", spec.velocity)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    format!("{field}.{f}"),
+                    format!("must be a positive number, got {v}"),
+                ));
+            }
+        }
+        let mut hit = false;
+        for (p, _) in expand(pattern, &body.sides) {
+            for d in dofs.iter_mut().filter(|d| matches(&p, &d.name)) {
+                hit = true;
+                if d.effort == 0.0 {
+                    d.effort = spec.effort;
+                }
+                if d.velocity == 0.0 {
+                    d.velocity = spec.velocity;
+                }
+            }
+        }
+        if !hit {
+            return Err(bad(
+                field,
+                format!("`{pattern}` matches no revolute joint of the URDF"),
+            ));
+        }
+    }
+    match dofs.iter().find(|d| d.effort == 0.0 || d.velocity == 0.0) {
+        Some(d) => Err(bad(
+            "limits".into(),
+            format!(
+                "the URDF gives joint `{}` effort {} and velocity {}: state its limits here",
+                d.name, d.effort, d.velocity
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// Resolves the description against the URDF's names; errors name `origin` and the field.

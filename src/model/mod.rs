@@ -28,6 +28,52 @@ pub const SIGNBOT_URDF: &str = include_str!("../../urdf/signbot.urdf");
 /// signbot's body description, `urdf/signbot.body.yaml`, built in likewise.
 pub const SIGNBOT_BODY: &str = include_str!("../../urdf/signbot.body.yaml");
 
+/// A body built into the binary.
+pub struct BuiltinBody {
+    /// Its name for `--body`.
+    pub name: &'static str,
+    /// What it is.
+    pub about: &'static str,
+    /// The body description's path in the repository, and its text.
+    pub description: (&'static str, &'static str),
+    /// The URDF's path in the repository, and its text.
+    pub urdf: (&'static str, &'static str),
+}
+
+/// The bodies `--body NAME` knows: signbot's own and the real robots of `urdf/robots`.
+pub const BODIES: [BuiltinBody; 3] = [
+    BuiltinBody {
+        name: "signbot",
+        about: "signbot's own upper body with two 27-DoF hands",
+        description: ("urdf/signbot.body.yaml", SIGNBOT_BODY),
+        urdf: ("urdf/signbot.urdf", SIGNBOT_URDF),
+    },
+    BuiltinBody {
+        name: "gr1t2",
+        about: "Fourier GR1T2 with Fourier 12-DoF hands",
+        description: (
+            "urdf/robots/gr1t2.body.yaml",
+            include_str!("../../urdf/robots/gr1t2.body.yaml"),
+        ),
+        urdf: (
+            "urdf/robots/gr1t2.urdf",
+            include_str!("../../urdf/robots/gr1t2.urdf"),
+        ),
+    },
+    BuiltinBody {
+        name: "g1",
+        about: "Unitree G1 (29 DoF) with Dex3-1 hands",
+        description: (
+            "urdf/robots/g1.body.yaml",
+            include_str!("../../urdf/robots/g1.body.yaml"),
+        ),
+        urdf: (
+            "urdf/robots/g1.urdf",
+            include_str!("../../urdf/robots/g1.urdf"),
+        ),
+    },
+];
+
 /// Errors from reading a URDF and its body description into a [`Model`].
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
@@ -35,6 +81,14 @@ pub enum ModelError {
     /// does not parse.
     #[error(transparent)]
     File(#[from] crate::file::FileError),
+    /// `--body` names no built-in body and no description file.
+    #[error("no body `{name}`: the built-in bodies are {known}, or give a body description file (NAME.body.yaml)")]
+    UnknownBody {
+        /// What was asked for.
+        name: String,
+        /// The built-in names.
+        known: String,
+    },
     /// A joint names a link that does not exist.
     #[error("joint `{joint}` refers to unknown link `{link}`")]
     UnknownLink {
@@ -106,7 +160,9 @@ pub enum Region {
 )]
 #[serde(rename_all = "snake_case")]
 pub enum JointClass {
-    /// Lumbar spine (3 DoF).
+    /// Hips, knees and ankles of a robot that stands while it signs (held, body region).
+    Leg,
+    /// Lumbar spine or waist.
     Chest,
     /// Neck (3 DoF).
     Neck,
@@ -128,7 +184,8 @@ pub enum JointClass {
 
 impl JointClass {
     /// All classes, in configuration order.
-    pub const ALL: [JointClass; 9] = [
+    pub const ALL: [JointClass; 10] = [
+        JointClass::Leg,
         JointClass::Chest,
         JointClass::Neck,
         JointClass::Shoulder,
@@ -143,7 +200,8 @@ impl JointClass {
     /// The reward region of this class.
     pub fn region(self) -> Region {
         match self {
-            JointClass::Chest
+            JointClass::Leg
+            | JointClass::Chest
             | JointClass::Neck
             | JointClass::Shoulder
             | JointClass::Elbow
@@ -155,6 +213,7 @@ impl JointClass {
     /// The class's name as written in configuration files.
     pub fn key(self) -> &'static str {
         match self {
+            JointClass::Leg => "leg",
             JointClass::Chest => "chest",
             JointClass::Neck => "neck",
             JointClass::Shoulder => "shoulder",
@@ -308,6 +367,19 @@ impl Model {
         .expect("the built-in body is checked by the tests")
     }
 
+    /// A body by `--body`'s argument: the name of a built-in body ([`BODIES`]) or the path of
+    /// a body description file.
+    pub fn body(spec: &str) -> Result<Self, ModelError> {
+        match BODIES.iter().find(|b| b.name == spec) {
+            Some(b) => Self::from_parts(b.description.1, b.description.0, b.urdf.1, b.urdf.0),
+            None if spec.ends_with(".yaml") || spec.contains('/') => Self::load(Path::new(spec)),
+            None => Err(ModelError::UnknownBody {
+                name: spec.to_owned(),
+                known: BODIES.iter().map(|b| b.name).collect::<Vec<_>>().join(", "),
+            }),
+        }
+    }
+
     /// Reads a body description and the URDF it names (relative to the description).
     pub fn load(body: &Path) -> Result<Self, ModelError> {
         let text = read(body)?;
@@ -366,7 +438,8 @@ impl Model {
         urdf: &str,
         urdf_origin: &str,
     ) -> Result<Self, ModelError> {
-        let tree = urdf::read_tree(urdf, urdf_origin)?;
+        let mut tree = urdf::read_tree(urdf, urdf_origin)?;
+        body::apply_limits(file, &mut tree.dofs, body_origin)?;
         // The revolute above each revolute, through fixed joints (for group chains).
         let parent_dof: Vec<Option<usize>> = tree
             .dofs

@@ -196,7 +196,8 @@ fn read_joint(
                 l.lower, l.upper
             )));
         }
-        if !(l.effort > 0.0 && l.velocity > 0.0) {
+        // Zero means "not stated" (robots' finger joints): the body description gives it.
+        if !(l.effort >= 0.0 && l.velocity >= 0.0) {
             return Err(bad(format!(
                 "effort {} and velocity {} must be positive",
                 l.effort, l.velocity

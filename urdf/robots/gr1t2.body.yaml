@@ -1,0 +1,61 @@
+# Body description of the Fourier GR1T2 with Fourier 12-DoF hands (gr1t2.urdf, from PyPI
+# fourier-robot-descriptions 0.2.7, Apache-2.0; see NOTICE.md): which joint is which.
+# Gains are a model of the robot's joint position controllers for signbot's simulation, with
+# each class's torque within the URDF's effort limits. The robot signs standing with its
+# pelvis (base_link) fixed: the legs are held.
+format: signbot-body
+version: 1
+name: gr1t2
+urdf: gr1t2.urdf
+sides: [right, left]
+# The URDF states effort 0 and velocity 0 for every hand joint; these are assumed for the
+# Fourier hand's small linear actuators.
+limits:
+  "{S}_*_joint": {effort: 1.0, velocity: 5.0}
+classes:
+  leg: {kp: 200.0, kd: 5.0, max_torque: 40.0, joints: ["{side}_hip_*_joint", "{side}_knee_pitch_joint", "{side}_ankle_*_joint"]}
+  chest: {kp: 300.0, kd: 6.0, max_torque: 60.0, joints: ["waist_*_joint"]}
+  neck: {kp: 20.0, kd: 0.5, max_torque: 5.0, joints: ["head_*_joint"]}
+  shoulder: {kp: 200.0, kd: 4.0, max_torque: 30.0, joints: ["{side}_shoulder_*_joint"]}
+  elbow: {kp: 150.0, kd: 3.0, max_torque: 30.0, joints: ["{side}_elbow_pitch_joint"]}
+  # Wrist yaw turns about the forearm's axis: pronation and supination.
+  forearm: {kp: 40.0, kd: 0.8, max_torque: 13.0, joints: ["{side}_wrist_yaw_joint"]}
+  wrist: {kp: 20.0, kd: 0.4, max_torque: 5.0, joints: ["{side}_wrist_roll_joint", "{side}_wrist_pitch_joint"]}
+  finger:
+    kp: 5.0
+    kd: 0.1
+    max_torque: 1.0
+    joints: ["{S}_thumb_proximal_pitch_joint", "{S}_thumb_distal_joint", "{S}_*_proximal_joint",
+             "{S}_*_intermediate_joint"]
+  finger_abduction: {kp: 5.0, kd: 0.1, max_torque: 1.0, joints: ["{S}_index_metacarpal_joint"]}
+  thumb_opposition: {kp: 5.0, kd: 0.1, max_torque: 1.0, joints: ["{S}_thumb_proximal_yaw_joint"]}
+groups:
+  waist: [waist_yaw_joint, waist_pitch_joint, waist_roll_joint]
+  head: [head_roll_joint, head_pitch_joint, head_yaw_joint]
+  "{side}_shoulder": ["{side}_shoulder_pitch_joint", "{side}_shoulder_roll_joint", "{side}_shoulder_yaw_joint"]
+  "{side}_wrist": ["{side}_wrist_roll_joint", "{side}_wrist_pitch_joint"]
+  "{side}_hip": ["{side}_hip_roll_joint", "{side}_hip_yaw_joint", "{side}_hip_pitch_joint"]
+  "{side}_ankle": ["{side}_ankle_pitch_joint", "{side}_ankle_roll_joint"]
+# The face from the head's collision sphere (centre 0.018 0 0.094 in head_yaw_link, radius
+# 0.119): points on its front. The URDF has no face landmarks.
+locations:
+  forehead: {link: head_yaw_link, offset: [0.125, 0.0, 0.14]}
+  nose: {link: head_yaw_link, offset: [0.137, 0.0, 0.094]}
+  mouth: {link: head_yaw_link, offset: [0.128, 0.0, 0.06]}
+  chin: {link: head_yaw_link, offset: [0.115, 0.0, 0.03]}
+  chest: {link: torso_link, offset: [0.12, 0.0, 0.16]}
+  neutral: {link: torso_link, offset: [0.35, 0.0, 0.12]}
+  "{side}_shoulder": {link: "{side}_upper_arm_pitch_link"}
+hands:
+  "{side}":
+    arm: ["{side}_shoulder_pitch_joint", "{side}_shoulder_roll_joint", "{side}_shoulder_yaw_joint",
+          "{side}_elbow_pitch_joint", "{side}_wrist_yaw_joint", "{side}_wrist_roll_joint",
+          "{side}_wrist_pitch_joint"]
+    sites:
+      wrist: {link: "{S}_hand_base_link"}
+      palm: {link: "{S}_hand_base_link", offset: [0.0, 0.0, -0.09]}
+      thumb_tip: {link: "{S}_thumb_tip_link"}
+      index_tip: {link: "{S}_index_tip_link"}
+      middle_tip: {link: "{S}_middle_tip_link"}
+      ring_tip: {link: "{S}_ring_tip_link"}
+      little_tip: {link: "{S}_pinky_tip_link"}
