@@ -226,218 +226,32 @@ pub fn import_str(
     name: &str,
 ) -> Result<(Clip, ImportReport), MotionError> {
     let file: DeepMimicFile = crate::file::parse_json(&nonfinite_to_null(text), origin)?;
-    let bad = |place: String, problem: String| MotionError::Bad {
-        path: origin.into(),
-        place,
-        problem,
-    };
-    let loop_mode = match file.loop_mode.as_str() {
-        "wrap" => LoopMode::Wrap,
-        "none" => LoopMode::None,
-        other => {
-            return Err(bad(
-                "Loop".into(),
-                format!("expected \"wrap\" or \"none\", found \"{other}\""),
-            ))
-        }
-    };
+    let loop_mode = parse_loop_mode(&file.loop_mode, origin)?;
     if file.frames.is_empty() {
-        return Err(bad("Frames".into(), "the file has no frames".into()));
+        return Err(bad(
+            origin,
+            "Frames".into(),
+            "the file has no frames".into(),
+        ));
     }
     let columns = file.frames[0].len();
-    // Every value must be a number: report the first gap by frame and column.
-    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(file.frames.len());
-    for (fi, row) in file.frames.iter().enumerate() {
-        let mut out = Vec::with_capacity(row.len());
-        for (c, v) in row.iter().enumerate() {
-            match v {
-                Some(x) => out.push(*x),
-                None => {
-                    let place = if columns == BODY_COLUMNS || columns == WHOLE_BODY_COLUMNS {
-                        format!(
-                            "frame {fi}, column {c} ({})",
-                            column_name(&layout(columns), c)
-                        )
-                    } else {
-                        format!("frame {fi}, column {c}")
-                    };
-                    return Err(bad(place, "NaN, infinity or null is not a value".into()));
-                }
-            }
-        }
-        rows.push(out);
-    }
-    if columns != BODY_COLUMNS && columns != WHOLE_BODY_COLUMNS {
-        return Err(bad(
-            "frame 0".into(),
-            format!(
-                "has {columns} values; expected {BODY_COLUMNS} (DeepMimic humanoid) or \
-                 {WHOLE_BODY_COLUMNS} (humanoid with hands): not a humanoid motion"
-            ),
-        ));
-    }
-    let fields = layout(columns);
-    let n_rows = rows.len();
-    for (fi, row) in rows.iter().enumerate() {
-        if row.len() != columns {
-            return Err(bad(
-                format!("frame {fi}"),
-                format!("has {} values; frame 0 has {columns}", row.len()),
-            ));
-        }
-        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
-            return Err(bad(
-                format!("frame {fi}, column {c} ({})", column_name(&fields, c)),
-                format!("{} is not a finite number", row[c]),
-            ));
-        }
-        // The last frame's duration is unused (DeepMimic often writes 0 there).
-        if (fi == 0 || fi + 1 < n_rows) && row[0] <= 0.0 {
-            return Err(bad(
-                format!("frame {fi}, column 0 (dt)"),
-                format!("{} is not a frame duration", row[0]),
-            ));
-        }
-    }
-
-    let groups: Vec<usize> = fields
-        .iter()
-        .filter_map(|f| match f {
-            Field::Quat(_, g) => model.groups().iter().position(|x| x.name == *g),
-            _ => None,
-        })
-        .collect();
-    let n_quat = fields
-        .iter()
-        .filter(|f| matches!(f, Field::Quat(..)))
-        .count();
-    if groups.len() != n_quat {
-        return Err(bad(
-            "model".into(),
-            format!(
-                "model `{}` lacks the chest, neck or shoulder joints",
-                model.name
-            ),
-        ));
-    }
+    let mut rows = numeric_rows(&file.frames, columns, origin)?;
+    let fields = checked_layout(&rows, columns, origin)?;
+    let groups = quat_groups(model, &fields, origin)?;
 
     let mut report = ImportReport {
         columns,
-        source_frames: n_rows,
+        source_frames: rows.len(),
         ..ImportReport::default()
     };
-    normalise_quaternions(&mut rows, &fields, &mut report).map_err(|(place, p)| bad(place, p))?;
-    let (rows, dt) = match frame_duration(&rows) {
-        Ok(dt) => (rows, dt),
-        Err((dt, shortest, longest)) => {
-            let starts: Vec<f64> = rows
-                .iter()
-                .scan(0.0, |t, r| {
-                    let start = *t;
-                    *t += r[0];
-                    Some(start)
-                })
-                .collect();
-            let n = (starts[n_rows - 1] / dt + 1e-6).floor() as usize + 1;
-            if n > 10 * n_rows {
-                let fi = rows.iter().position(|r| r[0] == longest).unwrap_or(0);
-                return Err(bad(
-                    format!("frame {fi}, column 0 (dt)"),
-                    format!(
-                        "frame duration {longest} is too long beside the typical {dt}: \
-                         resampling would make {n} frames of {n_rows}"
-                    ),
-                ));
-            }
-            let out = resample(&rows, &starts, &fields, dt, n);
-            report.resampled = Some((shortest, longest));
-            (out, dt)
-        }
-    };
-
-    // Scalars go straight in; each quaternion becomes its set of equivalent angle triples.
-    let mut frames = Vec::with_capacity(rows.len());
-    let mut candidates: Vec<Vec<Vec<Candidate>>> = vec![Vec::with_capacity(rows.len()); n_quat];
-    let mut rotations: Vec<Vec<UnitQuaternion<f64>>> = vec![Vec::with_capacity(rows.len()); n_quat];
-    for (fi, row) in rows.iter().enumerate() {
-        let mut q = model.zero_pose();
-        let mut c = 0;
-        let mut g = 0;
-        for field in &fields {
-            match field {
-                Field::Dt | Field::Ignored(..) => {}
-                Field::Quat(label, _) => {
-                    let v = &row[c..c + 4];
-                    // DeepMimic (x, y, z) is our (x, −z, y).
-                    let r = UnitQuaternion::new_normalize(Quaternion::new(v[0], v[1], -v[3], v[2]));
-                    let kin = &model.group_kinematics()[groups[g]];
-                    let angles = kin
-                        .decompose(&r)
-                        .map_err(|e| bad(format!("frame {fi} ({label})"), e.to_string()))?;
-                    let limits: Vec<(f64, f64)> = kin
-                        .dofs()
-                        .iter()
-                        .map(|&d| (model.dofs()[d].lower, model.dofs()[d].upper))
-                        .collect();
-                    candidates[g].push(equivalents(&angles, &limits));
-                    rotations[g].push(r);
-                    g += 1;
-                }
-                Field::Scalar(_, joint, sign) => {
-                    let d = model
-                        .dof(joint)
-                        .map_err(|e| bad(format!("frame {fi}"), e.to_string()))?;
-                    q[d] = sign * row[c];
-                }
-            }
-            c += field.width();
-        }
-        frames.push(q);
-    }
+    normalise_quaternions(&mut rows, &fields, &mut report)
+        .map_err(|(place, p)| bad(origin, place, p))?;
+    let (rows, dt) = constant_rate(rows, &fields, &mut report, origin)?;
+    let split = decompose_rows(model, &rows, &fields, &groups, origin)?;
     let wrap = loop_mode == LoopMode::Wrap;
-    let mut ramps: Vec<(&[usize], Vec<usize>)> = Vec::new();
-    for (g, cands) in candidates.iter().enumerate() {
-        let kin = &model.group_kinematics()[groups[g]];
-        let path = choose_path(cands, dt, wrap);
-        let n = path.len();
-        for (f, &k) in path.iter().enumerate() {
-            for (&d, &a) in kin.dofs().iter().zip(&cands[f][k].angles) {
-                frames[f][d] = a;
-            }
-        }
-        // A jump into frame f (f = 0: the seam of a looping clip): the angles change far more
-        // than the source's rotation does, which a switch of solution does and motion does not.
-        let jumps: Vec<usize> = (if wrap && n > 1 { 0 } else { 1 }..n)
-            .filter(|&f| {
-                let p = (f + n - 1) % n;
-                let (a, b) = (&cands[p][path[p]].clamped, &cands[f][path[f]].clamped);
-                let turn = rotations[g][p].angle_to(&rotations[g][f]);
-                a.iter()
-                    .zip(b)
-                    .any(|(x, y)| (x - y).abs() > turn + FRAC_PI_2)
-            })
-            .collect();
-        if !jumps.is_empty() {
-            report.jumps.push((kin.name().to_string(), jumps.len()));
-            ramps.push((kin.dofs(), jumps));
-        }
-    }
+    let (mut frames, ramps) = choose_solutions(model, &groups, split, dt, wrap, &mut report);
     report.frames = frames.len();
-    for (d, dof) in model.dofs().iter().enumerate() {
-        let mut count = 0;
-        let mut worst: f64 = 0.0;
-        for f in &mut frames {
-            let c = dof.clamp(f[d]);
-            if c != f[d] {
-                count += 1;
-                worst = worst.max((c - f[d]).abs());
-                f[d] = c;
-            }
-        }
-        if count > 0 {
-            report.clamped.push((dof.name.clone(), count, worst));
-        }
-    }
+    clamp_to_limits(model, &mut frames, &mut report);
     let half = (RAMP_HALF_WIDTH / dt).round() as usize;
     for (dofs, jumps) in ramps {
         for f in jumps {
@@ -453,6 +267,305 @@ pub fn import_str(
         &format!("deepmimic {columns}-value file {origin}"),
     )?;
     Ok((clip, report))
+}
+
+/// An unusable value in `origin` at `place`.
+fn bad(origin: &str, place: String, problem: String) -> MotionError {
+    MotionError::Bad {
+        path: origin.into(),
+        place,
+        problem,
+    }
+}
+
+/// The file's `Loop` field as a loop mode.
+fn parse_loop_mode(loop_mode: &str, origin: &str) -> Result<LoopMode, MotionError> {
+    match loop_mode {
+        "wrap" => Ok(LoopMode::Wrap),
+        "none" => Ok(LoopMode::None),
+        other => Err(bad(
+            origin,
+            "Loop".into(),
+            format!("expected \"wrap\" or \"none\", found \"{other}\""),
+        )),
+    }
+}
+
+/// The frames as plain numbers; the first null, NaN or infinity is an error naming its place.
+fn numeric_rows(
+    frames: &[Vec<Option<f64>>],
+    columns: usize,
+    origin: &str,
+) -> Result<Vec<Vec<f64>>, MotionError> {
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(frames.len());
+    for (fi, row) in frames.iter().enumerate() {
+        let mut out = Vec::with_capacity(row.len());
+        for (c, v) in row.iter().enumerate() {
+            match v {
+                Some(x) => out.push(*x),
+                None => {
+                    let place = if columns == BODY_COLUMNS || columns == WHOLE_BODY_COLUMNS {
+                        format!(
+                            "frame {fi}, column {c} ({})",
+                            column_name(&layout(columns), c)
+                        )
+                    } else {
+                        format!("frame {fi}, column {c}")
+                    };
+                    let problem = "NaN, infinity or null is not a value".into();
+                    return Err(bad(origin, place, problem));
+                }
+            }
+        }
+        rows.push(out);
+    }
+    Ok(rows)
+}
+
+/// The layout for `columns` values, once every row is checked against it.
+fn checked_layout(
+    rows: &[Vec<f64>],
+    columns: usize,
+    origin: &str,
+) -> Result<Vec<Field>, MotionError> {
+    if columns != BODY_COLUMNS && columns != WHOLE_BODY_COLUMNS {
+        return Err(bad(
+            origin,
+            "frame 0".into(),
+            format!(
+                "has {columns} values; expected {BODY_COLUMNS} (DeepMimic humanoid) or \
+                 {WHOLE_BODY_COLUMNS} (humanoid with hands): not a humanoid motion"
+            ),
+        ));
+    }
+    let fields = layout(columns);
+    let n_rows = rows.len();
+    for (fi, row) in rows.iter().enumerate() {
+        if row.len() != columns {
+            return Err(bad(
+                origin,
+                format!("frame {fi}"),
+                format!("has {} values; frame 0 has {columns}", row.len()),
+            ));
+        }
+        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+            return Err(bad(
+                origin,
+                format!("frame {fi}, column {c} ({})", column_name(&fields, c)),
+                format!("{} is not a finite number", row[c]),
+            ));
+        }
+        // The last frame's duration is unused (DeepMimic often writes 0 there).
+        if (fi == 0 || fi + 1 < n_rows) && row[0] <= 0.0 {
+            return Err(bad(
+                origin,
+                format!("frame {fi}, column 0 (dt)"),
+                format!("{} is not a frame duration", row[0]),
+            ));
+        }
+    }
+    Ok(fields)
+}
+
+/// The model's joint group for each quaternion field, in field order.
+fn quat_groups(model: &Model, fields: &[Field], origin: &str) -> Result<Vec<usize>, MotionError> {
+    let groups: Vec<usize> = fields
+        .iter()
+        .filter_map(|f| match f {
+            Field::Quat(_, g) => model.groups().iter().position(|x| x.name == *g),
+            _ => None,
+        })
+        .collect();
+    let n_quat = fields
+        .iter()
+        .filter(|f| matches!(f, Field::Quat(..)))
+        .count();
+    if groups.len() != n_quat {
+        return Err(bad(
+            origin,
+            "model".into(),
+            format!(
+                "model `{}` lacks the chest, neck or shoulder joints",
+                model.name
+            ),
+        ));
+    }
+    Ok(groups)
+}
+
+/// The rows at one frame duration (resampled at the median where durations vary), and it.
+fn constant_rate(
+    rows: Vec<Vec<f64>>,
+    fields: &[Field],
+    report: &mut ImportReport,
+    origin: &str,
+) -> Result<(Vec<Vec<f64>>, f64), MotionError> {
+    let n_rows = rows.len();
+    match frame_duration(&rows) {
+        Ok(dt) => Ok((rows, dt)),
+        Err((dt, shortest, longest)) => {
+            let starts: Vec<f64> = rows
+                .iter()
+                .scan(0.0, |t, r| {
+                    let start = *t;
+                    *t += r[0];
+                    Some(start)
+                })
+                .collect();
+            let n = (starts[n_rows - 1] / dt + 1e-6).floor() as usize + 1;
+            if n > 10 * n_rows {
+                let fi = rows.iter().position(|r| r[0] == longest).unwrap_or(0);
+                return Err(bad(
+                    origin,
+                    format!("frame {fi}, column 0 (dt)"),
+                    format!(
+                        "frame duration {longest} is too long beside the typical {dt}: \
+                         resampling would make {n} frames of {n_rows}"
+                    ),
+                ));
+            }
+            let out = resample(&rows, &starts, fields, dt, n);
+            report.resampled = Some((shortest, longest));
+            Ok((out, dt))
+        }
+    }
+}
+
+/// Model frames holding the scalars, and per quaternion group its angle sets and rotations.
+struct Decomposed {
+    frames: Vec<Vec<f64>>,
+    candidates: Vec<Vec<Vec<Candidate>>>,
+    rotations: Vec<Vec<UnitQuaternion<f64>>>,
+}
+
+/// Puts scalars straight into frames; turns each quaternion into its equivalent angle sets.
+fn decompose_rows(
+    model: &Model,
+    rows: &[Vec<f64>],
+    fields: &[Field],
+    groups: &[usize],
+    origin: &str,
+) -> Result<Decomposed, MotionError> {
+    let n_quat = groups.len();
+    let mut frames = Vec::with_capacity(rows.len());
+    let mut candidates: Vec<Vec<Vec<Candidate>>> = vec![Vec::with_capacity(rows.len()); n_quat];
+    let mut rotations: Vec<Vec<UnitQuaternion<f64>>> = vec![Vec::with_capacity(rows.len()); n_quat];
+    for (fi, row) in rows.iter().enumerate() {
+        let mut q = model.zero_pose();
+        let mut c = 0;
+        let mut g = 0;
+        for field in fields {
+            match field {
+                Field::Dt | Field::Ignored(..) => {}
+                Field::Quat(label, _) => {
+                    let v = &row[c..c + 4];
+                    // DeepMimic (x, y, z) is our (x, −z, y).
+                    let r = UnitQuaternion::new_normalize(Quaternion::new(v[0], v[1], -v[3], v[2]));
+                    let kin = &model.group_kinematics()[groups[g]];
+                    let angles = kin
+                        .decompose(&r)
+                        .map_err(|e| bad(origin, format!("frame {fi} ({label})"), e.to_string()))?;
+                    let limits: Vec<(f64, f64)> = kin
+                        .dofs()
+                        .iter()
+                        .map(|&d| (model.dofs()[d].lower, model.dofs()[d].upper))
+                        .collect();
+                    candidates[g].push(equivalents(&angles, &limits));
+                    rotations[g].push(r);
+                    g += 1;
+                }
+                Field::Scalar(_, joint, sign) => {
+                    let d = model
+                        .dof(joint)
+                        .map_err(|e| bad(origin, format!("frame {fi}"), e.to_string()))?;
+                    q[d] = sign * row[c];
+                }
+            }
+            c += field.width();
+        }
+        frames.push(q);
+    }
+    Ok(Decomposed {
+        frames,
+        candidates,
+        rotations,
+    })
+}
+
+/// Per 3-DoF group left with jumps: its DoFs and the frames the jumps enter.
+type Ramps<'m> = Vec<(&'m [usize], Vec<usize>)>;
+
+/// Writes each group's chosen angles into the frames; returns them and the jumps to ramp.
+fn choose_solutions<'m>(
+    model: &'m Model,
+    groups: &[usize],
+    split: Decomposed,
+    dt: f64,
+    wrap: bool,
+    report: &mut ImportReport,
+) -> (Vec<Vec<f64>>, Ramps<'m>) {
+    let Decomposed {
+        mut frames,
+        candidates,
+        rotations,
+    } = split;
+    let mut ramps: Ramps = Vec::new();
+    for (g, cands) in candidates.iter().enumerate() {
+        let kin = &model.group_kinematics()[groups[g]];
+        let path = choose_path(cands, dt, wrap);
+        for (f, &k) in path.iter().enumerate() {
+            for (&d, &a) in kin.dofs().iter().zip(&cands[f][k].angles) {
+                frames[f][d] = a;
+            }
+        }
+        let jumps = jumps_in_path(cands, &path, &rotations[g], wrap);
+        if !jumps.is_empty() {
+            report.jumps.push((kin.name().to_string(), jumps.len()));
+            ramps.push((kin.dofs(), jumps));
+        }
+    }
+    (frames, ramps)
+}
+
+/// The frames a jump of `path` enters (0: the loop seam); a solution switch, not motion.
+fn jumps_in_path(
+    cands: &[Vec<Candidate>],
+    path: &[usize],
+    rotations: &[UnitQuaternion<f64>],
+    wrap: bool,
+) -> Vec<usize> {
+    let n = path.len();
+    // The angles change far more than the source's rotation does, which a switch of solution
+    // does and motion does not.
+    (if wrap && n > 1 { 0 } else { 1 }..n)
+        .filter(|&f| {
+            let p = (f + n - 1) % n;
+            let (a, b) = (&cands[p][path[p]].clamped, &cands[f][path[f]].clamped);
+            let turn = rotations[p].angle_to(&rotations[f]);
+            a.iter()
+                .zip(b)
+                .any(|(x, y)| (x - y).abs() > turn + FRAC_PI_2)
+        })
+        .collect()
+}
+
+/// Clamps every value into its joint's limits, reporting count and worst excess per joint.
+fn clamp_to_limits(model: &Model, frames: &mut [Vec<f64>], report: &mut ImportReport) {
+    for (d, dof) in model.dofs().iter().enumerate() {
+        let mut count = 0;
+        let mut worst: f64 = 0.0;
+        for f in frames.iter_mut() {
+            let c = dof.clamp(f[d]);
+            if c != f[d] {
+                count += 1;
+                worst = worst.max((c - f[d]).abs());
+                f[d] = c;
+            }
+        }
+        if count > 0 {
+            report.clamped.push((dof.name.clone(), count, worst));
+        }
+    }
 }
 
 /// Half the time (s) over which a jump between equivalent solutions is spread.

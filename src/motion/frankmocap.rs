@@ -74,11 +74,64 @@ pub fn import_dir(
     dir: &Path,
     opts: &Options,
 ) -> Result<(Clip, Report), MotionError> {
-    let bad = |path: &Path, place: &str, problem: String| MotionError::Bad {
+    let (folder, files) = prediction_files(dir)?;
+    if !(opts.fps.is_finite() && opts.fps > 0.0) {
+        return Err(bad(
+            &folder,
+            "fps",
+            format!("{} is not a frame rate", opts.fps),
+        ));
+    }
+    let first = files[0].0;
+    let count = files.last().expect("non-empty").0 - first + 1;
+    if count > 100_000 {
+        return Err(bad(
+            &folder,
+            "frames",
+            format!("frame numbers span {count} frames"),
+        ));
+    }
+    let mapping = Mapping::new(model);
+    let mut report = Report {
+        frames: count,
+        ..Report::default()
+    };
+    let observed = observe_frames(model, &mapping, &files, count, opts, &mut report)?;
+    report.missing_frames = (0..count).filter(|&k| !observed.known[k][0]).collect();
+    if report.missing_frames.len() == count {
+        return Err(bad(
+            &folder,
+            "frames",
+            format!("no frame has person {}", opts.person),
+        ));
+    }
+    let frames = fill_gaps(model, &mapping, &observed, opts.smooth, &mut report);
+    let name = dir
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "frankmocap".into());
+    let clip = Clip::new(
+        &name,
+        opts.fps,
+        opts.loop_mode,
+        model.dof_names(),
+        frames,
+        &format!("FrankMocap predictions in {}", folder.display()),
+    )?;
+    Ok((clip, report))
+}
+
+/// An unusable value in the file or folder `path` at `place`.
+fn bad(path: &Path, place: &str, problem: String) -> MotionError {
+    MotionError::Bad {
         path: path.display().to_string(),
         place: place.into(),
         problem,
-    };
+    }
+}
+
+/// The folder holding the predictions, and its prediction files sorted by frame number.
+fn prediction_files(dir: &Path) -> Result<(PathBuf, Vec<(usize, PathBuf)>), MotionError> {
     let folder = if dir.join("mocap").is_dir() {
         dir.join("mocap")
     } else {
@@ -103,75 +156,31 @@ pub fn import_dir(
             "no NNNNN_prediction_result.pkl files".into(),
         ));
     }
-    if !(opts.fps.is_finite() && opts.fps > 0.0) {
-        return Err(bad(
-            &folder,
-            "fps",
-            format!("{} is not a frame rate", opts.fps),
-        ));
-    }
+    Ok((folder, files))
+}
+
+/// Per frame: joint values and which groups are known (body, right hand, left hand).
+struct Observed {
+    values: Vec<Option<Vec<f64>>>,
+    known: Vec<[bool; 3]>,
+}
+
+/// Maps each file's person onto joint values, noting undetected hands in the report.
+fn observe_frames(
+    model: &Model,
+    mapping: &Mapping,
+    files: &[(usize, PathBuf)],
+    count: usize,
+    opts: &Options,
+    report: &mut Report,
+) -> Result<Observed, MotionError> {
     let first = files[0].0;
-    let count = files.last().expect("non-empty").0 - first + 1;
-    if count > 100_000 {
-        return Err(bad(
-            &folder,
-            "frames",
-            format!("frame numbers span {count} frames"),
-        ));
-    }
-    let n = model.ndofs();
-    let mapping = Mapping::new(model);
-    // Per frame: joint values and which groups are known (body, right hand, left hand).
     let mut values: Vec<Option<Vec<f64>>> = vec![None; count];
     let mut known: Vec<[bool; 3]> = vec![[false; 3]; count];
-    let mut report = Report {
-        frames: count,
-        ..Report::default()
-    };
-    for (num, path) in &files {
-        let bytes = crate::file::read_bytes(path)?;
-        let root = pickle::parse(&bytes).map_err(|e| bad(path, "pickle", e.to_string()))?;
-        let list = match root.get("pred_output_list") {
-            Some(Value::List(l)) => l,
-            Some(other) => {
-                return Err(bad(
-                    path,
-                    "pred_output_list",
-                    format!("expected a list, found {}", other.kind()),
-                ))
-            }
-            None => {
-                return Err(bad(
-                    path,
-                    "pred_output_list",
-                    "missing (is this a FrankMocap prediction?)".into(),
-                ))
-            }
-        };
-        let Some(person) = list.get(opts.person) else {
+    for (num, path) in files {
+        let Some((body, hands)) = read_person(path, opts)? else {
             continue; // no person detected: filled in later
         };
-        let field = |key: &str| format!("pred_output_list[{}].{key}", opts.person);
-        let body = array(person, "pred_body_pose", &[1, 72])
-            .map_err(|p| bad(path, &field("pred_body_pose"), p))?;
-        let hands = [
-            array(person, "pred_right_hand_pose", &[1, 45])
-                .map_err(|p| bad(path, &field("pred_right_hand_pose"), p))?,
-            array(person, "pred_left_hand_pose", &[1, 45])
-                .map_err(|p| bad(path, &field("pred_left_hand_pose"), p))?,
-        ];
-        if let Some(i) = body
-            .iter()
-            .chain(hands[0].iter())
-            .chain(hands[1].iter())
-            .position(|v| !v.is_finite())
-        {
-            return Err(bad(
-                path,
-                &field("pose"),
-                format!("value {i} is not a finite number"),
-            ));
-        }
         let k = num - first;
         let mut q = model.zero_pose();
         mapping.body(&body, &mut q);
@@ -186,36 +195,79 @@ pub fn import_dir(
         }
         values[k] = Some(q);
     }
-    report.missing_frames = (0..count).filter(|&k| !known[k][0]).collect();
-    if report.missing_frames.len() == count {
+    Ok(Observed { values, known })
+}
+
+/// A person's body pose and (right, left) hand poses, as FrankMocap stores them.
+type PersonPose = (Vec<f64>, [Vec<f64>; 2]);
+
+/// The chosen person's body and (right, left) hand poses in one file; `None` if absent.
+fn read_person(path: &Path, opts: &Options) -> Result<Option<PersonPose>, MotionError> {
+    let bytes = crate::file::read_bytes(path)?;
+    let root = pickle::parse(&bytes).map_err(|e| bad(path, "pickle", e.to_string()))?;
+    let list = match root.get("pred_output_list") {
+        Some(Value::List(l)) => l,
+        Some(other) => {
+            return Err(bad(
+                path,
+                "pred_output_list",
+                format!("expected a list, found {}", other.kind()),
+            ))
+        }
+        None => {
+            return Err(bad(
+                path,
+                "pred_output_list",
+                "missing (is this a FrankMocap prediction?)".into(),
+            ))
+        }
+    };
+    let Some(person) = list.get(opts.person) else {
+        return Ok(None);
+    };
+    let field = |key: &str| format!("pred_output_list[{}].{key}", opts.person);
+    let body = array(person, "pred_body_pose", &[1, 72])
+        .map_err(|p| bad(path, &field("pred_body_pose"), p))?;
+    let hands = [
+        array(person, "pred_right_hand_pose", &[1, 45])
+            .map_err(|p| bad(path, &field("pred_right_hand_pose"), p))?,
+        array(person, "pred_left_hand_pose", &[1, 45])
+            .map_err(|p| bad(path, &field("pred_left_hand_pose"), p))?,
+    ];
+    if let Some(i) = body
+        .iter()
+        .chain(hands[0].iter())
+        .chain(hands[1].iter())
+        .position(|v| !v.is_finite())
+    {
         return Err(bad(
-            &folder,
-            "frames",
-            format!("no frame has person {}", opts.person),
+            path,
+            &field("pose"),
+            format!("value {i} is not a finite number"),
         ));
     }
+    Ok(Some((body, hands)))
+}
+
+/// Every frame's joint values: gaps filled per DoF, unwrapped, smoothed and clamped.
+fn fill_gaps(
+    model: &Model,
+    mapping: &Mapping,
+    observed: &Observed,
+    smooth: f64,
+    report: &mut Report,
+) -> Vec<Vec<f64>> {
+    let n = model.ndofs();
+    let count = observed.known.len();
     // Fill gaps per DoF from the frames where its group is known.
     let group_of: Vec<usize> = (0..n).map(|d| mapping.part[d]).collect();
     let mut frames = vec![vec![0.0; n]; count];
     for d in 0..n {
-        let have: Vec<usize> = (0..count).filter(|&k| known[k][group_of[d]]).collect();
-        let track: Vec<f64> = (0..count)
-            .map(|k| {
-                let value = |i: usize| values[i].as_ref().expect("known frames have values")[d];
-                match have.binary_search(&k) {
-                    Ok(_) => value(k),
-                    Err(pos) => match (pos.checked_sub(1).map(|p| have[p]), have.get(pos)) {
-                        (Some(a), Some(&b)) => {
-                            value(a) + (value(b) - value(a)) * (k - a) as f64 / (b - a) as f64
-                        }
-                        (Some(a), None) => value(a),
-                        (None, Some(&b)) => value(b),
-                        (None, None) => model.zero_pose()[d],
-                    },
-                }
-            })
+        let have: Vec<usize> = (0..count)
+            .filter(|&k| observed.known[k][group_of[d]])
             .collect();
-        let smoothed = gaussian(&unwrap(track), opts.smooth);
+        let track = interpolate(model, &observed.values, &have, d);
+        let smoothed = gaussian(&unwrap(track), smooth);
         let dof = &model.dofs()[d];
         let (mut clamped, mut worst) = (0, 0.0f64);
         for (k, v) in smoothed.into_iter().enumerate() {
@@ -230,19 +282,25 @@ pub fn import_dir(
             report.clamped.push((dof.name.clone(), clamped, worst));
         }
     }
-    let name = dir
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "frankmocap".into());
-    let clip = Clip::new(
-        &name,
-        opts.fps,
-        opts.loop_mode,
-        model.dof_names(),
-        frames,
-        &format!("FrankMocap predictions in {}", folder.display()),
-    )?;
-    Ok((clip, report))
+    frames
+}
+
+/// DoF `d` in every frame: known in the frames `have`, linear between them, held at the ends.
+fn interpolate(model: &Model, values: &[Option<Vec<f64>>], have: &[usize], d: usize) -> Vec<f64> {
+    let value = |i: usize| values[i].as_ref().expect("known frames have values")[d];
+    (0..values.len())
+        .map(|k| match have.binary_search(&k) {
+            Ok(_) => value(k),
+            Err(pos) => match (pos.checked_sub(1).map(|p| have[p]), have.get(pos)) {
+                (Some(a), Some(&b)) => {
+                    value(a) + (value(b) - value(a)) * (k - a) as f64 / (b - a) as f64
+                }
+                (Some(a), None) => value(a),
+                (None, Some(&b)) => value(b),
+                (None, None) => model.zero_pose()[d],
+            },
+        })
+        .collect()
 }
 
 /// The values of a numpy array field with the given shape.

@@ -254,11 +254,63 @@ pub fn import(
     name: &str,
     opts: &Options,
 ) -> Result<(Clip, Report), MotionError> {
-    let bad = |place: &str, problem: String| MotionError::Bad {
+    let fps = checked_fps(pose, opts, origin)?;
+    let scale = scale(pose, opts.person);
+    let found = found_hands(model, pose, opts, &scale, origin)?;
+    let span = kept_span(&found, scale.metres_per_unit, pose.frames, opts.trim, fps);
+    let range = span.0..span.1 + 1;
+    let scale = Scale {
+        metres_per_unit: scale.metres_per_unit,
+        shoulder_mid: scale.shoulder_mid[range.clone()].to_vec(),
+    };
+    let rest = rest_pose(model);
+    let n_frames = range.len();
+    let mut frames = vec![rest.clone(); n_frames];
+    let mut report = Report {
+        frames: n_frames,
+        fps,
+        trimmed: (span.0, pose.frames - 1 - span.1),
+        ..Report::default()
+    };
+    for hand in found {
+        let raw = &hand.raw[range.clone()];
+        if raw.iter().all(|f| f.is_none()) {
+            continue; // this hand is only seen outside the other hand's still span
+        }
+        let depth = (hand.depth, hand.knuckles);
+        let result = retarget_hand(model, hand.side, raw, depth, &scale, opts, &rest)
+            .map_err(|problem| bad(origin, &hand.component, problem))?;
+        for (f, q) in frames.iter_mut().zip(&result.frames) {
+            for &d in &result.dofs {
+                f[d] = q[d];
+            }
+        }
+        report.hands.push(result.report);
+    }
+    smooth_and_clamp(model, &mut frames, opts.smooth, &mut report);
+    let clip = Clip::new(
+        name,
+        fps,
+        opts.loop_mode,
+        model.dof_names(),
+        frames,
+        &format!("MediaPipe Holistic keypoints in {origin}"),
+    )?;
+    Ok((clip, report))
+}
+
+/// An unusable value in `origin` at `place`.
+fn bad(origin: &str, place: &str, problem: String) -> MotionError {
+    MotionError::Bad {
         path: origin.into(),
         place: place.into(),
         problem,
-    };
+    }
+}
+
+/// The clip's frame rate, once the options and the file's people and frames are checked.
+fn checked_fps(pose: &PoseFile, opts: &Options, origin: &str) -> Result<f64, MotionError> {
+    let bad = |place: &str, problem: String| bad(origin, place, problem);
     let fps = opts.fps.unwrap_or(pose.fps);
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
         return Err(bad(
@@ -293,14 +345,37 @@ pub fn import(
     if pose.frames == 0 {
         return Err(bad("frames", "the file holds no frames".into()));
     }
+    Ok(fps)
+}
+
+/// A hand with data in the file.
+struct FoundHand {
+    side: &'static str,
+    /// The file's component, `RIGHT_HAND_LANDMARKS` or `LEFT_HAND_LANDMARKS`.
+    component: String,
+    /// Landmarks per frame (see [`hand_frames`]).
+    raw: Vec<Option<Vec<[f64; 3]>>>,
+    /// Depth factor of the hand's z.
+    depth: f64,
+    /// The knuckles' frame in the hand link's (see [`reference_hand`]).
+    knuckles: UnitQuaternion<f64>,
+}
+
+/// The hands asked for that have data; for Auto, those absent or never detected are skipped.
+fn found_hands(
+    model: &Model,
+    pose: &PoseFile,
+    opts: &Options,
+    scale: &Scale,
+    origin: &str,
+) -> Result<Vec<FoundHand>, MotionError> {
+    let bad = |place: &str, problem: String| bad(origin, place, problem);
     let sides: &[&'static str] = match opts.hands {
         Hands::Right => &["right"],
         Hands::Left => &["left"],
         Hands::Auto | Hands::Both => &["right", "left"],
     };
-    let scale = scale(pose, opts.person);
-    // The hands with data, as (side, component, landmarks per frame, depth and knuckles);
-    // for Auto, the components that are not in the file and those never detected.
+    // For Auto, the components that are not in the file and those never detected.
     let mut found = Vec::new();
     let (mut absent, mut undetected) = (Vec::new(), Vec::new());
     for &side in sides {
@@ -317,7 +392,7 @@ pub fn import(
                     .into(),
             ));
         };
-        let raw = hand_frames(pose, opts.person, &points, &scale);
+        let raw = hand_frames(pose, opts.person, &points, scale);
         if raw.iter().all(|f| f.is_none()) {
             if opts.hands == Hands::Auto {
                 undetected.push(component);
@@ -333,71 +408,66 @@ pub fn import(
         }
         let (bones, knuckles) = reference_hand(model, side).map_err(|p| bad(&component, p))?;
         let depth = depth_scale(&raw, &bones);
-        found.push((side, component, raw, (depth, knuckles)));
+        found.push(FoundHand {
+            side,
+            component,
+            raw,
+            depth,
+            knuckles,
+        });
     }
     if found.is_empty() {
-        let problem = if undetected.is_empty() {
-            let names: Vec<&str> = pose.components.iter().map(|c| c.name.as_str()).collect();
-            format!(
-                "the file has neither RIGHT_HAND_LANDMARKS nor LEFT_HAND_LANDMARKS (its components: {})",
-                names.join(", ")
-            )
-        } else {
-            let missing = if absent.is_empty() {
-                String::new()
-            } else {
-                format!(" ({} is not in the file)", absent.join(", "))
-            };
-            format!(
-                "no hand is ever detected: {} all-zero (confidence 0) in all {} frame(s){missing}",
-                undetected.join(" and "),
-                pose.frames
-            )
-        };
-        return Err(bad("hands", problem));
+        return Err(bad("hands", no_hand_problem(pose, &absent, &undetected)));
     }
-    let span = if opts.trim {
-        let metres = scale.metres_per_unit;
+    Ok(found)
+}
+
+/// Why no hand can be imported: none in the file, or none ever detected.
+fn no_hand_problem(pose: &PoseFile, absent: &[String], undetected: &[String]) -> String {
+    if undetected.is_empty() {
+        let names: Vec<&str> = pose.components.iter().map(|c| c.name.as_str()).collect();
+        format!(
+            "the file has neither RIGHT_HAND_LANDMARKS nor LEFT_HAND_LANDMARKS (its components: {})",
+            names.join(", ")
+        )
+    } else {
+        let missing = if absent.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} is not in the file)", absent.join(", "))
+        };
+        format!(
+            "no hand is ever detected: {} all-zero (confidence 0) in all {} frame(s){missing}",
+            undetected.join(" and "),
+            pose.frames
+        )
+    }
+}
+
+/// First and last frame kept: with `trim`, the hands' still spans joined, else all `frames`.
+fn kept_span(
+    found: &[FoundHand],
+    metres: f64,
+    frames: usize,
+    trim: bool,
+    fps: f64,
+) -> (usize, usize) {
+    if trim {
         found
             .iter()
-            .map(|(_, _, raw, depth)| still_span(raw, depth.0, metres, fps))
+            .map(|h| still_span(&h.raw, h.depth, metres, fps))
             .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
             .expect("a hand")
     } else {
-        (0, pose.frames - 1)
-    };
-    let range = span.0..span.1 + 1;
-    let scale = Scale {
-        metres_per_unit: scale.metres_per_unit,
-        shoulder_mid: scale.shoulder_mid[range.clone()].to_vec(),
-    };
-    let rest = rest_pose(model);
-    let n_frames = range.len();
-    let mut frames = vec![rest.clone(); n_frames];
-    let mut report = Report {
-        frames: n_frames,
-        fps,
-        trimmed: (span.0, pose.frames - 1 - span.1),
-        ..Report::default()
-    };
-    for (side, component, raw, (depth, knuckles)) in found {
-        let raw = &raw[range.clone()];
-        if raw.iter().all(|f| f.is_none()) {
-            continue; // this hand is only seen outside the other hand's still span
-        }
-        let hand = retarget_hand(model, side, raw, (depth, knuckles), &scale, opts, &rest)
-            .map_err(|problem| bad(&component, problem))?;
-        for (f, q) in frames.iter_mut().zip(&hand.frames) {
-            for &d in &hand.dofs {
-                f[d] = q[d];
-            }
-        }
-        report.hands.push(hand.report);
+        (0, frames - 1)
     }
-    // Smooth every joint's track, then make sure of the limits.
+}
+
+/// Smooths every joint's track, then makes sure of the limits (counting clamps in the report).
+fn smooth_and_clamp(model: &Model, frames: &mut [Vec<f64>], smooth: f64, report: &mut Report) {
     for (d, dof) in model.dofs().iter().enumerate() {
         let track: Vec<f64> = frames.iter().map(|f| f[d]).collect();
-        let smoothed = gaussian(&track, opts.smooth);
+        let smoothed = gaussian(&track, smooth);
         let (mut count, mut worst) = (0, 0.0f64);
         for (f, v) in frames.iter_mut().zip(smoothed) {
             let c = dof.clamp(v);
@@ -412,15 +482,6 @@ pub fn import(
             report.clamped.push((dof.name.clone(), count, worst));
         }
     }
-    let clip = Clip::new(
-        name,
-        fps,
-        opts.loop_mode,
-        model.dof_names(),
-        frames,
-        &format!("MediaPipe Holistic keypoints in {origin}"),
-    )?;
-    Ok((clip, report))
 }
 
 /// Point indices of a hand component, in [`HAND_POINTS`] order; `None` if the file has no
@@ -821,6 +882,7 @@ fn finger_chains(model: &Model, side: &str, hand_link: usize) -> Result<Vec<Fing
     Ok(out)
 }
 
+/// Retargets one hand's landmarks onto its side's arm and fingers, frame by frame.
 fn retarget_hand(
     model: &Model,
     side: &'static str,
@@ -834,17 +896,7 @@ fn retarget_hand(
         .link(&format!("{side}_hand_link"))
         .map_err(|e| e.to_string())?;
     let fingers = finger_chains(model, side, hand_link)?;
-    let shoulder = |sd: &str| {
-        model
-            .link(&format!("{sd}_shoulder_flexion_link"))
-            .map_err(|e| e.to_string())
-    };
-    let rest_links = model.link_poses(rest);
-    let (rs, ls) = (shoulder("right")?, shoulder("left")?);
-    let our_mid = (rest_links[rs].translation.vector + rest_links[ls].translation.vector) / 2.0;
-    let our_shoulder = rest_links[if side == "right" { rs } else { ls }]
-        .translation
-        .vector;
+    let anchors = rest_anchors(model, side, rest)?;
     let chain = ik::arm_chain(model, side);
     // Landmarks in body axes with the depth factor applied (file units).
     let body: Vec<Option<Vec<Vector3<f64>>>> = raw
@@ -857,87 +909,18 @@ fn retarget_hand(
             })
         })
         .collect();
-    // Metres per unit: shoulders if the file has them, else the hand's size.
-    let metres = if scale.metres_per_unit > 0.0 {
-        scale.metres_per_unit
-    } else {
-        let palms: Vec<f64> = body
-            .iter()
-            .flatten()
-            .map(|p| (p[9] - p[0]).norm())
-            .collect();
-        PALM_LENGTH * palms.len() as f64 / palms.iter().sum::<f64>().max(1e-9)
-    };
-    // Wrist positions relative to the shoulder midpoint (m, body axes), sideways and up only.
-    let wrists: Vec<Option<Vector3<f64>>> = body
-        .iter()
-        .enumerate()
-        .map(|(f, p)| {
-            p.as_ref().map(|p| {
-                let mid = scale.shoulder_mid[f].unwrap_or_else(Vector3::zeros);
-                let rel = (p[0] - Vector3::new(p[0].x, mid.y, mid.z)) * metres;
-                Vector3::new(0.0, rel.y, rel.z)
-            })
-        })
-        .collect();
+    let metres = metres_per_unit(scale, &body);
+    let wrists = wrist_offsets(&body, scale, metres);
     let present: Vec<Vector3<f64>> = wrists.iter().flatten().copied().collect();
-    let mean = present.iter().sum::<Vector3<f64>>() / present.len() as f64;
-    let forward = Vector3::new(opts.depth, 0.0, 0.0);
-    // Shoulders are either in every frame (filled) or in none; without them the recorded
-    // position has nothing to be relative to, and the hand is placed as by Neutral.
-    let placement = if scale.shoulder_mid.iter().any(Option::is_some) {
-        opts.placement
-    } else {
-        Placement::Neutral
+    let solver = HandSolver {
+        model,
+        hand_link,
+        knuckles,
+        fingers: &fingers,
+        chain: &chain,
+        target: WristTarget::new(side, anchors, &present, scale, opts),
     };
-    let target = |w: &Vector3<f64>| -> Vector3<f64> {
-        match placement {
-            Placement::Recorded => our_mid + forward + w,
-            Placement::Neutral => {
-                // In front of the shoulder, a little inward and below it.
-                let inward = if side == "right" { 1.0 } else { -1.0 } * NEUTRAL_INWARD;
-                our_shoulder + forward + Vector3::new(0.0, inward, -NEUTRAL_DROP) + (w - mean)
-            }
-        }
-    };
-
-    let mut q = rest.to_vec();
-    let mut last_cost = None;
-    let mut last_finger = [None; 5];
-    let mut solved: Vec<Option<Vec<f64>>> = vec![None; raw.len()];
-    let (mut bone_err, mut bones) = (0.0, 0usize);
-    let (mut wrist_err, mut rot_err) = (0.0f64, 0.0f64);
-    for (f, pts) in body.iter().enumerate() {
-        let Some(p) = pts else { continue };
-        // The knuckles' frame is `knuckles` in hand_link's: turn it back to hand_link.
-        let rotation = hand_rotation(p).ok_or_else(|| {
-            format!("frame {f}: the hand's knuckles are degenerate (coincident points)")
-        })? * knuckles.inverse();
-        let inv = rotation.inverse();
-        for (chain_k, finger) in fingers.iter().enumerate() {
-            let wanted: Vec<Vector3<f64>> = FINGER_BONES[chain_k]
-                .iter()
-                .map(|&(a, b)| {
-                    (inv * (p[b] - p[a]))
-                        .try_normalize(1e-12)
-                        .unwrap_or_default()
-                })
-                .collect();
-            let err = fit_finger(model, finger, &wanted, &mut q, &mut last_finger[chain_k]);
-            bone_err += err;
-            bones += 3;
-        }
-        let goal = IkGoal {
-            site: hand_link,
-            offset: Vector3::zeros(),
-            position: target(wrists[f].as_ref().expect("present")),
-            orientation: Some((hand_link, rotation)),
-        };
-        let r = solve_arm(model, &mut q, &chain, &goal, &mut last_cost);
-        wrist_err = wrist_err.max(r.position_error);
-        rot_err = rot_err.max(r.orientation_error);
-        solved[f] = Some(q.clone());
-    }
+    let (solved, fit) = solver.solve(&body, &wrists, rest)?;
     let mut dofs: Vec<usize> = chain.clone();
     dofs.extend(fingers.iter().flat_map(|c| c.dofs));
     let frames = fill_gaps(&solved, &dofs, rest);
@@ -948,11 +931,200 @@ fn retarget_hand(
             side,
             detected: present.len(),
             depth_scale: s,
-            bone_error_deg: (bone_err / bones.max(1) as f64).to_degrees(),
-            wrist_error_m: wrist_err,
-            orientation_error_deg: rot_err.to_degrees(),
+            bone_error_deg: (fit.bone / fit.bones.max(1) as f64).to_degrees(),
+            wrist_error_m: fit.wrist,
+            orientation_error_deg: fit.rotation.to_degrees(),
         },
     })
+}
+
+/// Our shoulder midpoint and this side's shoulder in the rest pose.
+fn rest_anchors(
+    model: &Model,
+    side: &str,
+    rest: &[f64],
+) -> Result<(Vector3<f64>, Vector3<f64>), String> {
+    let shoulder = |sd: &str| {
+        model
+            .link(&format!("{sd}_shoulder_flexion_link"))
+            .map_err(|e| e.to_string())
+    };
+    let rest_links = model.link_poses(rest);
+    let (rs, ls) = (shoulder("right")?, shoulder("left")?);
+    let our_mid = (rest_links[rs].translation.vector + rest_links[ls].translation.vector) / 2.0;
+    let our_shoulder = rest_links[if side == "right" { rs } else { ls }]
+        .translation
+        .vector;
+    Ok((our_mid, our_shoulder))
+}
+
+/// Metres per unit: shoulders if the file has them, else the hand's size.
+fn metres_per_unit(scale: &Scale, body: &[Option<Vec<Vector3<f64>>>]) -> f64 {
+    if scale.metres_per_unit > 0.0 {
+        scale.metres_per_unit
+    } else {
+        let palms: Vec<f64> = body
+            .iter()
+            .flatten()
+            .map(|p| (p[9] - p[0]).norm())
+            .collect();
+        PALM_LENGTH * palms.len() as f64 / palms.iter().sum::<f64>().max(1e-9)
+    }
+}
+
+/// Wrist positions relative to the shoulder midpoint (m, body axes), sideways and up only.
+fn wrist_offsets(
+    body: &[Option<Vec<Vector3<f64>>>],
+    scale: &Scale,
+    metres: f64,
+) -> Vec<Option<Vector3<f64>>> {
+    body.iter()
+        .enumerate()
+        .map(|(f, p)| {
+            p.as_ref().map(|p| {
+                let mid = scale.shoulder_mid[f].unwrap_or_else(Vector3::zeros);
+                let rel = (p[0] - Vector3::new(p[0].x, mid.y, mid.z)) * metres;
+                Vector3::new(0.0, rel.y, rel.z)
+            })
+        })
+        .collect()
+}
+
+/// Where a wrist offset puts our wrist, by the placement in use.
+struct WristTarget {
+    placement: Placement,
+    side: &'static str,
+    /// Our shoulder midpoint and this side's shoulder, at rest.
+    anchors: (Vector3<f64>, Vector3<f64>),
+    forward: Vector3<f64>,
+    /// The mean of the detected wrist offsets.
+    mean: Vector3<f64>,
+}
+
+impl WristTarget {
+    /// The target for `side`, given the wrist offsets `present` in the detected frames.
+    fn new(
+        side: &'static str,
+        anchors: (Vector3<f64>, Vector3<f64>),
+        present: &[Vector3<f64>],
+        scale: &Scale,
+        opts: &Options,
+    ) -> Self {
+        let mean = present.iter().sum::<Vector3<f64>>() / present.len() as f64;
+        let forward = Vector3::new(opts.depth, 0.0, 0.0);
+        // Shoulders are either in every frame (filled) or in none; without them the recorded
+        // position has nothing to be relative to, and the hand is placed as by Neutral.
+        let placement = if scale.shoulder_mid.iter().any(Option::is_some) {
+            opts.placement
+        } else {
+            Placement::Neutral
+        };
+        WristTarget {
+            placement,
+            side,
+            anchors,
+            forward,
+            mean,
+        }
+    }
+
+    /// Our wrist's target for the wrist offset `w`.
+    fn at(&self, w: &Vector3<f64>) -> Vector3<f64> {
+        let (our_mid, our_shoulder) = self.anchors;
+        match self.placement {
+            Placement::Recorded => our_mid + self.forward + w,
+            Placement::Neutral => {
+                // In front of the shoulder, a little inward and below it.
+                let inward = if self.side == "right" { 1.0 } else { -1.0 } * NEUTRAL_INWARD;
+                our_shoulder
+                    + self.forward
+                    + Vector3::new(0.0, inward, -NEUTRAL_DROP)
+                    + (w - self.mean)
+            }
+        }
+    }
+}
+
+/// Per frame the solved pose, `None` where the hand was not detected.
+type SolvedFrames = Vec<Option<Vec<f64>>>;
+
+/// How well a hand was fitted: summed finger bone error, bones fitted, largest wrist errors.
+#[derive(Default)]
+struct FitErrors {
+    bone: f64,
+    bones: usize,
+    wrist: f64,
+    rotation: f64,
+}
+
+/// What one hand's frames are solved with: its finger chains, arm chain and wrist target.
+struct HandSolver<'a> {
+    model: &'a Model,
+    hand_link: usize,
+    /// The knuckles' frame in hand_link's.
+    knuckles: UnitQuaternion<f64>,
+    fingers: &'a [FingerChain],
+    chain: &'a [usize],
+    target: WristTarget,
+}
+
+impl HandSolver<'_> {
+    /// Solves fingers then arm in each detected frame, each from the previous frame's pose.
+    fn solve(
+        &self,
+        body: &[Option<Vec<Vector3<f64>>>],
+        wrists: &[Option<Vector3<f64>>],
+        rest: &[f64],
+    ) -> Result<(SolvedFrames, FitErrors), String> {
+        let mut q = rest.to_vec();
+        let mut last_cost = None;
+        let mut last_finger = [None; 5];
+        let mut solved: SolvedFrames = vec![None; body.len()];
+        let mut fit = FitErrors::default();
+        for (f, pts) in body.iter().enumerate() {
+            let Some(p) = pts else { continue };
+            // The knuckles' frame is `knuckles` in hand_link's: turn it back to hand_link.
+            let rotation = hand_rotation(p).ok_or_else(|| {
+                format!("frame {f}: the hand's knuckles are degenerate (coincident points)")
+            })? * self.knuckles.inverse();
+            self.fit_fingers(p, &rotation.inverse(), &mut q, &mut last_finger, &mut fit);
+            let goal = IkGoal {
+                site: self.hand_link,
+                offset: Vector3::zeros(),
+                position: self.target.at(wrists[f].as_ref().expect("present")),
+                orientation: Some((self.hand_link, rotation)),
+            };
+            let r = solve_arm(self.model, &mut q, self.chain, &goal, &mut last_cost);
+            fit.wrist = fit.wrist.max(r.position_error);
+            fit.rotation = fit.rotation.max(r.orientation_error);
+            solved[f] = Some(q.clone());
+        }
+        Ok((solved, fit))
+    }
+
+    /// Fits every finger to the landmarks `p` seen in hand_link's frame (`inv` turns them there).
+    fn fit_fingers(
+        &self,
+        p: &[Vector3<f64>],
+        inv: &UnitQuaternion<f64>,
+        q: &mut [f64],
+        last_finger: &mut [Option<f64>; 5],
+        fit: &mut FitErrors,
+    ) {
+        for (chain_k, finger) in self.fingers.iter().enumerate() {
+            let wanted: Vec<Vector3<f64>> = FINGER_BONES[chain_k]
+                .iter()
+                .map(|&(a, b)| {
+                    (inv * (p[b] - p[a]))
+                        .try_normalize(1e-12)
+                        .unwrap_or_default()
+                })
+                .collect();
+            let err = fit_finger(self.model, finger, &wanted, q, &mut last_finger[chain_k]);
+            fit.bone += err;
+            fit.bones += 3;
+        }
+    }
 }
 
 /// Metres of wrist position that weigh as much as a radian of hand orientation: the

@@ -97,71 +97,132 @@ const ARRAY_PENDING: &str = "numpy.ndarray (unfilled)";
 
 /// Decodes a pickle.
 pub fn parse(bytes: &[u8]) -> Result<Value, PickleError> {
-    let mut r = Reader { b: bytes, pos: 0 };
-    let mut stack: Vec<Item> = Vec::new();
-    let mut memo: HashMap<usize, Value> = HashMap::new();
+    let mut m = Machine {
+        r: Reader { b: bytes, pos: 0 },
+        stack: Vec::new(),
+        memo: HashMap::new(),
+    };
     loop {
-        let at = r.pos;
-        let op = r.u8()?;
-        let fail = |problem: String| PickleError {
-            offset: at,
-            problem,
-        };
+        let at = m.r.pos;
+        let op = m.r.u8()?;
+        if let Some(v) = m.step(op, at)? {
+            return Ok(v);
+        }
+    }
+}
+
+/// Makes errors located at the opcode read at `at`.
+fn fail(at: usize) -> impl Fn(String) -> PickleError {
+    move |problem| PickleError {
+        offset: at,
+        problem,
+    }
+}
+
+/// The pickle machine's state: the input, the stack and the memo.
+struct Machine<'a> {
+    r: Reader<'a>,
+    stack: Vec<Item>,
+    memo: HashMap<usize, Value>,
+}
+
+impl Machine<'_> {
+    /// Runs the opcode `op` read at `at`; the decoded value once it is STOP.
+    fn step(&mut self, op: u8, at: usize) -> Result<Option<Value>, PickleError> {
+        match op {
+            0x80 | 0x95 | b'.' => return self.control(op, at),
+            b'(' | b'}' | b']' | b')' | 0x8f | b't' | b'l' | b'd' | 0x85..=0x87 => {
+                self.collection(op, at)?
+            }
+            b'J' | b'K' | b'M' | 0x8a | b'G' | b'N' | 0x88 | 0x89 => self.scalar(op, at)?,
+            0x8c | b'X' | 0x8d | b'U' | b'T' | b'C' | b'B' | 0x8e | 0x96 => self.text(op)?,
+            0x94 | b'q' | b'r' | b'h' | b'j' => self.memo_op(op, at)?,
+            b'c' | 0x93 | b'R' | 0x81 | b'b' => self.object(op, at)?,
+            b's' | b'u' | b'a' | b'e' | 0x90 => self.update(op, at)?,
+            other => {
+                return Err(fail(at)(format!(
+                    "pickle opcode 0x{other:02x} is not supported"
+                )))
+            }
+        }
+        Ok(None)
+    }
+
+    /// PROTO, FRAME and STOP: checks the protocol, skips frame lengths, ends with the result.
+    fn control(&mut self, op: u8, at: usize) -> Result<Option<Value>, PickleError> {
         match op {
             0x80 => {
-                let proto = r.u8()?;
+                let proto = self.r.u8()?;
                 if !(2..=5).contains(&proto) {
-                    return Err(fail(format!(
+                    return Err(fail(at)(format!(
                         "pickle protocol {proto} is not supported (2 to 5 are)"
                     )));
                 }
             }
             0x95 => {
-                r.take(8)?; // FRAME: length only.
+                self.r.take(8)?; // FRAME: length only.
             }
             b'.' => {
-                return match stack.pop() {
-                    Some(Item::V(v)) => Ok(v),
-                    _ => Err(fail("STOP with nothing on the stack".into())),
+                return match self.stack.pop() {
+                    Some(Item::V(v)) => Ok(Some(v)),
+                    _ => Err(fail(at)("STOP with nothing on the stack".into())),
                 }
             }
+            _ => unreachable!("opcode routed by step"),
+        }
+        Ok(None)
+    }
+
+    /// Marks, empty containers, and tuples, lists and dicts built from the stack.
+    fn collection(&mut self, op: u8, at: usize) -> Result<(), PickleError> {
+        let stack = &mut self.stack;
+        match op {
             b'(' => stack.push(Item::Mark),
             b'}' => stack.push(Item::V(Value::Dict(Vec::new()))),
             b']' => stack.push(Item::V(Value::List(Vec::new()))),
             b')' => stack.push(Item::V(Value::Tuple(Vec::new()))),
             0x8f => stack.push(Item::V(Value::List(Vec::new()))), // EMPTY_SET, read as a list
             b't' => {
-                let items = pop_mark(&mut stack).map_err(fail)?;
+                let items = pop_mark(stack).map_err(fail(at))?;
                 stack.push(Item::V(Value::Tuple(items)));
             }
             b'l' => {
-                let items = pop_mark(&mut stack).map_err(fail)?;
+                let items = pop_mark(stack).map_err(fail(at))?;
                 stack.push(Item::V(Value::List(items)));
             }
             b'd' => {
-                let items = pop_mark(&mut stack).map_err(fail)?;
-                stack.push(Item::V(Value::Dict(pairs(items).map_err(fail)?)));
+                let items = pop_mark(stack).map_err(fail(at))?;
+                stack.push(Item::V(Value::Dict(pairs(items).map_err(fail(at))?)));
             }
             0x85..=0x87 => {
                 let n = (op - 0x84) as usize;
                 if stack.len() < n {
-                    return Err(fail("tuple of missing values".into()));
+                    return Err(fail(at)("tuple of missing values".into()));
                 }
                 let items: Result<Vec<Value>, String> = stack
                     .split_off(stack.len() - n)
                     .into_iter()
                     .map(value)
                     .collect();
-                stack.push(Item::V(Value::Tuple(items.map_err(fail)?)));
+                stack.push(Item::V(Value::Tuple(items.map_err(fail(at))?)));
             }
-            b'J' => stack.push(Item::V(Value::Int(i32::from_le_bytes(r.array()?) as i64))),
-            b'K' => stack.push(Item::V(Value::Int(r.u8()? as i64))),
-            b'M' => stack.push(Item::V(Value::Int(u16::from_le_bytes(r.array()?) as i64))),
+            _ => unreachable!("opcode routed by step"),
+        }
+        Ok(())
+    }
+
+    /// Ints, floats, None and booleans.
+    fn scalar(&mut self, op: u8, at: usize) -> Result<(), PickleError> {
+        let r = &mut self.r;
+        let v = match op {
+            b'J' => Value::Int(i32::from_le_bytes(r.array()?) as i64),
+            b'K' => Value::Int(r.u8()? as i64),
+            b'M' => Value::Int(u16::from_le_bytes(r.array()?) as i64),
             0x8a => {
                 let n = r.u8()? as usize;
                 let raw = r.take(n)?;
                 if n > 8 {
-                    return Err(fail("integer too large".into()));
+                    return Err(fail(at)("integer too large".into()));
                 }
                 let mut buf = if raw.last().is_some_and(|b| b & 0x80 != 0) {
                     [0xff; 8]
@@ -169,119 +230,122 @@ pub fn parse(bytes: &[u8]) -> Result<Value, PickleError> {
                     [0; 8]
                 };
                 buf[..n].copy_from_slice(raw);
-                stack.push(Item::V(Value::Int(i64::from_le_bytes(buf))));
+                Value::Int(i64::from_le_bytes(buf))
             }
-            b'G' => stack.push(Item::V(Value::Float(f64::from_be_bytes(r.array()?)))),
-            b'N' => stack.push(Item::V(Value::None)),
-            0x88 => stack.push(Item::V(Value::Bool(true))),
-            0x89 => stack.push(Item::V(Value::Bool(false))),
-            0x8c => {
-                let n = r.u8()? as usize;
-                stack.push(Item::V(Value::Str(r.string(n)?)));
-            }
-            b'X' => {
-                let n = u32::from_le_bytes(r.array()?) as usize;
-                stack.push(Item::V(Value::Str(r.string(n)?)));
-            }
-            0x8d => {
-                let n = r.len8()?;
-                stack.push(Item::V(Value::Str(r.string(n)?)));
-            }
-            b'U' => {
-                let n = r.u8()? as usize;
-                stack.push(Item::V(Value::Bytes(r.take(n)?.to_vec())));
-            }
-            b'T' => {
-                let n = u32::from_le_bytes(r.array()?) as usize;
-                stack.push(Item::V(Value::Bytes(r.take(n)?.to_vec())));
-            }
-            b'C' => {
-                let n = r.u8()? as usize;
-                stack.push(Item::V(Value::Bytes(r.take(n)?.to_vec())));
-            }
-            b'B' => {
-                let n = u32::from_le_bytes(r.array()?) as usize;
-                stack.push(Item::V(Value::Bytes(r.take(n)?.to_vec())));
-            }
-            0x8e | 0x96 => {
-                let n = r.len8()?;
-                stack.push(Item::V(Value::Bytes(r.take(n)?.to_vec())));
-            }
+            b'G' => Value::Float(f64::from_be_bytes(r.array()?)),
+            b'N' => Value::None,
+            0x88 => Value::Bool(true),
+            0x89 => Value::Bool(false),
+            _ => unreachable!("opcode routed by step"),
+        };
+        self.stack.push(Item::V(v));
+        Ok(())
+    }
+
+    /// Strings and bytes, each opcode with its own length encoding.
+    fn text(&mut self, op: u8) -> Result<(), PickleError> {
+        let n = match op {
+            0x8c | b'U' | b'C' => self.r.u8()? as usize,
+            b'X' | b'T' | b'B' => u32::from_le_bytes(self.r.array()?) as usize,
+            0x8d | 0x8e | 0x96 => self.r.len8()?,
+            _ => unreachable!("opcode routed by step"),
+        };
+        let v = match op {
+            0x8c | b'X' | 0x8d => Value::Str(self.r.string(n)?),
+            _ => Value::Bytes(self.r.take(n)?.to_vec()),
+        };
+        self.stack.push(Item::V(v));
+        Ok(())
+    }
+
+    /// MEMOIZE, PUT and GET: stores the top of the stack, or pushes a stored value.
+    fn memo_op(&mut self, op: u8, at: usize) -> Result<(), PickleError> {
+        match op {
             0x94 => {
-                let top = top(&stack).map_err(fail)?;
-                memo.insert(memo.len(), top);
+                let top = top(&self.stack).map_err(fail(at))?;
+                self.memo.insert(self.memo.len(), top);
             }
             b'q' => {
-                let i = r.u8()? as usize;
-                memo.insert(i, top(&stack).map_err(fail)?);
+                let i = self.r.u8()? as usize;
+                self.memo.insert(i, top(&self.stack).map_err(fail(at))?);
             }
             b'r' => {
-                let i = u32::from_le_bytes(r.array()?) as usize;
-                memo.insert(i, top(&stack).map_err(fail)?);
+                let i = u32::from_le_bytes(self.r.array()?) as usize;
+                self.memo.insert(i, top(&self.stack).map_err(fail(at))?);
             }
-            b'h' => {
-                let i = r.u8()? as usize;
-                stack.push(Item::V(
-                    memo.get(&i)
-                        .cloned()
-                        .ok_or_else(|| fail(format!("memo {i} unset")))?,
+            b'h' | b'j' => {
+                let i = if op == b'h' {
+                    self.r.u8()? as usize
+                } else {
+                    u32::from_le_bytes(self.r.array()?) as usize
+                };
+                let v = self.memo.get(&i).cloned();
+                self.stack.push(Item::V(
+                    v.ok_or_else(|| fail(at)(format!("memo {i} unset")))?,
                 ));
             }
-            b'j' => {
-                let i = u32::from_le_bytes(r.array()?) as usize;
-                stack.push(Item::V(
-                    memo.get(&i)
-                        .cloned()
-                        .ok_or_else(|| fail(format!("memo {i} unset")))?,
-                ));
-            }
+            _ => unreachable!("opcode routed by step"),
+        }
+        Ok(())
+    }
+
+    /// Globals, calls (REDUCE, NEWOBJ) and BUILD, for the few objects understood.
+    fn object(&mut self, op: u8, at: usize) -> Result<(), PickleError> {
+        let stack = &mut self.stack;
+        match op {
             b'c' => {
-                let module = r.line()?;
-                let name = r.line()?;
+                let module = self.r.line()?;
+                let name = self.r.line()?;
                 stack.push(Item::V(Value::Global(module, name)));
             }
             0x93 => {
-                let name = pop_value(&mut stack).map_err(fail)?;
-                let module = pop_value(&mut stack).map_err(fail)?;
+                let name = pop_value(stack).map_err(fail(at))?;
+                let module = pop_value(stack).map_err(fail(at))?;
                 match (module, name) {
                     (Value::Str(m), Value::Str(n)) => stack.push(Item::V(Value::Global(m, n))),
-                    _ => return Err(fail("STACK_GLOBAL needs two strings".into())),
+                    _ => return Err(fail(at)("STACK_GLOBAL needs two strings".into())),
                 }
             }
             b'R' | 0x81 => {
-                let args = pop_value(&mut stack).map_err(fail)?;
-                let callable = pop_value(&mut stack).map_err(fail)?;
-                stack.push(Item::V(call(callable, args).map_err(fail)?));
+                let args = pop_value(stack).map_err(fail(at))?;
+                let callable = pop_value(stack).map_err(fail(at))?;
+                stack.push(Item::V(call(callable, args).map_err(fail(at))?));
             }
             b'b' => {
-                let state = pop_value(&mut stack).map_err(fail)?;
-                let obj = pop_value(&mut stack).map_err(fail)?;
-                stack.push(Item::V(build(obj, state).map_err(fail)?));
+                let state = pop_value(stack).map_err(fail(at))?;
+                let obj = pop_value(stack).map_err(fail(at))?;
+                stack.push(Item::V(build(obj, state).map_err(fail(at))?));
             }
+            _ => unreachable!("opcode routed by step"),
+        }
+        Ok(())
+    }
+
+    /// SETITEM(S) and APPEND(S): fill the dict or list below the popped values.
+    fn update(&mut self, op: u8, at: usize) -> Result<(), PickleError> {
+        let stack = &mut self.stack;
+        match op {
             b's' => {
-                let v = pop_value(&mut stack).map_err(fail)?;
-                let k = pop_value(&mut stack).map_err(fail)?;
-                dict_insert(&mut stack, vec![(k, v)]).map_err(fail)?;
+                let v = pop_value(stack).map_err(fail(at))?;
+                let k = pop_value(stack).map_err(fail(at))?;
+                dict_insert(stack, vec![(k, v)]).map_err(fail(at))?;
             }
             b'u' => {
-                let items = pop_mark(&mut stack).map_err(fail)?;
-                let p = pairs(items).map_err(fail)?;
-                dict_insert(&mut stack, p).map_err(fail)?;
+                let items = pop_mark(stack).map_err(fail(at))?;
+                let p = pairs(items).map_err(fail(at))?;
+                dict_insert(stack, p).map_err(fail(at))?;
             }
             b'a' => {
-                let v = pop_value(&mut stack).map_err(fail)?;
-                list_extend(&mut stack, vec![v]).map_err(fail)?;
+                let v = pop_value(stack).map_err(fail(at))?;
+                list_extend(stack, vec![v]).map_err(fail(at))?;
             }
             b'e' | 0x90 => {
-                let items = pop_mark(&mut stack).map_err(fail)?;
-                list_extend(&mut stack, items).map_err(fail)?;
+                let items = pop_mark(stack).map_err(fail(at))?;
+                list_extend(stack, items).map_err(fail(at))?;
             }
-            other => {
-                return Err(fail(format!(
-                    "pickle opcode 0x{other:02x} is not supported"
-                )))
-            }
+            _ => unreachable!("opcode routed by step"),
         }
+        Ok(())
     }
 }
 

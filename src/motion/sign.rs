@@ -38,7 +38,7 @@
 use super::handshape::{self, Handshape};
 use super::{Clip, LoopMode, MotionError};
 use crate::model::ik::{self, IkGoal, IkOptions};
-use crate::model::Model;
+use crate::model::{Hand, Model};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -384,17 +384,31 @@ impl Sign {
     pub fn compile(&self, model: &Model, origin: &str) -> Result<(Clip, CompileReport), SignError> {
         let timeline = self.timeline(origin)?;
         let rest = rest_pose(model);
+        let (waypoints, report) = self.waypoints(model, &timeline, rest, origin)?;
+        let frames = self.sample(model, &waypoints, report.duration);
+        let clip = Clip::new(
+            &self.gloss.to_lowercase(),
+            self.fps,
+            LoopMode::Wrap,
+            model.dof_names(),
+            frames,
+            &format!("sign file {origin}"),
+        )?;
+        Ok((clip, report))
+    }
+
+    /// Poses every key of `timeline` in turn, timed from rest and back to rest.
+    fn waypoints(
+        &self,
+        model: &Model,
+        timeline: &[(usize, String)],
+        rest: Vec<f64>,
+        origin: &str,
+    ) -> Result<(Vec<Waypoint>, CompileReport), SignError> {
         let mut hands = [HandState::default(), HandState::default()];
         for h in &mut hands {
             h.site = "palm".into();
             h.location = "rest".into();
-        }
-        // Key poses with their times, starting and ending at rest.
-        struct Waypoint {
-            arrive: f64,
-            leave: f64,
-            pose: Vec<f64>,
-            wiggle: [Option<Wiggle>; 2],
         }
         let mut waypoints = vec![Waypoint {
             arrive: 0.0,
@@ -404,45 +418,22 @@ impl Sign {
         }];
         let mut report = CompileReport::default();
         let mut t = 0.0;
-        for (k, label) in &timeline {
+        for (k, label) in timeline {
             let key = &self.keys[*k];
             let mut pose = waypoints.last().expect("rest first").pose.clone();
             let mut wiggle = [None, None];
             for (s, side) in ["right", "left"].iter().enumerate() {
                 let entry = if s == 0 { &key.right } else { &key.left };
-                let place = |field: &str| format!("{label}, {side}.{field}");
+                let fail = |(field, problem): (&str, String)| {
+                    self.invalid(origin, &format!("{label}, {side}.{field}"), problem)
+                };
                 if let Some(e) = entry {
                     merge(&mut hands[s], e);
                     wiggle[s] = e.wiggle;
-                    if let Some(w) = e.wiggle {
-                        if !(w.amplitude.is_finite()
-                            && w.amplitude.abs() <= 1.0
-                            && w.hz.is_finite()
-                            && w.hz > 0.0
-                            && w.hz <= 20.0)
-                        {
-                            return Err(self.invalid(
-                                origin,
-                                &place("wiggle"),
-                                "amplitude must be within ±1 rad and hz in (0, 20]".into(),
-                            ));
-                        }
-                    }
+                    check_wiggle(e.wiggle).map_err(fail)?;
                 }
-                let (pos_err, rot_err) = pose_hand(model, side, &hands[s], &rest, &mut pose)
-                    .map_err(|(field, problem)| self.invalid(origin, &place(field), problem))?;
-                if pos_err > MAX_POSITION_ERROR {
-                    return Err(self.invalid(
-                        origin,
-                        &place("location"),
-                        format!(
-                            "the {} cannot reach {} + offset: it stays {:.1} cm away",
-                            hands[s].site,
-                            hands[s].location,
-                            pos_err * 100.0
-                        ),
-                    ));
-                }
+                let (pos_err, rot_err) =
+                    reach(model, side, &hands[s], &rest, &mut pose).map_err(fail)?;
                 report
                     .residuals
                     .push((label.clone(), side.to_string(), pos_err, rot_err));
@@ -465,67 +456,20 @@ impl Sign {
             pose: rest,
             wiggle: [None, None],
         });
-        let duration = t;
-        report.duration = duration;
+        report.duration = t;
+        Ok((waypoints, report))
+    }
 
-        let wiggle_dofs: [Vec<(usize, f64)>; 2] = ["right", "left"].map(|side| {
-            let mut v = Vec::new();
-            for (i, f) in ["index", "middle", "ring", "little"].iter().enumerate() {
-                for p in ["prox", "inter"] {
-                    if let Ok(d) = model.dof(&format!("{side}_{f}_{p}_joint")) {
-                        v.push((d, i as f64 * TAU / 4.0));
-                    }
-                }
-            }
-            v
-        });
+    /// The clip's frames: `waypoints` sampled at the sign's rate over `duration`.
+    fn sample(&self, model: &Model, waypoints: &[Waypoint], duration: f64) -> Vec<Vec<f64>> {
+        let wiggle_dofs = wiggle_dofs(model);
         let n_frames = (duration * self.fps).round().max(2.0) as usize;
         let mut frames = Vec::with_capacity(n_frames);
         for i in 0..n_frames {
             let time = i as f64 / self.fps;
-            // The waypoint whose move or hold contains `time`.
-            let w = waypoints
-                .iter()
-                .position(|w| time <= w.leave)
-                .unwrap_or(waypoints.len() - 1)
-                .max(1);
-            let (prev, next) = (&waypoints[w - 1], &waypoints[w]);
-            let s = if time >= next.arrive {
-                1.0
-            } else {
-                minimum_jerk((time - prev.leave) / (next.arrive - prev.leave))
-            };
-            let mut q: Vec<f64> = prev
-                .pose
-                .iter()
-                .zip(&next.pose)
-                .map(|(a, b)| a + (b - a) * s)
-                .collect();
-            for (dofs, wiggle) in wiggle_dofs.iter().zip(&next.wiggle) {
-                if let Some(wg) = wiggle {
-                    // Fade in and out over the key's span so the clip stays smooth.
-                    let span = (next.leave - prev.leave).max(1e-9);
-                    let u = ((time - prev.leave) / span).clamp(0.0, 1.0);
-                    let envelope = (std::f64::consts::PI * u).sin().powi(2);
-                    for &(d, phase) in dofs {
-                        let osc = wg.amplitude
-                            * envelope
-                            * (TAU * wg.hz * (time - prev.leave) + phase).sin();
-                        q[d] = model.dofs()[d].clamp(q[d] + osc);
-                    }
-                }
-            }
-            frames.push(q);
+            frames.push(frame_at(model, waypoints, &wiggle_dofs, time));
         }
-        let clip = Clip::new(
-            &self.gloss.to_lowercase(),
-            self.fps,
-            LoopMode::Wrap,
-            model.dof_names(),
-            frames,
-            &format!("sign file {origin}"),
-        )?;
-        Ok((clip, report))
+        frames
     }
 
     fn invalid(&self, origin: &str, place: &str, problem: String) -> SignError {
@@ -574,6 +518,112 @@ pub fn minimum_jerk(tau: f64) -> f64 {
     t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
 }
 
+/// A key pose with its times: reached at `arrive`, left at `leave`.
+struct Waypoint {
+    arrive: f64,
+    leave: f64,
+    pose: Vec<f64>,
+    /// Per hand (right, left): the wiggle during the move to this pose and its hold.
+    wiggle: [Option<Wiggle>; 2],
+}
+
+/// Refuses a wiggle outside ±1 rad or (0, 20] Hz; errors are (field, problem).
+fn check_wiggle(wiggle: Option<Wiggle>) -> Result<(), (&'static str, String)> {
+    if let Some(w) = wiggle {
+        if !(w.amplitude.is_finite()
+            && w.amplitude.abs() <= 1.0
+            && w.hz.is_finite()
+            && w.hz > 0.0
+            && w.hz <= 20.0)
+        {
+            return Err((
+                "wiggle",
+                "amplitude must be within ±1 rad and hz in (0, 20]".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Poses one hand for a key (see [`pose_hand`]), refusing a target it stays too far from.
+fn reach(
+    model: &Model,
+    side: &str,
+    hand: &HandState,
+    rest: &[f64],
+    pose: &mut [f64],
+) -> Result<(f64, f64), (&'static str, String)> {
+    let (pos_err, rot_err) = pose_hand(model, side, hand, rest, pose)?;
+    if pos_err > MAX_POSITION_ERROR {
+        return Err((
+            "location",
+            format!(
+                "the {} cannot reach {} + offset: it stays {:.1} cm away",
+                hand.site,
+                hand.location,
+                pos_err * 100.0
+            ),
+        ));
+    }
+    Ok((pos_err, rot_err))
+}
+
+/// Per hand (right, left): the finger DoFs a wiggle moves, with their phases.
+fn wiggle_dofs(model: &Model) -> [Vec<(usize, f64)>; 2] {
+    ["right", "left"].map(|side| {
+        let mut v = Vec::new();
+        for (i, f) in ["index", "middle", "ring", "little"].iter().enumerate() {
+            for p in ["prox", "inter"] {
+                if let Ok(d) = model.dof(&format!("{side}_{f}_{p}_joint")) {
+                    v.push((d, i as f64 * TAU / 4.0));
+                }
+            }
+        }
+        v
+    })
+}
+
+/// The pose at `time`: a minimum-jerk move between waypoints, plus any wiggle.
+fn frame_at(
+    model: &Model,
+    waypoints: &[Waypoint],
+    wiggle_dofs: &[Vec<(usize, f64)>; 2],
+    time: f64,
+) -> Vec<f64> {
+    // The waypoint whose move or hold contains `time`.
+    let w = waypoints
+        .iter()
+        .position(|w| time <= w.leave)
+        .unwrap_or(waypoints.len() - 1)
+        .max(1);
+    let (prev, next) = (&waypoints[w - 1], &waypoints[w]);
+    let s = if time >= next.arrive {
+        1.0
+    } else {
+        minimum_jerk((time - prev.leave) / (next.arrive - prev.leave))
+    };
+    let mut q: Vec<f64> = prev
+        .pose
+        .iter()
+        .zip(&next.pose)
+        .map(|(a, b)| a + (b - a) * s)
+        .collect();
+    for (dofs, wiggle) in wiggle_dofs.iter().zip(&next.wiggle) {
+        if let Some(wg) = wiggle {
+            // Fade in and out over the key's span so the clip stays smooth.
+            let span = (next.leave - prev.leave).max(1e-9);
+            let u = ((time - prev.leave) / span).clamp(0.0, 1.0);
+            let envelope = (std::f64::consts::PI * u).sin().powi(2);
+            for &(d, phase) in dofs {
+                let osc =
+                    wg.amplitude * envelope * (TAU * wg.hz * (time - prev.leave) + phase).sin();
+                q[d] = model.dofs()[d].clamp(q[d] + osc);
+            }
+        }
+    }
+    q
+}
+
 /// Poses one arm and hand into `pose`; returns (position error, orientation error) or the
 /// failing field and why.
 fn pose_hand(
@@ -584,8 +634,30 @@ fn pose_hand(
     pose: &mut [f64],
 ) -> Result<(f64, f64), (&'static str, String)> {
     let chain = ik::arm_chain(model, side);
-    let shape = match &hand.handshape {
-        Some(name) => Some(handshape::find(name).ok_or_else(|| {
+    let shape = find_handshape(hand)?;
+    let apply_shape = |pose: &mut [f64]| match shape {
+        Some(h) => h.apply(model, side, pose),
+        None => relaxed_hand().apply(model, side, pose),
+    };
+    let errors = if hand.location == "rest" {
+        for &d in &chain {
+            pose[d] = rest[d];
+        }
+        apply_shape(pose);
+        (0.0, 0.0)
+    } else {
+        apply_shape(pose);
+        let goal = ik_goal(model, side, hand, pose)?;
+        solve_position_first(model, pose, &chain, &goal)
+    };
+    set_joints(model, side, hand, pose)?;
+    Ok(errors)
+}
+
+/// The hand's named handshape, if it has one.
+fn find_handshape(hand: &HandState) -> Result<Option<&'static Handshape>, (&'static str, String)> {
+    match &hand.handshape {
+        Some(name) => Ok(Some(handshape::find(name).ok_or_else(|| {
             (
                 "handshape",
                 format!(
@@ -593,105 +665,130 @@ fn pose_hand(
                     handshape::names().join(", ")
                 ),
             )
-        })?),
-        None => None,
+        })?)),
+        None => Ok(None),
+    }
+}
+
+/// Where the hand's site must go and how the hand must turn, from the current `pose`.
+fn ik_goal(
+    model: &Model,
+    side: &str,
+    hand: &HandState,
+    pose: &[f64],
+) -> Result<IkGoal, (&'static str, String)> {
+    // Body places and hand points come from the body description.
+    let location = match hand.location.as_str() {
+        "shoulder" => format!("{side}_shoulder"),
+        other => other.to_owned(),
     };
-    let (mut pos_err, mut rot_err) = (0.0, 0.0);
-    if hand.location == "rest" {
-        for &d in &chain {
-            pose[d] = rest[d];
-        }
-        match shape {
-            Some(h) => h.apply(model, side, pose),
-            None => relaxed_hand().apply(model, side, pose),
-        }
-    } else {
-        match shape {
-            Some(h) => h.apply(model, side, pose),
-            None => relaxed_hand().apply(model, side, pose),
-        }
-        // Body places and hand points come from the body description.
-        let location = match hand.location.as_str() {
-            "shoulder" => format!("{side}_shoulder"),
-            other => other.to_owned(),
-        };
-        let anchor = model.location(&location).ok_or_else(|| {
-            (
-                "location",
-                format!(
-                    "unknown location `{}`; this body has {}, shoulder or rest",
-                    hand.location,
-                    model
-                        .location_names()
-                        .iter()
-                        .filter(|n| !n.ends_with("_shoulder"))
-                        .copied()
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            )
-        })?;
-        let hand_sites = model
-            .hand(side)
-            .ok_or_else(|| ("location", format!("this body has no {side} hand")))?;
-        let site = hand_sites.sites.get(&hand.site).ok_or_else(|| {
-            (
-                "site",
-                format!(
-                    "unknown site `{}`; use {}",
-                    hand.site,
-                    hand_sites
-                        .sites
-                        .keys()
-                        .cloned()
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            )
-        })?;
-        let poses = model.link_poses(pose);
-        let position = model.site_position(anchor, &poses) + Vector3::from(hand.offset);
-        if !position.iter().all(|v| v.is_finite()) {
-            return Err(("offset", "must be finite".into()));
-        }
-        let orientation = match (&hand.palm, &hand.fingers) {
-            (Some(p), Some(f)) => {
-                let p = p.vector().map_err(|e| ("palm", e))?;
-                let f = f.vector().map_err(|e| ("fingers", e))?;
-                let wrist = hand_sites
+    let anchor = model.location(&location).ok_or_else(|| {
+        (
+            "location",
+            format!(
+                "unknown location `{}`; this body has {}, shoulder or rest",
+                hand.location,
+                model
+                    .location_names()
+                    .iter()
+                    .filter(|n| !n.ends_with("_shoulder"))
+                    .copied()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )
+    })?;
+    let hand_sites = model
+        .hand(side)
+        .ok_or_else(|| ("location", format!("this body has no {side} hand")))?;
+    let site = hand_sites.sites.get(&hand.site).ok_or_else(|| {
+        (
+            "site",
+            format!(
+                "unknown site `{}`; use {}",
+                hand.site,
+                hand_sites
                     .sites
-                    .get("wrist")
-                    .ok_or_else(|| ("palm", format!("the {side} hand has no `wrist` site")))?;
-                Some((
-                    wrist.link,
-                    hand_rotation(side, &p, &f).map_err(|e| ("palm", e))?,
-                ))
-            }
-            (None, None) => None,
-            (Some(_), None) => return Err(("fingers", "give fingers along with palm".into())),
-            (None, Some(_)) => return Err(("palm", "give palm along with fingers".into())),
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )
+    })?;
+    let poses = model.link_poses(pose);
+    let position = model.site_position(anchor, &poses) + Vector3::from(hand.offset);
+    if !position.iter().all(|v| v.is_finite()) {
+        return Err(("offset", "must be finite".into()));
+    }
+    Ok(IkGoal {
+        site: site.link,
+        offset: site.offset,
+        position,
+        orientation: goal_orientation(side, hand, hand_sites)?,
+    })
+}
+
+/// A link and the world rotation it must take.
+type LinkRotation = (usize, UnitQuaternion<f64>);
+
+/// The wrist link and its world rotation where both palm and fingers are given.
+fn goal_orientation(
+    side: &str,
+    hand: &HandState,
+    hand_sites: &Hand,
+) -> Result<Option<LinkRotation>, (&'static str, String)> {
+    match (&hand.palm, &hand.fingers) {
+        (Some(p), Some(f)) => {
+            let p = p.vector().map_err(|e| ("palm", e))?;
+            let f = f.vector().map_err(|e| ("fingers", e))?;
+            let wrist = hand_sites
+                .sites
+                .get("wrist")
+                .ok_or_else(|| ("palm", format!("the {side} hand has no `wrist` site")))?;
+            Ok(Some((
+                wrist.link,
+                hand_rotation(side, &p, &f).map_err(|e| ("palm", e))?,
+            )))
+        }
+        (None, None) => Ok(None),
+        (Some(_), None) => Err(("fingers", "give fingers along with palm".into())),
+        (None, Some(_)) => Err(("palm", "give palm along with fingers".into())),
+    }
+}
+
+/// Solves the arm for `goal`, position first; returns the (position, orientation) errors.
+fn solve_position_first(
+    model: &Model,
+    pose: &mut [f64],
+    chain: &[usize],
+    goal: &IkGoal,
+) -> (f64, f64) {
+    let (mut pos_err, mut rot_err) = (0.0, 0.0);
+    // Position first: if the orientation cannot be met exactly (joint limits), give it
+    // less weight until the point lands.
+    for weight in [0.1, 0.03, 0.01, 0.003] {
+        let opts = IkOptions {
+            orientation_weight: weight,
+            ..IkOptions::default()
         };
-        let goal = IkGoal {
-            site: site.link,
-            offset: site.offset,
-            position,
-            orientation,
-        };
-        // Position first: if the orientation cannot be met exactly (joint limits), give it
-        // less weight until the point lands.
-        for weight in [0.1, 0.03, 0.01, 0.003] {
-            let opts = IkOptions {
-                orientation_weight: weight,
-                ..IkOptions::default()
-            };
-            let r = ik::solve(model, pose, &chain, &goal, &opts);
-            pos_err = r.position_error;
-            rot_err = r.orientation_error;
-            if pos_err < 0.002 {
-                break;
-            }
+        let r = ik::solve(model, pose, chain, goal, &opts);
+        pos_err = r.position_error;
+        rot_err = r.orientation_error;
+        if pos_err < 0.002 {
+            break;
         }
     }
+    (pos_err, rot_err)
+}
+
+/// Sets the key's explicit joint values (names without a side prefix are on `side`).
+fn set_joints(
+    model: &Model,
+    side: &str,
+    hand: &HandState,
+    pose: &mut [f64],
+) -> Result<(), (&'static str, String)> {
     for (name, v) in &hand.joints {
         let full =
             if name.starts_with("right_") || name.starts_with("left_") || model.dof(name).is_ok() {
@@ -707,7 +804,7 @@ fn pose_hand(
         }
         pose[d] = model.dofs()[d].clamp(*v);
     }
-    Ok((pos_err, rot_err))
+    Ok(())
 }
 
 /// World rotation of a hand link whose palm faces `palm` and fingers point along `fingers`.
