@@ -60,6 +60,15 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
         let dof = match j.joint_type {
             urdf_rs::JointType::Fixed => None,
             urdf_rs::JointType::Revolute => Some(dof_index[&j.name]),
+            urdf_rs::JointType::Floating => {
+                return Err(ModelError::BadJoint {
+                    joint: j.name.clone(),
+                    problem: "is floating: signbot drives a body whose root is fixed (a robot \
+                              standing or on a stand); make this joint fixed, or remove it and \
+                              its world link"
+                        .into(),
+                })
+            }
             ref other => {
                 return Err(ModelError::UnsupportedJoint {
                     joint: j.name.clone(),

@@ -1,0 +1,229 @@
+//! The bodies signbot drives: its own and two real robots (Fourier GR1T2, Unitree G1), each a
+//! URDF and a body description. Every built-in body loads and classifies every joint of its
+//! URDF; bad descriptions and URDFs are refused naming the file and the field.
+
+mod common;
+
+use common::*;
+use signbot::model::{Model, BODIES};
+
+/// The revolute joints of a URDF file, read with a plain scan (not signbot's reader).
+fn revolutes(urdf: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(root().join(urdf)).unwrap();
+    let mut names = Vec::new();
+    let mut rest = text.as_str();
+    while let Some(i) = rest.find("<joint ") {
+        rest = &rest[i + 7..];
+        let tag = &rest[..rest.find('>').unwrap()];
+        let attr = |name: &str| {
+            let start = tag.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+            tag[start..start + tag[start..].find('"').unwrap()].to_string()
+        };
+        if attr("type") == "revolute" {
+            names.push(attr("name"));
+        }
+    }
+    names
+}
+
+#[test]
+fn every_built_in_body_loads_and_classifies_every_joint() {
+    for b in &BODIES {
+        // The texts built into the binary are the files in the repository.
+        assert_eq!(
+            std::fs::read_to_string(root().join(b.urdf.0)).unwrap(),
+            b.urdf.1
+        );
+        let model = Model::body(b.name).unwrap();
+        let want = revolutes(b.urdf.0);
+        assert!(want.len() >= 40, "{}: {} joints", b.name, want.len());
+        assert_eq!(model.dof_names(), want, "{}", b.name);
+        // Every joint within its limits at zero or with limits around zero; efforts positive.
+        for d in model.dofs() {
+            assert!(d.effort > 0.0 && d.velocity > 0.0, "{}: {}", b.name, d.name);
+        }
+        // Both hands with a thumb and index and middle fingertips; the right hand is on the
+        // right (the robot faces +x, so right is -y).
+        let q = model.zero_pose();
+        let poses = model.link_poses(&q);
+        let site = |side: &str, name: &str| {
+            let hand = model.hand(side).unwrap();
+            let s = hand
+                .sites
+                .get(name)
+                .unwrap_or_else(|| panic!("{} {side} {name}", b.name));
+            model.site_position(s, &poses)
+        };
+        for name in ["wrist", "palm", "thumb_tip", "index_tip", "middle_tip"] {
+            let (r, l) = (site("right", name), site("left", name));
+            assert!(
+                r.y < l.y - 0.05,
+                "{} {name}: right {r:?}, left {l:?}",
+                b.name
+            );
+        }
+        // The face: forehead above nose above mouth above chin, all above the chest.
+        let at = |name: &str| {
+            let s = model.location(name).unwrap();
+            model.site_position(s, &poses).z
+        };
+        let zs = [
+            at("forehead"),
+            at("nose"),
+            at("mouth"),
+            at("chin"),
+            at("chest"),
+        ];
+        assert!(zs.windows(2).all(|w| w[0] > w[1]), "{}: {zs:?}", b.name);
+    }
+}
+
+#[test]
+fn model_lists_the_robots_joints_with_their_classes() {
+    for (body, joints) in [("gr1t2", 56), ("g1", 43)] {
+        let out = signbot_ok(&["--body", body, "model"]);
+        let mut lines = out.lines();
+        assert!(
+            lines.next().unwrap().contains(&format!("{joints} DoF")),
+            "{out}"
+        );
+        lines.next();
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split_whitespace().collect()).collect();
+        assert_eq!(rows.len(), joints, "{out}");
+        let urdf = BODIES.iter().find(|b| b.name == body).unwrap().urdf.0;
+        for (row, name) in rows.iter().zip(revolutes(urdf)) {
+            assert_eq!(row[0], name);
+        }
+        let class_of = |joint: &str| rows.iter().find(|r| r[0] == joint).unwrap()[1];
+        let knee = if body == "g1" {
+            "left_knee_joint"
+        } else {
+            "left_knee_pitch_joint"
+        };
+        assert_eq!(class_of(knee), "leg");
+        assert_eq!(class_of("right_shoulder_pitch_joint"), "shoulder");
+        assert_eq!(class_of("waist_yaw_joint"), "chest");
+    }
+    let out = signbot_ok(&["--body", "gr1t2", "model"]);
+    for (joint, class) in [
+        ("R_thumb_proximal_yaw_joint", "thumb_opposition"),
+        ("R_index_metacarpal_joint", "finger_abduction"),
+        ("R_pinky_intermediate_joint", "finger"),
+        ("right_wrist_yaw_joint", "forearm"),
+        ("head_yaw_joint", "neck"),
+    ] {
+        assert!(
+            out.lines()
+                .any(|l| l.starts_with(joint) && l.split_whitespace().nth(1) == Some(class)),
+            "{joint}: {out}"
+        );
+    }
+}
+
+/// A copy of a built-in body in a scratch folder, with `edit` applied to its description.
+fn edited(name: &str, body: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf {
+    let b = BODIES.iter().find(|b| b.name == body).unwrap();
+    let dir = scratch(name);
+    let urdf = std::path::Path::new(b.urdf.0).file_name().unwrap();
+    std::fs::write(dir.join(urdf), b.urdf.1).unwrap();
+    let path = dir.join(format!("{body}.body.yaml"));
+    std::fs::write(&path, edit(b.description.1.to_string())).unwrap();
+    path
+}
+
+#[test]
+fn bad_bodies_are_refused_naming_the_file_and_the_field() {
+    let cases: Vec<(&str, std::path::PathBuf, &str)> = vec![
+        (
+            "a class naming a joint the URDF lacks",
+            edited("body-unknown-joint", "gr1t2", |t| {
+                t.replace("[\"waist_*_joint\"]", "[\"waist_*_joint\", \"tail_joint\"]")
+            }),
+            "classes.chest.joints[1]: `tail_joint` matches no revolute joint",
+        ),
+        (
+            "a hand map with an unknown joint",
+            edited("body-unknown-arm", "g1", |t| {
+                t.replacen(
+                    "right_elbow_joint, right_wrist_roll",
+                    "right_ulna_joint, right_wrist_roll",
+                    1,
+                )
+            }),
+            "hands.right.arm[3]: `right_ulna_joint` is not a revolute joint of the URDF",
+        ),
+        (
+            "a site on a link the URDF lacks",
+            edited("body-unknown-link", "gr1t2", |t| {
+                t.replace(
+                    "link: head_yaw_link, offset: [0.137",
+                    "link: face_link, offset: [0.137",
+                )
+            }),
+            "locations.nose.link: `face_link` is not a link of the URDF",
+        ),
+        (
+            "the hand limits left out",
+            edited("body-no-limits", "gr1t2", |t| {
+                t.replace("  \"{S}_*_joint\": {effort: 1.0, velocity: 5.0}\n", "")
+            }),
+            "limits: the URDF gives joint `L_thumb_proximal_yaw_joint` effort 0 and velocity 0",
+        ),
+        (
+            "a torque above the URDF's effort",
+            edited("body-torque", "g1", |t| {
+                t.replace("max_torque: 2.4,", "max_torque: 20.0,")
+            }),
+            "classes.thumb_opposition.max_torque: 20 N·m exceeds the URDF effort limit",
+        ),
+    ];
+    for (what, path, want) in cases {
+        let out = signbot(&["--body", s(&path), "model"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{what}: {err}");
+        assert!(
+            err.contains(s(&path)),
+            "{what}: the file is not named: {err}"
+        );
+        assert!(err.contains(want), "{what}: {err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+    }
+    let out = signbot(&["--body", "asimo", "model"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no body `asimo`") && err.contains("signbot, gr1t2, g1"),
+        "{err}"
+    );
+}
+
+#[test]
+fn urdfs_with_a_floating_root_or_a_loop_are_refused() {
+    let b = &BODIES[2];
+    let floating = b.urdf.1.replacen(
+        "<link name=\"pelvis\">",
+        "<link name=\"world\"/>\n  <joint name=\"floating_base_joint\" type=\"floating\">\n    <parent link=\"world\"/>\n    <child link=\"pelvis\"/>\n  </joint>\n  <link name=\"pelvis\">",
+        1,
+    );
+    let err = Model::from_parts(b.description.1, "g1.body.yaml", &floating, "g1.urdf")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("floating_base_joint") && err.contains("is floating"),
+        "{err}"
+    );
+    // A loop: the left hand also hangs from the right wrist.
+    let looped = b.urdf.1.replacen(
+        "</robot>",
+        "  <joint name=\"loop_joint\" type=\"fixed\">\n    <parent link=\"right_wrist_yaw_link\"/>\n    <child link=\"left_hand_palm_link\"/>\n  </joint>\n</robot>",
+        1,
+    );
+    let err = Model::from_parts(b.description.1, "g1.body.yaml", &looped, "g1.urdf")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("left_hand_palm_link") && err.contains("two parent joints"),
+        "{err}"
+    );
+}
