@@ -171,3 +171,67 @@ fn have_bag_readers() -> bool {
         "pip packages rosbags, mcap and mcap-ros2-support",
     )
 }
+
+/// Every message of a bag, in file order: (topic, log time, publish time, bytes).
+fn messages(dir: &std::path::Path) -> Vec<(String, u64, u64, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    // bag_0.mcap, bag_1.mcap, ...: by the number, not the text.
+    files.sort_by_key(|p| {
+        let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+        stem.rsplit('_').next().unwrap().parse::<u64>().unwrap()
+    });
+    let mut all = Vec::new();
+    for f in files {
+        let bytes = std::fs::read(&f).unwrap();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            all.push((
+                m.channel.topic.clone(),
+                m.log_time,
+                m.publish_time,
+                m.data.into_owned(),
+            ));
+        }
+    }
+    all
+}
+
+#[test]
+fn the_same_performance_records_the_same_messages() {
+    let run = |name: &str| {
+        let dir = scratch(name).join("bag");
+        let out = signbot(&[
+            "perform",
+            "yes",
+            "B-O-B",
+            "--record",
+            s(&dir),
+            "--epoch-ns",
+            "1700000000000000000",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        messages(&dir)
+    };
+    let (a, b) = (run("same-a"), run("same-b"));
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 4 * 1000, "only {} messages", a.len());
+    let mut diagnostics = 0;
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((&x.0, x.1, x.2), (&y.0, y.1, y.2), "topic and times");
+        if x.0 == "/diagnostics" {
+            // Loop rate and inference latency are measured on the wall clock.
+            diagnostics += 1;
+        } else {
+            assert!(x.3 == y.3, "{} at {} differs", x.0, x.1);
+        }
+    }
+    assert!(diagnostics > 1000);
+}
