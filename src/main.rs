@@ -5,6 +5,12 @@ mod cli;
 use clap::Parser;
 
 fn main() {
+    // Output piped into `head` and closed early ends the program quietly, as for any Unix
+    // tool, instead of a panic in `println!`.
+    // SAFETY: called first, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // RUST_LOG overrides; DDS internals are chatty at info, so they default to warnings.
     let filter = std::env::var("RUST_LOG")
         .ok()

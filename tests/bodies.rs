@@ -227,3 +227,21 @@ fn urdfs_with_a_floating_root_or_a_loop_are_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn output_closed_early_ends_quietly() {
+    use std::process::{Command, Stdio};
+    // As `signbot --body gr1t2 model | head -0` does: the reader is gone before the first
+    // line is written.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_signbot"))
+        .args(["--body", "gr1t2", "model"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_ne!(out.status.code(), Some(101), "{err}");
+}
