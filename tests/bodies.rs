@@ -245,3 +245,30 @@ fn output_closed_early_ends_quietly() {
     assert!(!err.contains("panicked"), "{err}");
     assert_ne!(out.status.code(), Some(101), "{err}");
 }
+
+#[test]
+fn the_simulator_holds_each_robot_in_its_zero_pose() {
+    use signbot::config::SimConfig;
+    use signbot::sim::Sim;
+    for name in ["gr1t2", "g1"] {
+        let model = std::sync::Arc::new(Model::body(name).unwrap());
+        let mut sim = Sim::new(&model, &SimConfig::default()).unwrap();
+        // One second at 240 Hz under PD toward the zero pose, against gravity.
+        for _ in 0..240 {
+            sim.step().unwrap();
+        }
+        let worst = model
+            .dofs()
+            .iter()
+            .zip(sim.positions())
+            .map(|(d, q)| (q - d.clamp(0.0)).abs())
+            .fold(0.0, f64::max);
+        eprintln!("{name}: worst joint {worst:.4} rad from its target after 1 s");
+        // Gravity sags each joint by its load over kp; the light hands and the held legs
+        // stay within a few degrees.
+        assert!(
+            worst < 0.1,
+            "{name}: a joint is {worst} rad from its target"
+        );
+    }
+}
