@@ -480,3 +480,144 @@ fn node_and_client_in_one_process() {
     shutdown.store(true, Ordering::Relaxed);
     server.join().unwrap().unwrap();
 }
+
+/// A `signbot mock-robot` child process on its own DDS domain, killed on drop.
+struct MockRobot {
+    child: Child,
+    _stdout: BufReader<std::process::ChildStdout>,
+}
+
+impl MockRobot {
+    fn start(domain: u16, args: &[&str]) -> MockRobot {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_signbot"))
+            .args(["--body", "gr1t2", "mock-robot"])
+            .args(args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .current_dir(root())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        stdout.read_line(&mut line).unwrap();
+        assert_eq!(line.trim(), "ready", "mock robot did not start");
+        MockRobot {
+            child,
+            _stdout: stdout,
+        }
+    }
+}
+
+impl Drop for MockRobot {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn stamp_s(m: &signbot::interfaces::JointState) -> f64 {
+    m.header.stamp.sec as f64 + m.header.stamp.nanosec as f64 * 1e-9
+}
+
+#[test]
+fn the_mock_robot_follows_commands_and_its_fault_mode_stops_the_states() {
+    use ros2_client::MessageTypeName;
+    use signbot::interfaces::{Float64MultiArray, JointState};
+    if !isolated() {
+        return;
+    }
+    let domain = 17;
+    let _robot = MockRobot::start(domain, &["--lag", "0.02", "--ticks", "24000"]);
+    let mut me = test_node(domain, "mock_test");
+    let qos = ros2_client::QosProfile::publisher_default();
+    let commands_topic = me
+        .create_topic(
+            &ros2_client::Name::new("/forward_position_controller", "commands").unwrap(),
+            MessageTypeName::new("std_msgs", "Float64MultiArray"),
+            &qos,
+        )
+        .unwrap();
+    let commands = me
+        .create_publisher::<Float64MultiArray>(&commands_topic, None)
+        .unwrap();
+    let states_topic = me
+        .create_topic(
+            &ros2_client::Name::new("/", "joint_states").unwrap(),
+            MessageTypeName::new("sensor_msgs", "JointState"),
+            &qos,
+        )
+        .unwrap();
+    let states = me
+        .create_subscription::<JointState>(&states_topic, None)
+        .unwrap();
+    let model = signbot::model::Model::body("gr1t2").unwrap();
+    let elbow = model.dof("right_elbow_pitch_joint").unwrap();
+    let mut target = model.zero_pose();
+    target[elbow] = -1.0;
+    // Command until the state shows the elbow there (each message is one tick of 1/240 s).
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    let reached = loop {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the elbow never reached -1"
+        );
+        commands
+            .publish(Float64MultiArray {
+                data: target.clone(),
+                ..Default::default()
+            })
+            .unwrap();
+        match ros::with_timeout(states.async_take(), Duration::from_millis(100)) {
+            Some(Ok((m, _))) if (m.position[elbow] + 1.0).abs() < 1e-3 => break m,
+            Some(Ok((m, _))) => assert_eq!(m.name, model.dof_names()),
+            _ => {}
+        }
+    };
+    assert_eq!(reached.name.len(), 56);
+
+    // Fault mode: the states stop after 3 s (time enough for discovery) while the mock keeps
+    // running for 4 s more.
+    let domain = 18;
+    let mut robot = MockRobot::start(domain, &["--fault-after", "3", "--ticks", "1680"]);
+    let mut me = test_node(domain, "mock_fault_test");
+    let states_topic = me
+        .create_topic(
+            &ros2_client::Name::new("/", "joint_states").unwrap(),
+            MessageTypeName::new("sensor_msgs", "JointState"),
+            &qos,
+        )
+        .unwrap();
+    let states = me
+        .create_subscription::<JointState>(&states_topic, None)
+        .unwrap();
+    let mut stamps = Vec::new();
+    // Until the mock exits (1680 ticks = 7 s), collect what arrives.
+    loop {
+        match ros::with_timeout(states.async_take(), Duration::from_millis(200)) {
+            Some(Ok((m, _))) => stamps.push(stamp_s(&m)),
+            _ => {
+                if robot.child.try_wait().unwrap().is_some() {
+                    break;
+                }
+            }
+        }
+    }
+    let out = robot.child.stderr.take().map(|mut e| {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut e, &mut s).unwrap();
+        s
+    });
+    let log = out.unwrap_or_default();
+    assert!(
+        !stamps.is_empty(),
+        "no joint states before the fault: {log}"
+    );
+    let span = stamps.last().unwrap() - stamps[0];
+    assert!(
+        span <= 3.0 + 1e-6,
+        "states for {span} s, past the fault time: {log}"
+    );
+    assert!(log.contains("fault mode: joint states stop"), "{log}");
+    assert!(log.contains("1680 ticks, 720 joint states"), "{log}");
+}

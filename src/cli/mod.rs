@@ -8,6 +8,7 @@ mod call;
 mod echo;
 mod evaluate;
 mod import;
+mod mock_robot;
 mod model;
 mod perform;
 mod render;
@@ -61,6 +62,8 @@ enum Command {
     Call(call::CallArgs),
     /// Print messages of a topic of the node as JSON lines.
     Echo(echo::EchoArgs),
+    /// A stand-in robot under ros2_control: takes commands, publishes /joint_states.
+    MockRobot(mock_robot::MockRobotArgs),
     /// Measure speed: physics, PPO training, policy inference (tract) and the closed loop.
     Bench(bench::BenchArgs),
 }
@@ -89,6 +92,7 @@ impl Cli {
             Command::Serve(c) => c.run(&ctx),
             Command::Call(c) => c.run(&ctx),
             Command::Echo(c) => c.run(&ctx),
+            Command::MockRobot(c) => c.run(&ctx),
             Command::Bench(c) => c.run(&ctx),
         }
     }

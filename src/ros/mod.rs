@@ -22,12 +22,14 @@
 mod client;
 mod env;
 mod inbox;
+mod mock_robot;
 mod publish;
 
 pub use crate::config::{Mapping, NodeConfig};
 pub use crate::perform::clock::{Clock, SystemClock};
 pub use client::{call_list, call_perform, echo_joint_states, with_timeout, ClientOptions};
 pub use env::{participant, DdsEnv};
+pub use mock_robot::{run_mock_robot, MockJoints, MockOptions, MockStats};
 
 impl From<Mapping> for ServiceMapping {
     fn from(m: Mapping) -> Self {
