@@ -454,3 +454,31 @@ fn the_seeds_table_trains_each_seed_and_reports_mean_and_spread() {
             .unwrap();
     assert_eq!(json, table);
 }
+
+#[test]
+fn degenerate_training_budgets_are_refused_before_anything_is_written() {
+    let out_dir = scratch("train-zero").join("yes");
+    for timesteps in ["0", "4095"] {
+        let out = signbot(&[
+            "train",
+            "--sign",
+            "yes",
+            "--timesteps",
+            timesteps,
+            "--out",
+            s(&out_dir),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{timesteps}: {err}");
+        assert!(
+            err.contains("train.total_timesteps must be at least 8192")
+                && err.contains(&format!("got {timesteps}")),
+            "{timesteps}: {err}"
+        );
+        assert!(
+            !out_dir.exists(),
+            "{timesteps}: wrote {}",
+            out_dir.display()
+        );
+    }
+}

@@ -54,7 +54,21 @@ impl TrainConfig {
         })?;
         require(self.eval_every >= 1, "train.eval_every", || {
             "must be at least 1".into()
-        })
+        })?;
+        // A run is a warm-up rollout (observation statistics) and at least one update.
+        let rollout = self.ppo.n_steps as u64 * self.n_envs as u64;
+        require(
+            self.total_timesteps >= 2 * rollout,
+            "train.total_timesteps",
+            || {
+                format!(
+                    "must be at least {} (a warm-up rollout and one update, each n_steps × \
+                     n_envs = {rollout} samples), got {}",
+                    2 * rollout,
+                    self.total_timesteps
+                )
+            },
+        )
     }
 }
 
