@@ -32,6 +32,26 @@ fn isolated() -> bool {
     ok
 }
 
+/// Starts `cmd` on DDS `domain` and waits for the "ready" line it prints once its topics
+/// exist.
+fn start_ready(
+    mut cmd: Command,
+    domain: u16,
+    what: &str,
+) -> (Child, BufReader<std::process::ChildStdout>) {
+    let mut child = cmd
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    stdout.read_line(&mut line).unwrap();
+    assert_eq!(line.trim(), "ready", "{what} did not start");
+    (child, stdout)
+}
+
 /// A `signbot serve` child process on its own DDS domain, killed on drop.
 struct Node {
     child: Child,
@@ -45,20 +65,8 @@ impl Node {
         if let Some(c) = config {
             cmd.arg("--config").arg(c);
         }
-        let mut child = cmd
-            .arg("serve")
-            .args(extra)
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .current_dir(root())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        // The node prints "ready" once its topics and services exist.
-        let mut line = String::new();
-        let mut stdout = BufReader::new(child.stdout.take().unwrap());
-        stdout.read_line(&mut line).unwrap();
-        assert_eq!(line.trim(), "ready", "node did not start");
+        cmd.arg("serve").args(extra).stderr(Stdio::null());
+        let (child, stdout) = start_ready(cmd, domain, "node");
         Node {
             child,
             domain,
@@ -489,19 +497,11 @@ struct MockRobot {
 
 impl MockRobot {
     fn start(domain: u16, args: &[&str]) -> MockRobot {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_signbot"))
-            .args(["--body", "gr1t2", "mock-robot"])
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_signbot"));
+        cmd.args(["--body", "gr1t2", "mock-robot"])
             .args(args)
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .current_dir(root())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        let mut stdout = BufReader::new(child.stdout.take().unwrap());
-        stdout.read_line(&mut line).unwrap();
-        assert_eq!(line.trim(), "ready", "mock robot did not start");
+            .stderr(Stdio::piped());
+        let (child, stdout) = start_ready(cmd, domain, "mock robot");
         MockRobot {
             child,
             _stdout: stdout,

@@ -84,16 +84,27 @@ pub fn with_timeout<T>(fut: impl Future<Output = T>, after: Duration) -> Option<
 }
 
 fn client_node(opts: &ClientOptions) -> Result<(Context, Node), RosError> {
+    spinning_node(
+        opts.domain_id,
+        &format!("signbot_cli_{}", std::process::id()),
+    )
+}
+
+/// A node named `node_name` on the environment's DDS domain (or `domain_id`), its spinner
+/// on a thread of its own. The context must outlive the node.
+pub(super) fn spinning_node(
+    domain_id: Option<u16>,
+    node_name: &str,
+) -> Result<(Context, Node), RosError> {
     let mut env = DdsEnv::from_env().map_err(RosError::Env)?;
-    if let Some(d) = opts.domain_id {
+    if let Some(d) = domain_id {
         env.domain_id = d;
     }
     let context = Context::from_domain_participant(participant(&env).map_err(RosError::Env)?)
         .map_err(ros("creating the DDS context"))?;
     let mut node = context
         .new_node(
-            NodeName::new("/", &format!("signbot_cli_{}", std::process::id()))
-                .map_err(ros("node name"))?,
+            NodeName::new("/", node_name).map_err(ros("node name"))?,
             NodeOptions::new(),
         )
         .map_err(ros("creating the node"))?;

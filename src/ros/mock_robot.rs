@@ -3,12 +3,13 @@
 //! each joint following its command (at once, or with a first-order lag). A fault mode stops
 //! the joint states, as a dead hardware interface would, for testing the node's watchdog.
 
-use super::{data_qos, env::participant, name, ros, DdsEnv, RosError};
+use super::client::spinning_node;
+use super::{data_qos, ros, topic_name, RosError};
 use crate::interfaces::{Float64MultiArray, Header, JointState, JointTrajectory, Time};
 use crate::model::Model;
 use crate::perform::clock::{tick_ns, Clock};
-use ros2_client::dds::{Context, Node, Subscription};
-use ros2_client::{MessageTypeName, NodeName, NodeOptions};
+use ros2_client::dds::{Node, Subscription};
+use ros2_client::MessageTypeName;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -174,29 +175,38 @@ pub struct MockStats {
     pub refused: u64,
 }
 
-fn topic_parts(full: &str) -> (&str, &str) {
-    match full.rsplit_once('/') {
-        Some(("", base)) => ("/", base),
-        Some((ns, base)) => (ns, base),
-        None => ("/", full),
-    }
-}
-
 fn subscribe<M: 'static + serde::de::DeserializeOwned>(
     node: &mut Node,
     full: &str,
     (pkg, ty): (&str, &str),
 ) -> Result<Subscription<M>, RosError> {
-    let (ns, base) = topic_parts(full);
     let topic = node
         .create_topic(
-            &name(ns, base)?,
+            &topic_name(full)?,
             MessageTypeName::new(pkg, ty),
             &data_qos(10),
         )
         .map_err(ros("creating a topic"))?;
     node.create_subscription::<M>(&topic, None)
         .map_err(ros("subscribing"))
+}
+
+/// Applies every message waiting on `sub`, counting those taken and refused.
+fn drain<M: 'static + serde::de::DeserializeOwned>(
+    sub: &Subscription<M>,
+    topic: &str,
+    stats: &mut MockStats,
+    mut apply: impl FnMut(M) -> Result<(), String>,
+) {
+    while let Ok(Some((m, _))) = sub.take() {
+        match apply(m) {
+            Ok(()) => stats.commands += 1,
+            Err(e) => {
+                stats.refused += 1;
+                tracing::warn!("{topic}: refused: {e}");
+            }
+        }
+    }
 }
 
 /// Runs the mock robot of `model` until `shutdown` is set or `opts.ticks` have run, paced by
@@ -207,20 +217,7 @@ pub fn run_mock_robot(
     clock: &mut dyn Clock,
     shutdown: &AtomicBool,
 ) -> Result<MockStats, RosError> {
-    let mut env = DdsEnv::from_env().map_err(RosError::Env)?;
-    if let Some(d) = opts.domain_id {
-        env.domain_id = d;
-    }
-    let context = Context::from_domain_participant(participant(&env).map_err(RosError::Env)?)
-        .map_err(ros("creating the DDS context"))?;
-    let mut node = context
-        .new_node(
-            NodeName::new("/", "mock_robot").map_err(ros("node name"))?,
-            NodeOptions::new(),
-        )
-        .map_err(ros("creating the node"))?;
-    let spinner = node.spinner().map_err(ros("starting the spinner"))?;
-    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+    let (_context, mut node) = spinning_node(opts.domain_id, "mock_robot")?;
     let commands: Subscription<Float64MultiArray> = subscribe(
         &mut node,
         &opts.commands_topic,
@@ -231,10 +228,9 @@ pub fn run_mock_robot(
         &opts.trajectory_topic,
         ("trajectory_msgs", "JointTrajectory"),
     )?;
-    let (ns, base) = topic_parts(&opts.states_topic);
     let states_topic = node
         .create_topic(
-            &name(ns, base)?,
+            &topic_name(&opts.states_topic)?,
             MessageTypeName::new("sensor_msgs", "JointState"),
             &data_qos(10),
         )
@@ -255,24 +251,12 @@ pub fn run_mock_robot(
         .fault_after_s
         .map(|s| (s * opts.rate_hz).round() as u64);
     while !shutdown.load(Ordering::Relaxed) && opts.ticks.is_none_or(|n| stats.ticks < n) {
-        while let Ok(Some((m, _))) = commands.take() {
-            match joints.command_positions(&m.data) {
-                Ok(()) => stats.commands += 1,
-                Err(e) => {
-                    stats.refused += 1;
-                    tracing::warn!("{}: refused: {e}", opts.commands_topic);
-                }
-            }
-        }
-        while let Ok(Some((t, _))) = trajectories.take() {
-            match joints.command_trajectory(&t) {
-                Ok(()) => stats.commands += 1,
-                Err(e) => {
-                    stats.refused += 1;
-                    tracing::warn!("{}: refused: {e}", opts.trajectory_topic);
-                }
-            }
-        }
+        drain(&commands, &opts.commands_topic, &mut stats, |m| {
+            joints.command_positions(&m.data)
+        });
+        drain(&trajectories, &opts.trajectory_topic, &mut stats, |t| {
+            joints.command_trajectory(&t)
+        });
         joints.step(dt, opts.lag_s);
         stats.ticks += 1;
         if fault_tick.is_some_and(|f| stats.ticks > f) {

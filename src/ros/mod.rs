@@ -230,6 +230,15 @@ fn name(ns: &str, base: &str) -> Result<Name, RosError> {
     Name::new(ns, base).map_err(ros("a name"))
 }
 
+/// A full topic name (`/ns/base` or `/base`) as ros2-client's namespace and base name.
+fn topic_name(full: &str) -> Result<Name, RosError> {
+    match full.rsplit_once('/') {
+        Some(("", base)) => name("/", base),
+        Some((ns, base)) => name(ns, base),
+        None => name("/", full),
+    }
+}
+
 /// Runs the node until `shutdown` is set (or `max_ticks`): the performer's loop with ROS 2
 /// as its inbox, and the publishers (and a recorder, if asked) as its sinks.
 pub fn serve(

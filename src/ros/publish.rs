@@ -1,7 +1,7 @@
 //! The node's publishers: the topics of [`crate::interfaces::topics`], each at its rate, fed
 //! the tick's messages like any other message sink.
 
-use super::{name, ros, RosError};
+use super::{ros, topic_name, RosError};
 use crate::config::NodeConfig;
 use crate::interfaces::convert::{MessageSink, Messages};
 use crate::interfaces::signbot::Status;
@@ -44,12 +44,10 @@ fn publisher<M: serde::Serialize>(
     role: Role,
 ) -> Result<Publisher<M>, RosError> {
     let t = topic(node_name, role);
-    let (ns, base) = t.name.rsplit_once('/').unwrap_or(("", &t.name));
-    let ns = if ns.is_empty() { "/" } else { ns };
     let (pkg, ty) = t.package_and_name();
     let dds_topic = node
         .create_topic(
-            &name(ns, base)?,
+            &topic_name(&t.name)?,
             MessageTypeName::new(pkg, ty),
             &profile(t.qos),
         )
