@@ -182,12 +182,13 @@ impl Sim {
                 let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
                 let kp: Vec<f64> = gains.iter().map(|g| g.kp).collect();
                 let kd: Vec<f64> = gains.iter().map(|g| g.kd).collect();
+                let max_torque: Vec<f64> = gains.iter().map(|g| g.max_torque).collect();
                 let servo = Servo {
                     target: &zero,
                     target_velocity: &vec![0.0; n],
                     kp: &kp,
                     kd: &kd,
-                    max_torque: &kp,
+                    max_torque: &max_torque,
                     lower: &lower,
                     upper: &upper,
                 };
