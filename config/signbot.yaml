@@ -16,7 +16,7 @@ signbot:
       k_vh: 0.0001    # hand velocity
       k_ee: 40.0      # end effectors (wrists)
       k_root: 5.0     # root
-      end_effectors: [right_hand_link, left_hand_link]
+      end_effectors: []    # links; empty: each hand's wrist, from the body description (signbot: right_hand_link, left_hand_link)
     # Performing signs: blends into, between and out of signs, and request limits.
     perform:
       signs_dir: policies          # one folder per sign; the five built-in signs otherwise
@@ -36,6 +36,17 @@ signbot:
       feedback_rate: 10.0          # ~/perform action feedback (Hz)
       publish_tf: false            # true: publish /tf for every link (else run robot_state_publisher)
       service_mapping: enhanced    # enhanced (rmw_fastrtps, ROS default) or cyclone (rmw_cyclonedds_cpp)
+    # A real robot under the loop (`signbot serve --plant ros`): no local physics; joint states
+    # in, position commands out to ros2_control's standard controllers.
+    robot:
+      joint_states_topic: /joint_states   # the robot's joint_state_broadcaster
+      command: forward             # forward (Float64MultiArray), trajectory (JointTrajectory) or both
+      forward_topic: /forward_position_controller/commands
+      trajectory_topic: /joint_trajectory_controller/joint_trajectory
+      forward_joints: []           # the forward controller's joint order; empty: the body's joints in URDF order
+      state_timeout: 0.1           # s without a joint state before the watchdog ends the request and holds the last command
+      max_acceleration: 500.0      # rad/s², every commanded joint, on top of position and velocity limits (the shipped signs exceed it in ~1% of ticks on GR1T2 and G1)
+      trajectory_lead: 0.05        # s: time_from_start of each trajectory's one point
     # Learning a sign (`signbot train`); not node parameters, kept here so policies learn on
     # the physics and reward above. PPO names and meanings are stable-baselines3's.
     train:

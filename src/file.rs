@@ -2,6 +2,7 @@
 //! type, so a message always names the file and what went wrong with it.
 
 use serde::de::DeserializeOwned;
+use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// A file could not be read, written or parsed.
@@ -79,6 +80,14 @@ pub fn parse_json<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, Fi
 /// Parses TOML text; `origin` names its file in errors.
 pub fn parse_toml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, FileError> {
     toml::from_str(text).map_err(|e| parse_error(origin, e.to_string().trim_end()))
+}
+
+/// Lowercase hex SHA-256 of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 #[cfg(test)]

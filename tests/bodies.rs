@@ -176,6 +176,38 @@ fn bad_bodies_are_refused_naming_the_file_and_the_field() {
             }),
             "classes.thumb_opposition.max_torque: 20 N·m exceeds the URDF effort limit",
         ),
+        (
+            "a finger of the hand map naming a joint the URDF lacks",
+            edited("body-unknown-finger-joint", "g1", |t| {
+                t.replacen("right_hand_index_1_joint]", "right_hand_index_2_joint]", 1)
+            }),
+            "hands.right.fingers.index[1]: `right_hand_index_2_joint` is not a revolute joint of the URDF",
+        ),
+        (
+            "a finger the hand map does not know",
+            edited("body-unknown-finger", "g1", |t| {
+                t.replacen("      middle: [right_hand_middle", "      pinkie: [right_hand_middle", 1)
+            }),
+            "hands.right.fingers.pinkie: unknown finger `pinkie`; use thumb, index, middle, ring, little",
+        ),
+        (
+            "a coupling to a joint outside the hand map",
+            edited("body-bad-coupling", "gr1t2", |t| {
+                t.replacen(
+                    "{joint: \"{S}_index_proximal_joint\", ratio: 0.975}",
+                    "{joint: \"{side}_elbow_pitch_joint\", ratio: 0.975}",
+                    1,
+                )
+            }),
+            "hands.{side}.couplings.{S}_index_intermediate_joint.joint: `right_elbow_pitch_joint` is in no finger of the hand map",
+        ),
+        (
+            "hand axes that are not at right angles",
+            edited("body-bad-axes", "gr1t2", |t| {
+                t.replace("thumb: [1.0, 0.0, 0.0]}", "thumb: [0.0, 0.0, 1.0]}")
+            }),
+            "hands.{side}.axes.thumb: must be at right angles to `fingers`",
+        ),
     ];
     for (what, path, want) in cases {
         let out = signbot(&["--body", s(&path), "model"]);

@@ -621,3 +621,88 @@ fn the_mock_robot_follows_commands_and_its_fault_mode_stops_the_states() {
     assert!(log.contains("fault mode: joint states stop"), "{log}");
     assert!(log.contains("1680 ticks, 720 joint states"), "{log}");
 }
+
+/// Asks `node` to perform `signs` until it stops answering "not ready" (the robot's joint
+/// states have not reached it yet), for at most 30 s.
+fn perform_when_ready(node: &Node, signs: &[&str]) -> PerformSignResponse {
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    loop {
+        let r = node.perform(signs, 1.0);
+        if !r.message.contains("not ready") {
+            return r;
+        }
+        assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
+    }
+}
+
+#[test]
+fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
+    use ros2_client::MessageTypeName;
+    use signbot::interfaces::DiagnosticArray;
+    if !isolated() {
+        return;
+    }
+    // A live robot (the mock, with a 20 ms lag): the sentence plays on it, and /diagnostics
+    // reports how closely its measured joints follow the reference.
+    let domain = 19;
+    let _robot = MockRobot::start(domain, &["--lag", "0.02"]);
+    let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
+    let mut me = test_node(domain, "robot_diagnostics");
+    let topic = me
+        .create_topic(
+            &ros2_client::Name::new("/", "diagnostics").unwrap(),
+            MessageTypeName::new("diagnostic_msgs", "DiagnosticArray"),
+            &ros2_client::QosProfile::publisher_default(),
+        )
+        .unwrap();
+    let diagnostics = me
+        .create_subscription::<DiagnosticArray>(&topic, None)
+        .unwrap();
+    let r = perform_when_ready(&node, &["father", "J-O-H-N"]);
+    assert!(r.success, "{r:?}");
+    let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["father", "fs-j", "fs-o", "fs-h", "fs-n"]);
+    // Scored on the robot's measured joints: a 20 ms lag costs little.
+    assert!(r.scores[0].mean_reward > 0.8, "{r:?}");
+    let status = match ros::with_timeout(diagnostics.async_take(), Duration::from_secs(5)) {
+        Some(Ok((m, _))) => m.status[0].clone(),
+        Some(Err(e)) => panic!("{e:?}"),
+        None => panic!("no /diagnostics"),
+    };
+    assert!(
+        status.hardware_id.contains("robot: states /joint_states"),
+        "{status:?}"
+    );
+    let tracking: f64 = status
+        .values
+        .iter()
+        .find(|kv| kv.key == "tracking_error_rad")
+        .map(|kv| kv.value.parse().unwrap())
+        .unwrap();
+    assert!(tracking.is_finite() && tracking < 0.5, "{tracking}");
+
+    // A robot whose joint states stop 8 s after it starts: the request in progress ends with
+    // the watchdog's error, found within its 0.1 s timeout (and a tick).
+    let domain = 20;
+    let _robot = MockRobot::start(domain, &["--fault-after", "8"]);
+    let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
+    let r = perform_when_ready(
+        &node,
+        &["father", "snow", "mother", "above", "yes", "father"],
+    );
+    assert!(!r.success, "{r:?}");
+    let age: f64 = r
+        .message
+        .split("no joint state from the robot for ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{r:?}"));
+    assert!(age > 0.1 && age <= 0.1 + 2.0 / 240.0 + 1e-9, "{r:?}");
+    // While the states stay away, requests are refused with the reason.
+    let again = node.perform(&["yes"], 1.0);
+    assert!(
+        !again.success && again.message.contains("not ready"),
+        "{again:?}"
+    );
+}

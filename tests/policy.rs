@@ -314,6 +314,26 @@ fn every_mismatch_with_the_contract_is_refused_by_name() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("reference.sign_sha256"), "{e}");
+    // A policy of another body: a robot's, or signbot's own body with an edited description.
+    let gr1t2 = Model::body("gr1t2").unwrap();
+    let e = Policy::load(&good, &gr1t2, 240.0, &text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("body") && e.contains("`gr1t2`") && e.contains("trained on `signbot`"),
+        "{e}"
+    );
+    let edited = Model::from_parts(
+        &signbot::model::SIGNBOT_BODY.replace("max_torque: 60.0", "max_torque: 59.0"),
+        "edited.body.yaml",
+        signbot::model::SIGNBOT_URDF,
+        "signbot.urdf",
+    )
+    .unwrap();
+    let e = Policy::load(&good, &edited, 240.0, &text)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("body") && e.contains("hash"), "{e}");
 }
 
 #[test]

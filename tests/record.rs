@@ -235,3 +235,35 @@ fn the_same_performance_records_the_same_messages() {
     }
     assert!(diagnostics > 1000);
 }
+
+#[test]
+fn a_performance_on_a_robot_records_the_robots_joints() {
+    if !have_bag_readers() {
+        return;
+    }
+    let dir = scratch("bag_gr1t2").join("father-john");
+    let out = signbot(&[
+        "perform",
+        "father",
+        "J-O-H-N",
+        "--body",
+        "gr1t2",
+        "--record",
+        s(&dir),
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let outcome: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(outcome["success"], true, "{outcome}");
+    let bag = read(&dir, "jazzy");
+    let gr1t2 = signbot::model::Model::body("gr1t2").unwrap();
+    let names: Vec<String> = bag["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_owned())
+        .collect();
+    assert_eq!(names, gr1t2.dof_names());
+    assert!(names.iter().any(|n| n == "R_thumb_proximal_yaw_joint"));
+}

@@ -57,3 +57,9 @@ hands:
       middle_tip: {link: "{side}_middle_tip"}
       ring_tip: {link: "{side}_ring_tip"}
       little_tip: {link: "{side}_little_tip"}
+    fingers:
+      thumb: ["{side}_thumb_opposition_joint", "{side}_thumb_prox_joint", "{side}_thumb_inter_joint", "{side}_thumb_dist_joint"]
+      index: ["{side}_index_abduction_joint", "{side}_index_prox_joint", "{side}_index_inter_joint", "{side}_index_dist_joint"]
+      middle: ["{side}_middle_abduction_joint", "{side}_middle_prox_joint", "{side}_middle_inter_joint", "{side}_middle_dist_joint"]
+      ring: ["{side}_ring_abduction_joint", "{side}_ring_prox_joint", "{side}_ring_inter_joint", "{side}_ring_dist_joint"]
+      little: ["{side}_little_abduction_joint", "{side}_little_prox_joint", "{side}_little_inter_joint", "{side}_little_dist_joint"]

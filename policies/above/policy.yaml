@@ -3,6 +3,9 @@
 format: signbot-policy
 version: 1
 sign: above
+body:
+  name: signbot
+  sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
 onnx:
   file: policy.onnx
   sha256: de0efd3461234953f55b8cb7739f313038c5a924c7c64837312badce051767bf

@@ -3,6 +3,9 @@
 format: signbot-policy
 version: 1
 sign: father
+body:
+  name: signbot
+  sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
 onnx:
   file: policy.onnx
   sha256: 868e810fc83313de7778d367d7c31d6a6690c40a07b405db3697c88041f2049e

@@ -3,6 +3,9 @@
 format: signbot-policy
 version: 1
 sign: fs-j
+body:
+  name: signbot
+  sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
 onnx:
   file: policy.onnx
   sha256: e1562929eb519ff77d1735bf0054f385b06a2874902df23b6cf2482720b074fd

@@ -3,6 +3,9 @@
 format: signbot-policy
 version: 1
 sign: mother
+body:
+  name: signbot
+  sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
 onnx:
   file: policy.onnx
   sha256: 458125f10da04258df70e6b3cbc5037316db29e4a437e7bcc357af9429c59bef

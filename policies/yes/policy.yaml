@@ -3,6 +3,9 @@
 format: signbot-policy
 version: 1
 sign: yes
+body:
+  name: signbot
+  sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
 onnx:
   file: policy.onnx
   sha256: 43f218c99ceef31a11367b3eb048512742ab674f0799b5856dc25e8226dbb825

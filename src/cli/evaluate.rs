@@ -167,11 +167,13 @@ fn load_policy(
     name: &str,
 ) -> Result<Arc<Policy>> {
     let source = signbot::motion::library::source(signs, name)?;
-    let dir = signs.join(name);
+    let dir = policy::folder(&signs.join(name), model);
     if !policy::exists(&dir) {
         bail!(
-            "sign `{name}` has no policy: {} does not exist (train one with `signbot train --sign {name}`)",
-            dir.join(policy::CONTRACT_FILE).display()
+            "sign `{name}` has no policy for body `{}`: {} does not exist (train one with `signbot train --sign {name} --body {}`)",
+            model.name,
+            dir.join(policy::CONTRACT_FILE).display(),
+            model.name
         );
     }
     Ok(Arc::new(Policy::load(

@@ -132,14 +132,31 @@ fn print_sign_scores<'a>(rows: impl Iterator<Item = (&'a str, f64, u64, f64)>) {
     }
 }
 
+/// Logs keys whose palm or fingers point well away from what was asked, and handshapes the
+/// body cannot form.
 fn report_residuals(report: &signbot::motion::sign::CompileReport) {
-    for (key, side, pos, rot) in &report.residuals {
-        if *rot > 0.35 {
+    for h in &report.hands {
+        let worst = h
+            .palm_error_deg
+            .unwrap_or(0.0)
+            .max(h.fingers_error_deg.unwrap_or(0.0));
+        if worst > 20.0 {
             tracing::info!(
                 target: LOG,
-                "{key}, {side} hand: palm orientation reached within {:.0}° (position within {:.1} mm)",
-                rot.to_degrees(),
-                pos * 1000.0
+                "{}, {} hand: palm and fingers reached within {worst:.0}° (position within {:.1} mm)",
+                h.key,
+                h.side,
+                h.location_error * 1000.0
+            );
+        }
+        if !h.cannot_form.is_empty() {
+            tracing::warn!(
+                target: LOG,
+                "{}, {} hand: this body cannot form handshape {}: it has no {} finger",
+                h.key,
+                h.side,
+                h.handshape.as_deref().unwrap_or("?"),
+                h.cannot_form.join(" or ")
             );
         }
     }

@@ -27,7 +27,8 @@ pub struct TrainArgs {
     /// Environment samples (overrides `train.total_timesteps`).
     #[arg(long)]
     timesteps: Option<u64>,
-    /// Folder to write into (default: <signs>/<sign>).
+    /// Folder to write into (default: <signs>/<sign>, or <signs>/<sign>/<body> for a body
+    /// other than signbot).
     #[arg(long)]
     out: Option<PathBuf>,
     /// No progress bar.
@@ -42,7 +43,10 @@ impl TrainArgs {
     pub fn run(self, ctx: &Ctx) -> Result<()> {
         let signs = &self.signs.signs;
         let sign = &self.sign;
-        let out = self.out.clone().unwrap_or_else(|| signs.join(sign));
+        let out = self
+            .out
+            .clone()
+            .unwrap_or_else(|| policy::folder(&signs.join(sign), &ctx.model));
         if self.replot {
             return replot(&out);
         }

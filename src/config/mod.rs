@@ -15,12 +15,14 @@
 mod node;
 mod perform;
 mod reward;
+mod robot;
 mod sim;
 mod train;
 
 pub use node::{Mapping, NodeConfig};
 pub use perform::PerformConfig;
 pub use reward::RewardConfig;
+pub use robot::{CommandOutput, RobotConfig};
 pub use sim::{Engine, SimConfig};
 pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};
 
@@ -105,6 +107,8 @@ pub struct Config {
     pub perform: PerformConfig,
     /// The ROS 2 node.
     pub node: NodeConfig,
+    /// A real robot under the loop (`serve --plant ros`).
+    pub robot: RobotConfig,
     /// Learning (`signbot train`); not a node parameter. Kept in the same file so a policy is
     /// trained on exactly the physics and reward the node runs.
     pub train: TrainConfig,
@@ -143,6 +147,7 @@ impl Config {
         self.reward.validate()?;
         self.perform.validate()?;
         self.node.validate()?;
+        self.robot.validate()?;
         self.train.validate()
     }
 

@@ -19,7 +19,8 @@ pub struct RewardConfig {
     pub k_ee: f64,
     /// Root.
     pub k_root: f64,
-    /// Links whose origins are the end effectors (the paper: the wrists).
+    /// Links whose origins are the end effectors; empty: each hand's wrist as the body
+    /// description gives it (the paper: the wrists).
     pub end_effectors: Vec<String>,
 }
 
@@ -32,7 +33,7 @@ impl Default for RewardConfig {
             k_vh: 0.0001,
             k_ee: 40.0,
             k_root: 5.0,
-            end_effectors: vec!["right_hand_link".into(), "left_hand_link".into()],
+            end_effectors: Vec::new(),
         }
     }
 }
@@ -52,10 +53,6 @@ impl RewardConfig {
                 format!("must be a number >= 0, got {v}")
             })?;
         }
-        require(
-            !self.end_effectors.is_empty(),
-            "reward.end_effectors",
-            || "must name at least one link".into(),
-        )
+        Ok(())
     }
 }

@@ -104,13 +104,29 @@ pub struct Reward {
 }
 
 impl Reward {
-    /// Prepares the reward for `model`; end-effector links must exist.
+    /// Prepares the reward for `model`; end-effector links must exist (by default the hands'
+    /// wrists, right then left).
     pub fn new(model: &Arc<Model>, config: &RewardConfig) -> Result<Self, ModelError> {
-        let end_effectors = config
-            .end_effectors
-            .iter()
-            .map(|n| model.link(n))
-            .collect::<Result<_, _>>()?;
+        let end_effectors: Vec<usize> = if config.end_effectors.is_empty() {
+            ["right", "left"]
+                .iter()
+                .filter_map(|side| Some(model.hand(side)?.sites.get("wrist")?.link))
+                .collect()
+        } else {
+            config
+                .end_effectors
+                .iter()
+                .map(|n| model.link(n))
+                .collect::<Result<_, _>>()?
+        };
+        if end_effectors.is_empty() {
+            return Err(ModelError::Body {
+                origin: format!("body `{}`", model.name),
+                field: "hands".into(),
+                problem: "no hand has a `wrist` site, and reward.end_effectors names no link"
+                    .into(),
+            });
+        }
         // The root of the body is the first link moved by the world joint, or the root link.
         let root = model
             .joints()

@@ -8,8 +8,10 @@
 //!   the reward compares them as one rotation; every other joint is a group of its own;
 //! - **locations**: the body places signs touch or move near (forehead, chin, chest, neutral
 //!   space, shoulders), each a link and an offset in that link's frame;
-//! - **hands**: per side, the arm's joints from shoulder to wrist (for inverse kinematics)
-//!   and the hand's points (wrist, palm, fingertips).
+//! - **hands**: per side, the arm's joints from shoulder to wrist (for inverse kinematics),
+//!   the hand's points (wrist, palm, fingertips), which way the hand points in its wrist
+//!   link's frame, and the hand map: each finger's joints and the joints a linkage couples to
+//!   another. A finger the hand lacks is simply not in the map.
 //!
 //! `{side}` in a name stands for each entry of `sides` in turn, so a two-armed body writes
 //! its arms once. Every name is checked against the URDF: a joint or link it lacks, a joint
@@ -100,6 +102,37 @@ pub struct HandSpec {
     pub arm: Vec<String>,
     /// The hand's points: `wrist`, `palm`, `thumb_tip`, `index_tip`, ...
     pub sites: BTreeMap<String, SiteSpec>,
+    /// Which way the hand points in the wrist site's link frame; signbot's hand (fingers
+    /// along −z, thumb toward +x) when left out.
+    #[serde(default)]
+    pub axes: Option<AxesSpec>,
+    /// The hand map: each finger's joints, base first, by finger (`thumb`, `index`,
+    /// `middle`, `ring`, `little`). Every finger named needs its `FINGER_tip` site.
+    #[serde(default)]
+    pub fingers: BTreeMap<String, Vec<String>>,
+    /// Joints that a linkage drives from another joint of the hand: follower → leader.
+    #[serde(default)]
+    pub couplings: BTreeMap<String, CouplingSpec>,
+}
+
+/// The hand's direction in its wrist link's frame (unit vectors, at right angles).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AxesSpec {
+    /// The way the straight fingers point.
+    pub fingers: [f64; 3],
+    /// The way from the little finger's side of the hand to the thumb's.
+    pub thumb: [f64; 3],
+}
+
+/// A joint driven by another: `follower = ratio × leader`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSpec {
+    /// The driving joint.
+    pub joint: String,
+    /// Follower angle per leader angle.
+    pub ratio: f64,
 }
 
 /// A point fixed to a link of the model.
@@ -111,6 +144,9 @@ pub struct Site {
     pub offset: nalgebra::Vector3<f64>,
 }
 
+/// The fingers of a hand, in the order handshapes give them.
+pub const FINGERS: [&str; 5] = ["thumb", "index", "middle", "ring", "little"];
+
 /// One arm and hand of the model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hand {
@@ -118,6 +154,23 @@ pub struct Hand {
     pub arm: Vec<usize>,
     /// The hand's points by name.
     pub sites: BTreeMap<String, Site>,
+    /// The hand frame (x toward the thumb, y out of the palm of a right hand and into the
+    /// palm of a left one, z against the fingers) as a rotation in the wrist link's frame.
+    pub frame: nalgebra::UnitQuaternion<f64>,
+    /// DoF indices of each finger the hand has, base first, in [`FINGERS`] order.
+    pub fingers: Vec<(&'static str, Vec<usize>)>,
+    /// Coupled joints: (follower, leader, ratio).
+    pub couplings: Vec<(usize, usize, f64)>,
+}
+
+impl Hand {
+    /// The DoFs of `finger`, if the hand has it.
+    pub fn finger(&self, finger: &str) -> Option<&[usize]> {
+        self.fingers
+            .iter()
+            .find(|(f, _)| *f == finger)
+            .map(|(_, d)| d.as_slice())
+    }
 }
 
 /// What the description gives the model, resolved against its URDF.
@@ -473,6 +526,144 @@ impl Resolver<'_> {
         Ok(locations)
     }
 
+    /// The hand frame in the wrist link's frame, from the stated axes.
+    fn frame(
+        &self,
+        field: &str,
+        axes: Option<&AxesSpec>,
+    ) -> Result<nalgebra::UnitQuaternion<f64>, ModelError> {
+        use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+        let Some(axes) = axes else {
+            return Ok(UnitQuaternion::identity());
+        };
+        let unit = |name: &str, v: [f64; 3]| {
+            let v = Vector3::from(v);
+            if v.iter().all(|x| x.is_finite()) && (v.norm() - 1.0).abs() < 1e-6 {
+                Ok(v)
+            } else {
+                Err(self.bad(
+                    format!("{field}.axes.{name}"),
+                    format!("must be a unit vector, got {v:?} (length {:.4})", v.norm()),
+                ))
+            }
+        };
+        let fingers = unit("fingers", axes.fingers)?;
+        let thumb = unit("thumb", axes.thumb)?;
+        if fingers.dot(&thumb).abs() > 1e-6 {
+            return Err(self.bad(
+                format!("{field}.axes.thumb"),
+                "must be at right angles to `fingers`".into(),
+            ));
+        }
+        let z = -fingers;
+        let x = thumb;
+        let y = z.cross(&x);
+        let m = Matrix3::from_columns(&[x, y, z]);
+        Ok(UnitQuaternion::from_rotation_matrix(
+            &Rotation3::from_matrix_unchecked(m),
+        ))
+    }
+
+    /// The hand map: known fingers, existing joints in no other finger nor the arm, and a
+    /// tip site for each.
+    fn fingers(
+        &self,
+        field: &str,
+        spec: &HandSpec,
+        side: Option<&str>,
+        arm: &[usize],
+        sites: &BTreeMap<String, Site>,
+    ) -> Result<Vec<(&'static str, Vec<usize>)>, ModelError> {
+        let mut used: Vec<usize> = arm.to_vec();
+        let mut out = Vec::new();
+        for (finger, joints) in &spec.fingers {
+            let f = format!("{field}.fingers.{finger}");
+            let Some(name) = FINGERS.iter().find(|n| *n == finger) else {
+                return Err(self.bad(
+                    f,
+                    format!("unknown finger `{finger}`; use {}", FINGERS.join(", ")),
+                ));
+            };
+            if !sites.contains_key(&format!("{finger}_tip")) {
+                return Err(self.bad(
+                    f,
+                    format!("the hand has no `{finger}_tip` site for this finger"),
+                ));
+            }
+            let mut dofs = Vec::with_capacity(joints.len());
+            for (i, j) in joints.iter().enumerate() {
+                let j = side.map(|s| with_side(j, s)).unwrap_or_else(|| j.clone());
+                let d = self.dof(format!("{f}[{i}]"), &j)?;
+                if used.contains(&d) {
+                    return Err(self.bad(
+                        format!("{f}[{i}]"),
+                        format!("`{j}` is in the arm or another finger already"),
+                    ));
+                }
+                used.push(d);
+                dofs.push(d);
+            }
+            if dofs.is_empty() {
+                return Err(self.bad(f, "a finger needs at least one joint".into()));
+            }
+            out.push((*name, dofs));
+        }
+        out.sort_by_key(|(n, _)| FINGERS.iter().position(|f| f == n));
+        Ok(out)
+    }
+
+    /// Couplings between joints of the hand map.
+    fn couplings(
+        &self,
+        field: &str,
+        spec: &HandSpec,
+        side: Option<&str>,
+        fingers: &[(&'static str, Vec<usize>)],
+    ) -> Result<Vec<(usize, usize, f64)>, ModelError> {
+        let in_hand = |d: usize| fingers.iter().any(|(_, ds)| ds.contains(&d));
+        let mut out: Vec<(usize, usize, f64)> = Vec::new();
+        for (follower, c) in &spec.couplings {
+            let f = format!("{field}.couplings.{follower}");
+            let name = |j: &str| {
+                side.map(|s| with_side(j, s))
+                    .unwrap_or_else(|| j.to_owned())
+            };
+            let fd = self.dof(f.clone(), &name(follower))?;
+            let ld = self.dof(format!("{f}.joint"), &name(&c.joint))?;
+            for (d, what) in [(fd, f.clone()), (ld, format!("{f}.joint"))] {
+                if !in_hand(d) {
+                    return Err(self.bad(
+                        what,
+                        format!(
+                            "`{}` is in no finger of the hand map",
+                            self.tree.dof_names[d]
+                        ),
+                    ));
+                }
+            }
+            if fd == ld || out.iter().any(|&(other, _, _)| other == ld) {
+                return Err(self.bad(
+                    format!("{f}.joint"),
+                    "a joint may follow only a joint that follows none".into(),
+                ));
+            }
+            if !(c.ratio.is_finite() && c.ratio != 0.0) {
+                return Err(self.bad(
+                    format!("{f}.ratio"),
+                    format!("must be a non-zero number, got {}", c.ratio),
+                ));
+            }
+            out.push((fd, ld, c.ratio));
+        }
+        if let Some(&(_, l, _)) = out.iter().find(|&&(_, l, _)| out.iter().any(|o| o.0 == l)) {
+            return Err(self.bad(
+                format!("{field}.couplings"),
+                format!("`{}` both follows and leads", self.tree.dof_names[l]),
+            ));
+        }
+        Ok(out)
+    }
+
     fn hands(&self) -> Result<BTreeMap<String, Hand>, ModelError> {
         let mut hands = BTreeMap::new();
         for (name, spec) in &self.body.hands {
@@ -488,7 +679,19 @@ impl Resolver<'_> {
                     let site = self.site(format!("{field}.sites.{sname}"), s, side)?;
                     sites.insert(sname.clone(), site);
                 }
-                hands.insert(hname, Hand { arm, sites });
+                let frame = self.frame(&field, spec.axes.as_ref())?;
+                let fingers = self.fingers(&field, spec, side, &arm, &sites)?;
+                let couplings = self.couplings(&field, spec, side, &fingers)?;
+                hands.insert(
+                    hname,
+                    Hand {
+                        arm,
+                        sites,
+                        frame,
+                        fingers,
+                        couplings,
+                    },
+                );
             }
         }
         Ok(hands)

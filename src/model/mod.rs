@@ -15,7 +15,7 @@ pub mod ik;
 mod kinematics;
 mod urdf;
 
-pub use body::{BodyFile, Hand, Site};
+pub use body::{BodyFile, Hand, Site, FINGERS};
 pub use kinematics::{geodesic_angle, DecomposeError, GroupKinematics};
 
 use nalgebra::{Isometry3, Matrix3, Unit, UnitQuaternion, Vector3};
@@ -353,6 +353,17 @@ pub struct Model {
     locations: BTreeMap<String, Site>,
     hands: BTreeMap<String, Hand>,
     urdf: String,
+    digest: String,
+}
+
+/// The hash of a body: SHA-256 of the two files' own hashes, one per line.
+fn body_digest(urdf: &str, description: &str) -> String {
+    let both = format!(
+        "{}\n{}\n",
+        crate::file::sha256_hex(urdf.as_bytes()),
+        crate::file::sha256_hex(description.as_bytes())
+    );
+    crate::file::sha256_hex(both.as_bytes())
 }
 
 impl Model {
@@ -386,7 +397,13 @@ impl Model {
         let origin = body.display().to_string();
         let file = BodyFile::from_yaml(&text, &origin)?;
         let urdf = body.parent().unwrap_or(Path::new(".")).join(&file.urdf);
-        Self::from_body(&file, &origin, &read(&urdf)?, &urdf.display().to_string())
+        Self::from_body(
+            &file,
+            &text,
+            &origin,
+            &read(&urdf)?,
+            &urdf.display().to_string(),
+        )
     }
 
     /// Reads a URDF file and its body description beside it (`NAME.body.yaml` for
@@ -405,7 +422,8 @@ impl Model {
             .into());
         }
         let origin = body.display().to_string();
-        let file = BodyFile::from_yaml(&read(&body)?, &origin)?;
+        let text = read(&body)?;
+        let file = BodyFile::from_yaml(&text, &origin)?;
         let named = body.parent().unwrap_or(Path::new(".")).join(&file.urdf);
         if named.file_name() != path.file_name() {
             return Err(ModelError::Body {
@@ -418,7 +436,13 @@ impl Model {
                 ),
             });
         }
-        Self::from_body(&file, &origin, &read(path)?, &path.display().to_string())
+        Self::from_body(
+            &file,
+            &text,
+            &origin,
+            &read(path)?,
+            &path.display().to_string(),
+        )
     }
 
     /// A model from description and URDF texts; the origins name them in errors.
@@ -429,11 +453,12 @@ impl Model {
         urdf_origin: &str,
     ) -> Result<Self, ModelError> {
         let file = BodyFile::from_yaml(body, body_origin)?;
-        Self::from_body(&file, body_origin, urdf, urdf_origin)
+        Self::from_body(&file, body, body_origin, urdf, urdf_origin)
     }
 
     fn from_body(
         file: &BodyFile,
+        body_text: &str,
         body_origin: &str,
         urdf: &str,
         urdf_origin: &str,
@@ -518,7 +543,14 @@ impl Model {
             locations: anatomy.locations,
             hands: anatomy.hands,
             urdf: urdf.to_owned(),
+            digest: body_digest(urdf, body_text),
         })
+    }
+
+    /// SHA-256 (hex) over the URDF's and the body description's texts: what a policy
+    /// trained on this body records, so that it is refused on any other.
+    pub fn digest(&self) -> &str {
+        &self.digest
     }
 
     /// The PD gains of a DoF's class.

@@ -181,27 +181,10 @@ pub fn names() -> Vec<&'static str> {
 }
 
 impl Handshape {
-    /// The joint targets of this shape for `side` ("right" or "left"): (DoF index, value).
+    /// The joint targets of this shape for `side` ("right" or "left") on `model`: (DoF
+    /// index, value). See [`super::handform`] for hands other than signbot's.
     pub fn joints(&self, model: &Model, side: &str) -> Vec<(usize, f64)> {
-        let mut out = Vec::with_capacity(20);
-        for (finger, v) in FINGER_NAMES.iter().zip(&self.fingers) {
-            let spread = if *finger == "thumb" {
-                "opposition"
-            } else {
-                "abduction"
-            };
-            for (part, value) in [
-                (spread, v.spread),
-                ("prox", v.prox),
-                ("inter", v.inter),
-                ("dist", v.dist),
-            ] {
-                if let Ok(d) = model.dof(&format!("{side}_{finger}_{part}_joint")) {
-                    out.push((d, model.dofs()[d].clamp(value)));
-                }
-            }
-        }
-        out
+        super::handform::form(self, model, side).joints
     }
 
     /// Writes this shape into the hand of `side` in `q`.

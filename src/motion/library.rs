@@ -234,7 +234,8 @@ pub struct SignSource {
 
 impl SignSource {
     /// The reference clip for `model`: a sign file compiled (with its report), or a clip
-    /// checked and put into the model's joint order.
+    /// checked and put into the model's joint order; a clip on signbot's body asked for on
+    /// another body is carried onto it ([`super::transfer`], with its report).
     pub fn clip(&self, model: &Model) -> Result<(Clip, Option<CompileReport>), LibraryError> {
         match self.kind {
             SignKind::Toml => {
@@ -243,9 +244,19 @@ impl SignSource {
                 Ok((clip, Some(report)))
             }
             SignKind::Clip => {
-                let clip =
-                    Clip::from_json(&self.text, &self.origin)?.conform(model, &self.origin)?;
-                Ok((clip, None))
+                let clip = Clip::from_json(&self.text, &self.origin)?;
+                match clip.conform(model, &self.origin) {
+                    Ok(clip) => Ok((clip, None)),
+                    // A clip recorded on signbot's body, asked for on another body.
+                    Err(e) => {
+                        let signbot = Model::signbot();
+                        let Ok(on_signbot) = clip.conform(&signbot, &self.origin) else {
+                            return Err(e.into());
+                        };
+                        let (clip, report) = super::transfer::onto(&on_signbot, &signbot, model);
+                        Ok((clip, Some(report)))
+                    }
+                }
             }
         }
     }

@@ -10,12 +10,14 @@ pub mod deepmimic;
 pub mod demo;
 pub mod fingerspelling;
 pub mod frankmocap;
+pub mod handform;
 pub mod handshape;
 pub mod holistic;
 pub mod library;
 pub mod pickle;
 pub mod pose;
 pub mod sign;
+pub mod transfer;
 
 use crate::model::Model;
 use serde::{Deserialize, Serialize};

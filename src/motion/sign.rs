@@ -35,6 +35,7 @@
 //! axes (x forward, y to the signer's left, z up); directions are `up`, `down`, `left`,
 //! `right`, `forward`, `back` (the signer's) or a vector.
 
+use super::handform;
 use super::handshape::{self, Handshape};
 use super::{Clip, LoopMode, MotionError};
 use crate::model::ik::{self, IkGoal, IkOptions};
@@ -202,13 +203,39 @@ fn default_return() -> f64 {
 /// How well each key was reached.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CompileReport {
-    /// Per key (after repeats are expanded) and hand: (key label, side, position error m,
-    /// orientation error rad).
-    pub residuals: Vec<(String, String, f64, f64)>,
+    /// Per key (after repeats are expanded) and hand, in playing order.
+    pub hands: Vec<HandCheck>,
     /// Every key in playing order: (key label, time the pose is reached, time it is left).
     pub keys: Vec<(String, f64, f64)>,
     /// Clip length (s).
     pub duration: f64,
+}
+
+/// How one hand reached one key on the body compiled for.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct HandCheck {
+    /// The key's label.
+    pub key: String,
+    /// `right` or `left`.
+    pub side: String,
+    /// The hand point placed (`thumb_tip`, `palm`, ...) and the location it goes to.
+    pub site: String,
+    /// Body location (`rest` for a hand at rest).
+    pub location: String,
+    /// Distance (m) between the placed point and its target.
+    pub location_error: f64,
+    /// Angle (deg) between the palm's direction and the one asked for, where one is.
+    pub palm_error_deg: Option<f64>,
+    /// Angle (deg) between the fingers' direction and the one asked for, where one is.
+    pub fingers_error_deg: Option<f64>,
+    /// The handshape held, if one is named.
+    pub handshape: Option<String>,
+    /// Largest fingertip distance (m) from the handshape scaled to this hand.
+    pub fingertip_error: f64,
+    /// Fingers the handshape extends that this hand does not have: it cannot form it.
+    pub cannot_form: Vec<String>,
+    /// Arm joints at a limit.
+    pub at_limit: Vec<String>,
 }
 
 /// Largest distance (m) between a key's target and where the hand gets before compiling
@@ -432,11 +459,9 @@ impl Sign {
                     wiggle[s] = e.wiggle;
                     check_wiggle(e.wiggle).map_err(fail)?;
                 }
-                let (pos_err, rot_err) =
-                    reach(model, side, &hands[s], &rest, &mut pose).map_err(fail)?;
-                report
-                    .residuals
-                    .push((label.clone(), side.to_string(), pos_err, rot_err));
+                let mut check = reach(model, side, &hands[s], &rest, &mut pose).map_err(fail)?;
+                check.key = label.clone();
+                report.hands.push(check);
             }
             t += key.after;
             let arrive = t;
@@ -552,31 +577,45 @@ fn reach(
     hand: &HandState,
     rest: &[f64],
     pose: &mut [f64],
-) -> Result<(f64, f64), (&'static str, String)> {
-    let (pos_err, rot_err) = pose_hand(model, side, hand, rest, pose)?;
-    if pos_err > MAX_POSITION_ERROR {
+) -> Result<HandCheck, (&'static str, String)> {
+    let check = pose_hand(model, side, hand, rest, pose)?;
+    if check.location_error > MAX_POSITION_ERROR {
         return Err((
             "location",
             format!(
                 "the {} cannot reach {} + offset: it stays {:.1} cm away",
                 hand.site,
                 hand.location,
-                pos_err * 100.0
+                check.location_error * 100.0
             ),
         ));
     }
-    Ok((pos_err, rot_err))
+    Ok(check)
 }
 
-/// Per hand (right, left): the finger DoFs a wiggle moves, with their phases.
-fn wiggle_dofs(model: &Model) -> [Vec<(usize, f64)>; 2] {
+/// Per hand (right, left): the finger DoFs a wiggle moves, with their phases and the sign
+/// of flexion (the way the joint's larger range goes).
+fn wiggle_dofs(model: &Model) -> [Vec<(usize, f64, f64)>; 2] {
     ["right", "left"].map(|side| {
         let mut v = Vec::new();
+        let Some(hand) = model.hand(side) else {
+            return v;
+        };
         for (i, f) in ["index", "middle", "ring", "little"].iter().enumerate() {
-            for p in ["prox", "inter"] {
-                if let Ok(d) = model.dof(&format!("{side}_{f}_{p}_joint")) {
-                    v.push((d, i as f64 * TAU / 4.0));
-                }
+            // The two flexions nearest the knuckle.
+            let flexions = hand
+                .finger(f)
+                .unwrap_or_default()
+                .iter()
+                .filter(|&&d| model.dofs()[d].class == crate::model::JointClass::Finger);
+            for &d in flexions.take(2) {
+                let dof = &model.dofs()[d];
+                let flex = if dof.upper.abs() >= dof.lower.abs() {
+                    1.0
+                } else {
+                    -1.0
+                };
+                v.push((d, i as f64 * TAU / 4.0, flex));
             }
         }
         v
@@ -587,7 +626,7 @@ fn wiggle_dofs(model: &Model) -> [Vec<(usize, f64)>; 2] {
 fn frame_at(
     model: &Model,
     waypoints: &[Waypoint],
-    wiggle_dofs: &[Vec<(usize, f64)>; 2],
+    wiggle_dofs: &[Vec<(usize, f64, f64)>; 2],
     time: f64,
 ) -> Vec<f64> {
     // The waypoint whose move or hold contains `time`.
@@ -614,9 +653,11 @@ fn frame_at(
             let span = (next.leave - prev.leave).max(1e-9);
             let u = ((time - prev.leave) / span).clamp(0.0, 1.0);
             let envelope = (std::f64::consts::PI * u).sin().powi(2);
-            for &(d, phase) in dofs {
-                let osc =
-                    wg.amplitude * envelope * (TAU * wg.hz * (time - prev.leave) + phase).sin();
+            for &(d, phase, flex) in dofs {
+                let osc = flex
+                    * wg.amplitude
+                    * envelope
+                    * (TAU * wg.hz * (time - prev.leave) + phase).sin();
                 q[d] = model.dofs()[d].clamp(q[d] + osc);
             }
         }
@@ -624,34 +665,72 @@ fn frame_at(
     q
 }
 
-/// Poses one arm and hand into `pose`; returns (position error, orientation error) or the
-/// failing field and why.
+/// Poses one arm and hand into `pose`; returns how well it got there, or the failing field
+/// and why.
 fn pose_hand(
     model: &Model,
     side: &str,
     hand: &HandState,
     rest: &[f64],
     pose: &mut [f64],
-) -> Result<(f64, f64), (&'static str, String)> {
+) -> Result<HandCheck, (&'static str, String)> {
     let chain = ik::arm_chain(model, side);
     let shape = find_handshape(hand)?;
-    let apply_shape = |pose: &mut [f64]| match shape {
-        Some(h) => h.apply(model, side, pose),
-        None => relaxed_hand().apply(model, side, pose),
+    let formed = handform::form(shape.unwrap_or(&relaxed_hand()), model, side);
+    for &(d, v) in &formed.joints {
+        pose[d] = v;
+    }
+    let mut check = HandCheck {
+        side: side.to_owned(),
+        site: hand.site.clone(),
+        location: hand.location.clone(),
+        handshape: shape.map(|h| h.name.to_owned()),
+        fingertip_error: formed.tip_error,
+        cannot_form: if shape.is_some() {
+            formed.missing.iter().map(|f| f.to_string()).collect()
+        } else {
+            Vec::new()
+        },
+        ..HandCheck::default()
     };
-    let errors = if hand.location == "rest" {
+    if hand.location == "rest" {
         for &d in &chain {
             pose[d] = rest[d];
         }
-        apply_shape(pose);
-        (0.0, 0.0)
     } else {
-        apply_shape(pose);
         let goal = ik_goal(model, side, hand, pose)?;
-        solve_position_first(model, pose, &chain, &goal)
-    };
+        check.location_error = solve_position_first(model, pose, &chain, &goal);
+        if let (Some(p), Some(f)) = (&hand.palm, &hand.fingers) {
+            let (palm, fingers) = hand_directions(model, side, pose);
+            let angle = |a: Vector3<f64>, b: Vector3<f64>| a.angle(&b).to_degrees();
+            check.palm_error_deg = p.vector().ok().map(|want| angle(palm, want));
+            check.fingers_error_deg = f.vector().ok().map(|want| angle(fingers, want));
+        }
+    }
     set_joints(model, side, hand, pose)?;
-    Ok(errors)
+    check.at_limit = chain
+        .iter()
+        .filter(|&&d| {
+            let dof = &model.dofs()[d];
+            pose[d] <= dof.lower + 1e-3 || pose[d] >= dof.upper - 1e-3
+        })
+        .map(|&d| model.dofs()[d].name.clone())
+        .collect();
+    Ok(check)
+}
+
+/// The world directions the palm faces and the fingers point, of `side`'s hand in `pose`.
+pub fn hand_directions(model: &Model, side: &str, pose: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    let Some((hand, wrist)) = model
+        .hand(side)
+        .and_then(|h| Some((h, h.sites.get("wrist")?)))
+    else {
+        return (Vector3::zeros(), Vector3::zeros());
+    };
+    let r = model.link_poses(pose)[wrist.link].rotation * hand.frame;
+    let y = r * Vector3::y();
+    let palm = if side == "right" { y } else { -y };
+    (palm, -(r * Vector3::z()))
 }
 
 /// The hand's named handshape, if it has one.
@@ -746,10 +825,9 @@ fn goal_orientation(
                 .sites
                 .get("wrist")
                 .ok_or_else(|| ("palm", format!("the {side} hand has no `wrist` site")))?;
-            Ok(Some((
-                wrist.link,
-                hand_rotation(side, &p, &f).map_err(|e| ("palm", e))?,
-            )))
+            // The hand frame's rotation, carried to the wrist link's own axes.
+            let frame = hand_rotation(side, &p, &f).map_err(|e| ("palm", e))?;
+            Ok(Some((wrist.link, frame * hand_sites.frame.inverse())))
         }
         (None, None) => Ok(None),
         (Some(_), None) => Err(("fingers", "give fingers along with palm".into())),
@@ -757,14 +835,9 @@ fn goal_orientation(
     }
 }
 
-/// Solves the arm for `goal`, position first; returns the (position, orientation) errors.
-fn solve_position_first(
-    model: &Model,
-    pose: &mut [f64],
-    chain: &[usize],
-    goal: &IkGoal,
-) -> (f64, f64) {
-    let (mut pos_err, mut rot_err) = (0.0, 0.0);
+/// Solves the arm for `goal`, position first; returns the position error (m).
+fn solve_position_first(model: &Model, pose: &mut [f64], chain: &[usize], goal: &IkGoal) -> f64 {
+    let mut pos_err = 0.0;
     // Position first: if the orientation cannot be met exactly (joint limits), give it
     // less weight until the point lands.
     for weight in [0.1, 0.03, 0.01, 0.003] {
@@ -774,12 +847,11 @@ fn solve_position_first(
         };
         let r = ik::solve(model, pose, chain, goal, &opts);
         pos_err = r.position_error;
-        rot_err = r.orientation_error;
         if pos_err < 0.002 {
             break;
         }
     }
-    (pos_err, rot_err)
+    pos_err
 }
 
 /// Sets the key's explicit joint values (names without a side prefix are on `side`).
@@ -807,9 +879,9 @@ fn set_joints(
     Ok(())
 }
 
-/// World rotation of a hand link whose palm faces `palm` and fingers point along `fingers`.
-/// In the hand's own frame the fingers point −Z, the thumb +X, and the palm faces +Y on the
-/// right hand, −Y on the left.
+/// World rotation of a hand frame (see [`Hand::frame`]) whose palm faces `palm` and fingers
+/// point along `fingers`: in it the fingers point −Z, the thumb +X, and the palm faces +Y on
+/// the right hand, −Y on the left.
 fn hand_rotation(
     side: &str,
     palm: &Vector3<f64>,
@@ -858,7 +930,7 @@ times = 2
         let (clip, report) = sign.compile(&m, "t.toml").unwrap();
         // 2 × (0.5 + 0.3 + 0.2) + 0.6 return.
         assert!((report.duration - 2.6).abs() < 1e-9, "{}", report.duration);
-        assert_eq!(report.residuals.len(), 8, "4 keys × 2 hands");
+        assert_eq!(report.hands.len(), 8, "4 keys × 2 hands");
         assert!(clip.matches(&m));
         let rest = rest_pose(&m);
         for (a, b) in clip.frames[0].iter().zip(&rest) {

@@ -45,7 +45,7 @@ impl Lexicon {
                 .map_err(|e| e.to_string())
                 .and_then(|s| s.clip(model).map_err(|e| e.to_string()))
                 .map(|(c, _)| Arc::new(c));
-            let folder = dir.join(&name);
+            let folder = policy::folder(&dir.join(&name), model);
             let policy = match (&source, use_policies && policy::exists(&folder)) {
                 (Ok(s), true) => Policy::load(&folder, model, physics_hz, &s.text)
                     .map(|p| Some(Arc::new(p)))

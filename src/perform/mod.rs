@@ -25,11 +25,13 @@
 pub mod clock;
 pub mod lexicon;
 pub mod plant;
+pub mod robot;
 pub mod run;
 
 pub use clock::{Clock, MockClock, SystemClock};
 pub use lexicon::Lexicon;
 pub use plant::{Plant, PlantError, SimPlant};
+pub use robot::{JointReading, Outputs, RobotLink, RobotOptions, RobotPlant};
 
 use crate::config::PerformConfig;
 use crate::imitation::env::PolicyController;
@@ -74,6 +76,12 @@ pub enum Rejection {
         /// The name given.
         name: String,
         /// Why.
+        reason: String,
+    },
+    /// The plant cannot take a request now (a robot without fresh joint states).
+    #[error("not ready: {reason}")]
+    NotReady {
+        /// Why, as the plant says.
         reason: String,
     },
     /// Already performing (requests are not queued).
@@ -323,6 +331,10 @@ pub struct Performer {
     measure_latency: bool,
     latency: f64,
     cmd: Command,
+    /// Between requests, hold `hold` rather than the idle pose (a robot not yet asked).
+    holding: bool,
+    /// The plant's first measured pose has been taken as the hold (robots only).
+    synced: bool,
 }
 
 impl Performer {
@@ -382,6 +394,8 @@ impl Performer {
             measure_latency: false,
             latency: 0.0,
             cmd: Command::zeros(model.ndofs()),
+            holding: false,
+            synced: false,
         })
     }
 
@@ -455,6 +469,9 @@ impl Performer {
         if req.signs.is_empty() {
             return Err(Rejection::Empty);
         }
+        if let Some(reason) = self.plant.not_ready() {
+            return Err(Rejection::NotReady { reason });
+        }
         if req.signs.len() > self.config.max_signs {
             return Err(Rejection::TooMany {
                 count: req.signs.len(),
@@ -478,6 +495,7 @@ impl Performer {
         let id = self.next_id;
         self.next_id += 1;
         let segments = self.schedule(items, req.speed, now);
+        self.holding = false;
         let total = segments.len() / 2;
         self.fault = None;
         self.program = Some(Program {
@@ -688,10 +706,12 @@ impl Performer {
         let dt = self.plant.dt();
         let t_next = self.time() + dt;
         let (mut ref_q, mut ref_qd) = (vec![0.0; n], vec![0.0; n]);
+        self.watch_plant();
         let mut cmd = std::mem::replace(&mut self.cmd, Command::zeros(0));
         let (playing, by_policy, fault) = self.control(t_next, &mut ref_q, &mut ref_qd, &mut cmd);
         if let Some(f) = &fault {
-            self.enter_fault(f);
+            let measured = self.plant.state().positions.to_vec();
+            self.enter_fault(f, measured, "the current pose");
         }
         if self.fault.is_some() {
             cmd.positions.copy_from_slice(&self.hold);
@@ -750,7 +770,7 @@ impl Performer {
         ref_qd: &mut [f64],
         cmd: &mut Command,
     ) -> (Option<(usize, String)>, bool, Option<String>) {
-        let held = if self.fault.is_some() {
+        let held = if self.fault.is_some() || self.holding {
             &self.hold
         } else {
             &self.idle
@@ -813,9 +833,28 @@ impl Performer {
     }
 
     /// Holds the current pose and ends the request in progress with the fault.
-    fn enter_fault(&mut self, fault: &str) {
-        tracing::error!("{fault}; holding the current pose");
-        self.hold = self.plant.state().positions.to_vec();
+    /// A robot plant: takes its first measured pose as the hold, and turns the plant's own
+    /// faults (its watchdog) into the performer's, holding the last command.
+    fn watch_plant(&mut self) {
+        if self.plant.holds_until_asked() && !self.synced && self.plant.not_ready().is_none() {
+            let measured = self.plant.state().positions.to_vec();
+            self.last_command.copy_from_slice(&measured);
+            self.hold = measured;
+            self.holding = true;
+            self.synced = true;
+        }
+        if self.fault.is_none() {
+            if let Some(f) = self.plant.fault() {
+                let last = self.last_command.clone();
+                self.enter_fault(&f, last, "the last command");
+            }
+        }
+    }
+
+    /// Ends the request with `fault` and holds `hold` (`what` it is, for the log).
+    fn enter_fault(&mut self, fault: &str, hold: Vec<f64>, what: &str) {
+        tracing::error!("{fault}; holding {what}");
+        self.hold = hold;
         self.fault = Some(fault.to_owned());
         if let Some(p) = self.program.take() {
             self.finished.push(Outcome {

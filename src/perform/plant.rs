@@ -15,6 +15,9 @@ pub enum PlantError {
     /// The simulated body failed (a wrong-length or non-finite command, or divergence).
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A robot's link failed (a command could not be sent).
+    #[error("robot: {0}")]
+    Robot(String),
 }
 
 /// What the control loop drives.
@@ -32,6 +35,20 @@ pub trait Plant: Send {
     fn apply(&mut self, command: &Command) -> Result<(), PlantError>;
     /// What the plant is, for diagnostics (e.g. `signbot (simulated)`).
     fn hardware_id(&self) -> String;
+    /// Why a request cannot start now (a robot without fresh joint states); `None` if it can.
+    fn not_ready(&self) -> Option<String> {
+        None
+    }
+    /// A fault the plant detected (a watchdog): the performer ends the request and holds its
+    /// last command.
+    fn fault(&self) -> Option<String> {
+        None
+    }
+    /// True for a plant that is not at the idle pose when the loop starts (a robot): the
+    /// performer then holds the pose it first measures until a request comes.
+    fn holds_until_asked(&self) -> bool {
+        false
+    }
 }
 
 /// The simulated body as a plant.

@@ -3,7 +3,6 @@
 
 use crate::config::{ActionMode, EnvConfig};
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 /// File name of the contract in a sign's folder.
 pub const CONTRACT_FILE: &str = "policy.yaml";
@@ -14,13 +13,7 @@ pub const FORMAT: &str = "signbot-policy";
 /// Contract version this build reads.
 pub const VERSION: u32 = 1;
 
-/// Lowercase hex SHA-256 of `bytes`.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
+pub use crate::file::sha256_hex;
 
 /// The contract of one trained policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +25,8 @@ pub struct Contract {
     pub version: u32,
     /// The sign's name.
     pub sign: String,
+    /// The body it was trained on.
+    pub body: BodySpec,
     /// The network file.
     pub onnx: OnnxSpec,
     /// What goes in.
@@ -46,6 +41,16 @@ pub struct Contract {
     pub training: serde_yaml::Value,
     /// Scores and cost of the run.
     pub results: Results,
+}
+
+/// The body a policy was trained on: a policy drives only that body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// The body's name.
+    pub name: String,
+    /// [`crate::model::Model::digest`]: SHA-256 over its URDF and body description.
+    pub sha256: String,
 }
 
 /// The ONNX file.

@@ -79,6 +79,17 @@ impl std::fmt::Debug for Policy {
     }
 }
 
+/// Where the policy of a sign for `model`'s body lives: the sign's folder itself for
+/// signbot's own body, a sub-folder named after any other body (`father/gr1t2/`). A policy
+/// drives only the body it was trained on.
+pub fn folder(sign_folder: &Path, model: &Model) -> PathBuf {
+    if model.name == "signbot" {
+        sign_folder.to_path_buf()
+    } else {
+        sign_folder.join(&model.name)
+    }
+}
+
 /// True if `dir` holds a policy (its contract file exists).
 pub fn exists(dir: &Path) -> bool {
     dir.join(CONTRACT_FILE).is_file()
@@ -125,6 +136,20 @@ impl Policy {
                 "onnx.sha256",
                 format!("the file {} hashes to {digest}", contract.onnx.file),
                 contract.onnx.sha256.clone(),
+            ));
+        }
+        if contract.body.sha256 != model.digest() {
+            return Err(mismatch(
+                "body",
+                format!(
+                    "the body is `{}` (URDF and description hash to {})",
+                    model.name,
+                    model.digest()
+                ),
+                format!(
+                    "a policy trained on `{}` ({})",
+                    contract.body.name, contract.body.sha256
+                ),
             ));
         }
         let names: Vec<&str> = model.dofs().iter().map(|d| d.name.as_str()).collect();

@@ -175,7 +175,8 @@ pub struct MockStats {
     pub refused: u64,
 }
 
-fn subscribe<M: 'static + serde::de::DeserializeOwned>(
+/// A subscription to `full` (a full topic name) of type `pkg/ty`.
+pub(super) fn subscribe<M: 'static + serde::de::DeserializeOwned>(
     node: &mut Node,
     full: &str,
     (pkg, ty): (&str, &str),

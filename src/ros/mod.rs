@@ -24,12 +24,14 @@ mod env;
 mod inbox;
 mod mock_robot;
 mod publish;
+mod robot_link;
 
 pub use crate::config::{Mapping, NodeConfig};
 pub use crate::perform::clock::{Clock, SystemClock};
 pub use client::{call_list, call_perform, echo_joint_states, with_timeout, ClientOptions};
 pub use env::{participant, DdsEnv};
 pub use mock_robot::{run_mock_robot, MockJoints, MockOptions, MockStats};
+pub use robot_link::DdsRobotLink;
 
 impl From<Mapping> for ServiceMapping {
     fn from(m: Mapping) -> Self {
@@ -46,7 +48,7 @@ use crate::interfaces::signbot::*;
 use crate::interfaces::*;
 use crate::model::Model;
 use crate::perform::run::{run, LoopOptions};
-use crate::perform::Performer;
+use crate::perform::{Lexicon, Performer, RobotOptions, RobotPlant};
 use crate::record::{Distro, Recorder};
 use inbox::{RosInbox, Servers};
 use publish::Publishers;
@@ -91,6 +93,9 @@ pub struct ServeOptions {
     pub max_ticks: Option<u64>,
     /// DDS domain, overriding `ROS_DOMAIN_ID`.
     pub domain_id: Option<u16>,
+    /// Drive a real robot over its ros2_control topics (`config.robot`) instead of the
+    /// simulated body; the node then leaves `/joint_states` to the robot.
+    pub robot: bool,
 }
 
 /// Errors starting or running the node.
@@ -253,12 +258,17 @@ pub fn serve(
     if let Some(d) = opts.domain_id {
         env.domain_id = d;
     }
-    let mut performer = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
+    let (mut node, servers) = start_node(model, config, &env)?;
+    let mut performer = if opts.robot {
+        robot_performer(model, config, &mut node)?
+    } else {
+        Performer::new(model, &config.sim, &config.reward, &config.perform)?
+    };
     performer.set_measure_latency(true);
     report_lexicon(&performer);
     let dt = performer.dt();
-    let (mut node, servers) = start_node(model, config, &env)?;
-    let mut publishers = Publishers::create(&mut node, NODE_NAME, model, &config.node, dt)?;
+    let mut publishers =
+        Publishers::create(&mut node, NODE_NAME, model, &config.node, dt, !opts.robot)?;
     let mut recorder = match &opts.record {
         Some((dir, distro, split)) => Some(Recorder::create(
             dir,
@@ -294,7 +304,8 @@ pub fn serve(
     let hardware = performer.plant().hardware_id();
     let mut fanout = Fanout::new(TickMessages::new(model, &hardware, dt), sinks);
     let options = LoopOptions {
-        paced: !opts.fast,
+        // A robot lives in real time: its watchdog counts ticks as time.
+        paced: !opts.fast || opts.robot,
         max_ticks: opts.max_ticks,
     };
     let stop = || shutdown.load(Ordering::Relaxed);
@@ -315,6 +326,41 @@ pub fn serve(
         );
     }
     Ok(())
+}
+
+/// The performer driving the robot of `config.robot` through `node`, at the physics rate.
+fn robot_performer(
+    model: &Arc<Model>,
+    config: &Config,
+    node: &mut Node,
+) -> Result<Performer, RosError> {
+    config.robot.validate()?;
+    let link = DdsRobotLink::new(node, &config.robot)?;
+    let plant = RobotPlant::new(
+        model,
+        Box::new(link),
+        RobotOptions {
+            dt: 1.0 / config.sim.physics_hz,
+            state_timeout: config.robot.state_timeout,
+            max_acceleration: config.robot.max_acceleration,
+            forward_joints: config.robot.forward_joints.clone(),
+            outputs: robot_link::outputs(&config.robot),
+            trajectory_lead: config.robot.trajectory_lead,
+        },
+    );
+    let lexicon = Lexicon::load(
+        &config.perform.signs_dir,
+        model,
+        config.sim.physics_hz,
+        config.perform.use_policies,
+    );
+    Ok(Performer::with_plant(
+        model,
+        Box::new(plant),
+        Arc::new(lexicon),
+        &config.reward,
+        &config.perform,
+    )?)
 }
 
 /// Logs which signs play through a policy and which cannot be played (and why).

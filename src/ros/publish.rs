@@ -58,7 +58,7 @@ fn publisher<M: serde::Serialize>(
 
 /// Every topic the node publishes, and how often.
 pub struct Publishers {
-    joint_states: Publisher<JointState>,
+    joint_states: Option<Publisher<JointState>>,
     commands: Publisher<Float64MultiArray>,
     trajectory: Publisher<JointTrajectory>,
     diagnostics: Publisher<DiagnosticArray>,
@@ -73,13 +73,15 @@ pub struct Publishers {
 
 impl Publishers {
     /// Creates the publishers of `node_name` on `node` and publishes the latched robot
-    /// description; the rates are `config`'s, at `dt` seconds per tick.
+    /// description; the rates are `config`'s, at `dt` seconds per tick. `/joint_states` only
+    /// with `joint_states` (a real robot publishes its own).
     pub fn create(
         node: &mut Node,
         node_name: &str,
         model: &Arc<Model>,
         config: &NodeConfig,
         dt: f64,
+        joint_states: bool,
     ) -> Result<Self, RosError> {
         let every = |hz: f64| ((1.0 / (hz * dt)).round() as u64).max(1);
         let description: Publisher<StringMsg> = publisher(node, node_name, Role::RobotDescription)?;
@@ -89,7 +91,11 @@ impl Publishers {
             })
             .map_err(ros("publishing /robot_description"))?;
         Ok(Publishers {
-            joint_states: publisher(node, node_name, Role::JointStates)?,
+            joint_states: if joint_states {
+                Some(publisher(node, node_name, Role::JointStates)?)
+            } else {
+                None
+            },
             commands: publisher(node, node_name, Role::Commands)?,
             trajectory: publisher(node, node_name, Role::JointTrajectory)?,
             diagnostics: publisher(node, node_name, Role::Diagnostics)?,
@@ -124,7 +130,9 @@ impl MessageSink for Publishers {
             self.last_fault = f.clone();
         }
         if tick.is_multiple_of(self.every[0]) {
-            let _ = self.joint_states.publish(m.joint_state.clone());
+            if let Some(p) = &self.joint_states {
+                let _ = p.publish(m.joint_state.clone());
+            }
             if let Some(tf) = &self.tf {
                 let _ = tf.publish(transforms(&self.model, record, stamp_ns));
             }

@@ -10,8 +10,8 @@ use crate::config::EnvConfig;
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::policy::contract::{
-    sha256_hex, ActionSpec, Block, Contract, ObservationSpec, OnnxSpec, Rates, ReferenceSpec,
-    Results, FORMAT, ONNX_FILE, VERSION,
+    sha256_hex, ActionSpec, Block, BodySpec, Contract, ObservationSpec, OnnxSpec, Rates,
+    ReferenceSpec, Results, FORMAT, ONNX_FILE, VERSION,
 };
 use prost::Message;
 use tract_onnx::pb;
@@ -181,6 +181,10 @@ pub fn export(agent: &Agent, model: &Model, facts: RunFacts) -> (Vec<u8>, Contra
         format: FORMAT.into(),
         version: VERSION,
         sign: facts.sign.into(),
+        body: BodySpec {
+            name: model.name.clone(),
+            sha256: model.digest().to_owned(),
+        },
         onnx: OnnxSpec {
             file: ONNX_FILE.into(),
             sha256: sha256_hex(&bytes),

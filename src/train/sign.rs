@@ -96,8 +96,8 @@ pub fn learn_sign(
 
 impl SignPolicy {
     /// Writes `policy.onnx`, `policy.yaml`, `training.csv` and `training.png` into `dir`
-    /// (created if needed), and the sign's file (`sign.toml` or `clip.json`) if the folder
-    /// has neither.
+    /// (created if needed), and the sign's file (`sign.toml` or `clip.json`) if neither the
+    /// folder nor its parent has one.
     pub fn save(&self, dir: &Path, sign: &SignSource) -> Result<Vec<PathBuf>, TrainError> {
         crate::file::create_dir(dir)?;
         let mut written = Vec::new();
@@ -122,9 +122,13 @@ impl SignPolicy {
             "training.png",
             &plot::png(&self.trained.curve, self.contract.results.retarget_score),
         )?;
-        let has_one = [SignKind::Toml, SignKind::Clip]
-            .iter()
-            .any(|k| dir.join(k.file_name()).exists());
+        // A body's policy folder inside the sign's folder (`father/gr1t2/`) uses the sign's file.
+        let holds_sign = |d: &Path| {
+            [SignKind::Toml, SignKind::Clip]
+                .iter()
+                .any(|k| d.join(k.file_name()).exists())
+        };
+        let has_one = holds_sign(dir) || dir.parent().is_some_and(holds_sign);
         if !has_one {
             put(sign.kind.file_name(), sign.text.as_bytes())?;
         }

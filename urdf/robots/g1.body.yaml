@@ -42,6 +42,8 @@ locations:
   "{side}_shoulder": {link: "{side}_shoulder_pitch_link"}
 # Fingertips: the distal phalanges are meshes; each tip is put 0.05 m along the phalanx
 # (twice its centre of mass, which lies mid-phalanx).
+# Dex3-1 in its wrist link's frame: the fingers point +x and the index is on the +z side,
+# toward the thumb (from the tips' positions at zero); the palm faces +y on the right hand.
 hands:
   right:
     arm: [right_shoulder_pitch_joint, right_shoulder_roll_joint, right_shoulder_yaw_joint,
@@ -52,6 +54,11 @@ hands:
       thumb_tip: {link: right_hand_thumb_2_link, offset: [0.0, 0.05, 0.0]}
       index_tip: {link: right_hand_index_1_link, offset: [0.05, 0.0, 0.0]}
       middle_tip: {link: right_hand_middle_1_link, offset: [0.05, 0.0, 0.0]}
+    axes: {fingers: [1.0, 0.0, 0.0], thumb: [0.0, 0.0, 1.0]}
+    fingers:
+      thumb: [right_hand_thumb_0_joint, right_hand_thumb_1_joint, right_hand_thumb_2_joint]
+      index: [right_hand_index_0_joint, right_hand_index_1_joint]
+      middle: [right_hand_middle_0_joint, right_hand_middle_1_joint]
   left:
     arm: [left_shoulder_pitch_joint, left_shoulder_roll_joint, left_shoulder_yaw_joint,
           left_elbow_joint, left_wrist_roll_joint, left_wrist_pitch_joint, left_wrist_yaw_joint]
@@ -61,3 +68,8 @@ hands:
       thumb_tip: {link: left_hand_thumb_2_link, offset: [0.0, -0.05, 0.0]}
       index_tip: {link: left_hand_index_1_link, offset: [0.05, 0.0, 0.0]}
       middle_tip: {link: left_hand_middle_1_link, offset: [0.05, 0.0, 0.0]}
+    axes: {fingers: [1.0, 0.0, 0.0], thumb: [0.0, 0.0, 1.0]}
+    fingers:
+      thumb: [left_hand_thumb_0_joint, left_hand_thumb_1_joint, left_hand_thumb_2_joint]
+      index: [left_hand_index_0_joint, left_hand_index_1_joint]
+      middle: [left_hand_middle_0_joint, left_hand_middle_1_joint]

@@ -59,3 +59,19 @@ hands:
       middle_tip: {link: "{S}_middle_tip_link"}
       ring_tip: {link: "{S}_ring_tip_link"}
       little_tip: {link: "{S}_pinky_tip_link"}
+    # Both hands as signbot's: fingers along -z, thumb toward +x (from the tips' positions at zero).
+    axes: {fingers: [0.0, 0.0, -1.0], thumb: [1.0, 0.0, 0.0]}
+    fingers:
+      thumb: ["{S}_thumb_proximal_yaw_joint", "{S}_thumb_proximal_pitch_joint", "{S}_thumb_distal_joint"]
+      index: ["{S}_index_metacarpal_joint", "{S}_index_proximal_joint", "{S}_index_intermediate_joint"]
+      middle: ["{S}_middle_proximal_joint", "{S}_middle_intermediate_joint"]
+      ring: ["{S}_ring_proximal_joint", "{S}_ring_intermediate_joint"]
+      little: ["{S}_pinky_proximal_joint", "{S}_pinky_intermediate_joint"]
+    # The hand's linkages, as the package's 6-DoF description of the same hand states them
+    # (gr1t2_fourier_hand_6dof.urdf, <mimic>); this 12-DoF URDF leaves them out.
+    couplings:
+      "{S}_thumb_distal_joint": {joint: "{S}_thumb_proximal_pitch_joint", ratio: 1.06}
+      "{S}_index_intermediate_joint": {joint: "{S}_index_proximal_joint", ratio: 0.975}
+      "{S}_middle_intermediate_joint": {joint: "{S}_middle_proximal_joint", ratio: 0.975}
+      "{S}_ring_intermediate_joint": {joint: "{S}_ring_proximal_joint", ratio: 0.975}
+      "{S}_pinky_intermediate_joint": {joint: "{S}_pinky_proximal_joint", ratio: 0.975}
