@@ -2,9 +2,12 @@
 //! animated GIF or a PNG contact sheet, so a person can check a sign by looking at it.
 //!
 //! A small software rasteriser: every URDF visual (box, cylinder, sphere) becomes triangles,
-//! projected orthographically with a depth buffer and flat Lambert shading. The right hand is
-//! drawn orange and the left blue; the head's contact points (forehead, nose, mouth, chin) are
-//! red dots.
+//! projected orthographically with a depth buffer and flat Lambert shading. A link whose
+//! visuals are meshes (a robot's; meshes are not read) is drawn as primitives instead: a
+//! cylinder from its origin to each child's and a ball at each joint, and the head as a ball
+//! behind the face. The hands (every link from the wrist out, as the body description says)
+//! are drawn orange (right) and blue (left); the face's contact points (forehead, nose,
+//! mouth, chin) are red dots. The window follows the body's height.
 
 use crate::model::{Model, Shape};
 use crate::motion::Clip;
@@ -28,8 +31,14 @@ pub enum RenderError {
 
 /// Pixels per metre.
 const SCALE: f64 = 300.0;
-/// Vertical window (m above the floor).
-const Z_RANGE: (f64, f64) = (0.55, 1.72);
+/// Vertical window: its height (m) and how far its top is above the forehead (m).
+const Z_SPAN: f64 = 1.17;
+const ABOVE_FOREHEAD: f64 = 0.17;
+/// Radii (m) of the primitives drawn for links with mesh visuals: body and hand.
+const BONE: f64 = 0.025;
+const FINGER_BONE: f64 = 0.007;
+/// Radius (m) of the head drawn behind the nose of a head with mesh visuals.
+const HEAD: f64 = 0.1;
 /// Front view: signer's right (−Y) on the left of the picture.
 const Y_RANGE: (f64, f64) = (-0.65, 0.65);
 /// Side view from the signer's right: forward (+X) to the right of the picture.
@@ -69,6 +78,8 @@ pub struct Renderer {
     width: usize,
     height: usize,
     front_w: usize,
+    /// World height (m) of the window's top edge.
+    top: f64,
 }
 
 /// An indexed-colour frame.
@@ -84,47 +95,79 @@ pub struct Frame {
 impl Renderer {
     /// Prepares the meshes of `model`.
     pub fn new(model: &Arc<Model>) -> Self {
+        let paints = paints(model);
         let mut meshes = Vec::new();
         for (l, link) in model.links().iter().enumerate() {
-            let paint = if link.name.starts_with("right_") && is_hand(&link.name) {
-                Paint::Right
-            } else if link.name.starts_with("left_") && is_hand(&link.name) {
-                Paint::Left
-            } else {
-                Paint::Skin
-            };
             let mut triangles = Vec::new();
             for v in &link.visuals {
                 for t in shape_triangles(&v.shape) {
                     triangles.push(t.map(|p| v.origin * p));
                 }
             }
+            // Massless links are frames (tips, markers): nothing to draw.
+            if link.visuals.is_empty() && link.mass > 0.0 {
+                let radius = if paints[l] == Paint::Skin {
+                    BONE
+                } else {
+                    FINGER_BONE
+                };
+                triangles = bones(model, l, radius);
+            }
             if !triangles.is_empty() {
                 meshes.push(Mesh {
                     link: l,
-                    paint,
+                    paint: paints[l],
                     triangles,
                 });
             }
         }
-        for marker in ["forehead", "nose", "mouth", "chin"] {
-            if let Ok(l) = model.link(marker) {
+        let face: Vec<&crate::model::Site> = ["forehead", "nose", "mouth", "chin"]
+            .iter()
+            .filter_map(|m| model.location(m))
+            .collect();
+        for site in &face {
+            let at = Isometry3::translation(site.offset.x, site.offset.y, site.offset.z);
+            meshes.push(Mesh {
+                link: site.link,
+                paint: Paint::Marker,
+                triangles: shape_triangles(&Shape::Sphere(0.008))
+                    .into_iter()
+                    .map(|t| t.map(|p| at * p))
+                    .collect(),
+            });
+        }
+        if let Some(nose) = model.location("nose") {
+            if model.links()[nose.link].visuals.is_empty() {
+                let c = nose.offset - Vector3::x() * HEAD;
+                let at = Isometry3::translation(c.x, c.y, c.z);
                 meshes.push(Mesh {
-                    link: l,
-                    paint: Paint::Marker,
-                    triangles: shape_triangles(&Shape::Sphere(0.008)),
+                    link: nose.link,
+                    paint: Paint::Skin,
+                    triangles: shape_triangles(&Shape::Sphere(HEAD))
+                        .into_iter()
+                        .map(|t| t.map(|p| at * p))
+                        .collect(),
                 });
             }
         }
+        let poses = model.link_poses(&model.zero_pose());
+        let top = match model.location("forehead") {
+            Some(f) => model.site_position(f, &poses).z,
+            None => poses
+                .iter()
+                .map(|p| p.translation.z)
+                .fold(f64::MIN, f64::max),
+        } + ABOVE_FOREHEAD;
         let front_w = ((Y_RANGE.1 - Y_RANGE.0) * SCALE) as usize;
         let side_w = ((X_RANGE.1 - X_RANGE.0) * SCALE) as usize;
-        let height = ((Z_RANGE.1 - Z_RANGE.0) * SCALE) as usize + BAR + 2;
+        let height = (Z_SPAN * SCALE) as usize + BAR + 2;
         Renderer {
             model: Arc::clone(model),
             meshes,
             width: front_w + GAP + side_w,
             height,
             front_w,
+            top,
         }
     }
 
@@ -166,7 +209,7 @@ impl Renderer {
                             } else {
                                 ((p.x - X_RANGE.0) * SCALE, -p.y)
                             };
-                            s[i] = (u, (Z_RANGE.1 - p.z) * SCALE);
+                            s[i] = (u, (self.top - p.z) * SCALE);
                             d[i] = z;
                         }
                         (s, d)
@@ -295,9 +338,10 @@ impl Renderer {
         let poses = self.model.link_poses(q);
         let centre = self
             .model
-            .link(&format!("{side}_palm"))
-            .map(|l| poses[l].translation.vector)
-            .unwrap_or_else(|_| Vector3::zeros());
+            .hand(side)
+            .and_then(|h| h.sites.get("palm"))
+            .map(|palm| self.model.site_position(palm, &poses))
+            .unwrap_or_else(Vector3::zeros);
         let project = |p: &Vector3<f64>| {
             (
                 (p.y - centre.y + HAND_WINDOW / 2.0) * HAND_SCALE,
@@ -363,9 +407,12 @@ impl Renderer {
         let (cw, ch) = (n + GAP, n + GAP);
         let (w, h) = (columns * cw, rows * ch);
         let mut indexed = vec![BACKGROUND; w * h];
-        let tips: Vec<usize> = crate::motion::handshape::FINGER_NAMES
+        let tips: Vec<crate::model::Site> = crate::model::FINGERS
             .iter()
-            .filter_map(|f| self.model.link(&format!("{side}_{f}_tip")).ok())
+            .filter_map(|f| {
+                let hand = self.model.hand(side)?;
+                hand.sites.get(&format!("{f}_tip")).copied()
+            })
             .collect();
         for (i, clip) in clips.iter().enumerate() {
             let duration = clip.duration();
@@ -377,9 +424,11 @@ impl Renderer {
                 .collect();
             let mut trace = Vec::new();
             let mut most = 0.05;
-            for &t in &tips {
-                let path: Vec<Vector3<f64>> =
-                    samples.iter().map(|p| p[t].translation.vector).collect();
+            for t in &tips {
+                let path: Vec<Vector3<f64>> = samples
+                    .iter()
+                    .map(|p| self.model.site_position(t, p))
+                    .collect();
                 let span = path
                     .iter()
                     .flat_map(|a| path.iter().map(move |b| (a - b).norm()))
@@ -414,10 +463,48 @@ fn write_png(path: &Path, w: usize, h: usize, indexed: &[u8]) -> Result<(), Stri
     writer.finish().map_err(|e| e.to_string())
 }
 
-fn is_hand(name: &str) -> bool {
-    ["hand", "thumb", "index", "middle", "ring", "little", "palm"]
+/// Each link's paint: from a hand's wrist link outward, that hand's colour.
+fn paints(model: &Model) -> Vec<Paint> {
+    let wrists: Vec<(usize, Paint)> = [("right", Paint::Right), ("left", Paint::Left)]
         .iter()
-        .any(|p| name.contains(p))
+        .filter_map(|(side, paint)| Some((model.hand(side)?.sites.get("wrist")?.link, *paint)))
+        .collect();
+    (0..model.links().len())
+        .map(|l| {
+            let mut link = l;
+            loop {
+                if let Some((_, paint)) = wrists.iter().find(|(w, _)| *w == link) {
+                    return *paint;
+                }
+                match model.links()[link].parent_joint {
+                    Some(j) => link = model.joints()[j].parent,
+                    None => return Paint::Skin,
+                }
+            }
+        })
+        .collect()
+}
+
+/// Primitives for link `l` (in its frame): a ball at its origin and a cylinder to each
+/// child's origin.
+fn bones(model: &Model, l: usize, radius: f64) -> Vec<[Point3<f64>; 3]> {
+    let mut out = shape_triangles(&Shape::Sphere(radius * 1.2));
+    for joint in model.joints().iter().filter(|j| j.parent == l) {
+        let t = joint.origin.translation.vector;
+        let length = t.norm();
+        if length < 0.005 {
+            continue;
+        }
+        let rotation = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &t)
+            .unwrap_or_else(|| {
+                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
+        let at = Isometry3::from_parts((t / 2.0).into(), rotation);
+        for tri in shape_triangles(&Shape::Cylinder { radius, length }) {
+            out.push(tri.map(|p| at * p));
+        }
+    }
+    out
 }
 
 /// Fills one projected triangle into the view starting at column `x0`, `vw` wide, `vh` high.
@@ -582,6 +669,21 @@ mod tests {
         q[m.dof("right_shoulder_flexion_joint").unwrap()] = 2.0;
         let raised = r.draw(&q, 0.5);
         assert!(mean_row(&raised) < mean_row(&rest) - 50.0);
+    }
+
+    #[test]
+    fn robots_with_mesh_visuals_are_drawn_as_primitives() {
+        for body in ["gr1t2", "g1"] {
+            let m = std::sync::Arc::new(Model::body(body).unwrap());
+            let r = Renderer::new(&m);
+            let f = r.draw(&m.zero_pose(), 0.0);
+            assert!(count(&f, Paint::Skin) > 10_000, "{body}: a body is drawn");
+            assert!(
+                count(&f, Paint::Right) > 100 && count(&f, Paint::Left) > 100,
+                "{body}: both hands"
+            );
+            assert!(count(&f, Paint::Marker) > 10, "{body}: the face's points");
+        }
     }
 
     #[test]

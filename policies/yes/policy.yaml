@@ -8,7 +8,7 @@ body:
   sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
 onnx:
   file: policy.onnx
-  sha256: 43f218c99ceef31a11367b3eb048512742ab674f0799b5856dc25e8226dbb825
+  sha256: 48909d4c39730653f8fdaaa6e7da9d06a54ed6b83aa22889c462561da2cd1ae1
   input: observation
   output: action
   opset: 17
@@ -97,7 +97,7 @@ rates:
   physics_hz: 240.0
 reference:
   sign_file: sign.toml
-  sign_sha256: 9f3f10bc878bdaaee28016759422b17b98b24d038f36427601dc2072ff19e847
+  sign_sha256: 0096ccc6f1660cb2aaf8a96b4601458b1542e37cd7193ca57ccc42007b9abaa0
   fps: 60.0
   frames: 131
   duration_s: 2.183333333333333
@@ -135,12 +135,12 @@ training:
   seed: 0
   eval_every: 5
 results:
-  score: 1999.2421123709448
-  retarget_score: 1997.5509939481512
-  initial_score: 1997.5509939481512
-  final_score: 1999.242112401134
+  score: 1999.2753822465415
+  retarget_score: 1997.6363688924826
+  initial_score: 1997.6363688924826
+  final_score: 1999.2616602630446
   steps: 2000
   samples: 1998848
-  wall_s: 689.678680614
-  best_update: 487
+  wall_s: 787.114558756
+  best_update: 485
   seed: 0
