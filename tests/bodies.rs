@@ -304,3 +304,58 @@ fn the_simulator_holds_each_robot_in_its_zero_pose() {
         );
     }
 }
+
+#[test]
+fn sign_check_places_the_hand_on_each_robot_and_says_what_it_cannot_form() {
+    for body in ["gr1t2", "g1"] {
+        let v = signbot_json(&["sign", "check", "father", "--body", body, "--json"]);
+        assert_eq!(v["body"], body);
+        let hands = v["hands"].as_array().unwrap();
+        let taps: Vec<&serde_json::Value> = hands
+            .iter()
+            .filter(|h| h["key"].as_str().unwrap().contains("tap") && h["side"] == "right")
+            .collect();
+        assert_eq!(taps.len(), 2, "{v}");
+        for t in taps {
+            assert_eq!(t["site"], "thumb_tip");
+            assert_eq!(t["location"], "forehead");
+            let d = t["location_error"].as_f64().unwrap();
+            assert!(
+                d < 0.02,
+                "{body}: the thumb tip stays {d} m from the forehead"
+            );
+            assert!(t["palm_error_deg"].as_f64().unwrap() < 10.0, "{t}");
+            // FATHER's open 5-hand extends every finger: G1 has no ring or little finger.
+            let lacking: Vec<&str> = t["cannot_form"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f.as_str().unwrap())
+                .collect();
+            let expected: &[&str] = if body == "g1" {
+                &["ring", "little"]
+            } else {
+                &[]
+            };
+            assert_eq!(lacking, expected, "{body}");
+        }
+    }
+    // A letter recorded on signbot's body is carried over, and checked frame by frame.
+    let v = signbot_json(&["sign", "check", "fs-b", "--body", "gr1t2", "--json"]);
+    assert_eq!(v["hands"][0]["key"], "clip");
+    // A key that sets signbot's own joints is refused on a robot, naming the joint.
+    let dir = scratch("sign-joints");
+    let path = dir.join("nod.toml");
+    std::fs::write(
+        &path,
+        "gloss = \"NOD\"\n[[key]]\nafter = 0.5\nright = { location = \"chest\", joints = { wrist_flexion_joint = 0.5 } }\n",
+    )
+    .unwrap();
+    let out = signbot(&["sign", "check", s(&path), "--body", "gr1t2"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("right.joints") && err.contains("no joint `right_wrist_flexion_joint`"),
+        "{err}"
+    );
+}

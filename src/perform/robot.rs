@@ -542,4 +542,28 @@ mod tests {
         let e = ask(&mut p, &["yes"]).unwrap_err();
         assert!(e.to_string().contains("old"), "{e}");
     }
+
+    #[test]
+    fn stop_blends_the_robot_to_idle_from_where_it_is() {
+        let (mut p, robot) = robot();
+        robot.lock().unwrap().reporting = true;
+        p.tick().unwrap();
+        ask(&mut p, &["father"]).unwrap();
+        for _ in 0..200 {
+            p.tick().unwrap();
+        }
+        assert!(p.stop());
+        p.run_to_idle(20_000).unwrap();
+        let done = p.take_finished();
+        assert!(
+            !done[0].success && done[0].message.contains("stopped"),
+            "{done:?}"
+        );
+        let idle = crate::motion::sign::rest_pose(p.model());
+        let r = robot.lock().unwrap();
+        let last = r.forward.last().unwrap();
+        for (a, b) in last.iter().zip(&idle) {
+            assert!((a - b).abs() < 1e-9, "{a} vs idle {b}");
+        }
+    }
 }
