@@ -124,6 +124,14 @@ pub enum ModelError {
         /// What is wrong.
         problem: String,
     },
+    /// A structural problem of a URDF (one of the errors above), and the file it is in.
+    #[error("{path}: {problem}")]
+    InUrdf {
+        /// The URDF.
+        path: String,
+        /// What is wrong.
+        problem: Box<ModelError>,
+    },
     /// The body description is wrong or does not fit the URDF.
     #[error("{origin}: {field}: {problem}")]
     Body {
@@ -871,14 +879,24 @@ mod tests {
         };
         let ok = r#"lower="0" upper="1""#;
         let e = tiny(&joint("j", "revolute", "c", ok), "j").unwrap_err();
+        let inner = |e: ModelError| match e {
+            ModelError::InUrdf { path, problem } => {
+                assert_eq!(path, "r.urdf");
+                *problem
+            }
+            other => other,
+        };
         assert!(
-            matches!(e, ModelError::UnknownLink { ref link, .. } if link == "c"),
-            "{e}"
+            matches!(inner(e), ModelError::UnknownLink { ref link, .. } if link == "c"),
+            "the URDF is named"
         );
         let e = tiny(&joint("j", "revolute", "b", r#"lower="1" upper="0""#), "j").unwrap_err();
         assert!(e.to_string().contains("`j`"), "{e}");
         let e = tiny(&joint("j", "prismatic", "b", ok), "j").unwrap_err();
-        assert!(matches!(e, ModelError::UnsupportedJoint { .. }), "{e}");
+        assert!(
+            matches!(inner(e), ModelError::UnsupportedJoint { .. }),
+            "a prismatic joint"
+        );
         assert!(tiny(&joint("j", "revolute", "b", ok), "j").is_ok());
         // A joint in no class, a pattern for a joint the URDF lacks, torque above the effort.
         let e = tiny(&joint("knee_joint", "revolute", "b", ok), "elbow_joint").unwrap_err();

@@ -33,7 +33,15 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
         origin: origin.to_owned(),
         message: format!("not a valid URDF: {e}"),
     })?;
-    let (mut links, link_index) = read_links(&robot)?;
+    tree(&robot).map_err(|e| ModelError::InUrdf {
+        path: origin.to_owned(),
+        problem: Box::new(e),
+    })
+}
+
+/// The kinematic tree of a parsed URDF.
+fn tree(robot: &urdf_rs::Robot) -> Result<Tree, ModelError> {
+    let (mut links, link_index) = read_links(robot)?;
     let ordered = order_joints(&robot, &links, &link_index)?;
     // Revolute joints keep the file order as the canonical DoF order.
     let file_rank: HashMap<&str, usize> = robot
@@ -187,6 +195,12 @@ fn read_joint(
         joint: j.name.clone(),
         problem,
     };
+    if !finite(&j.origin) {
+        return Err(bad(format!(
+            "origin xyz {:?} rpy {:?} is not a finite pose",
+            j.origin.xyz.0, j.origin.rpy.0
+        )));
+    }
     let axis = Vector3::from(j.axis.xyz.0);
     let axis = if dof.is_some() {
         if !axis.iter().all(|v| v.is_finite()) || axis.norm() < 1e-9 {
@@ -232,6 +246,11 @@ fn read_joint(
     Ok((joint, tree_dof))
 }
 
+/// True if every number of the pose is finite.
+fn finite(p: &urdf_rs::Pose) -> bool {
+    p.xyz.0.iter().chain(&p.rpy.0).all(|v| v.is_finite())
+}
+
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [r, pi, y] = p.rpy.0;
     Isometry3::from_parts(
@@ -249,6 +268,16 @@ fn read_link(l: &urdf_rs::Link) -> Result<Link, ModelError> {
     let mass = i.mass.value;
     if !(mass.is_finite() && mass >= 0.0) {
         return Err(bad(format!("mass {mass} is not a mass")));
+    }
+    let poses = std::iter::once(("inertial", &i.origin))
+        .chain(l.visual.iter().map(|v| ("visual", &v.origin)));
+    for (what, p) in poses {
+        if !finite(p) {
+            return Err(bad(format!(
+                "{what} origin xyz {:?} rpy {:?} is not a finite pose",
+                p.xyz.0, p.rpy.0
+            )));
+        }
     }
     let t = &i.inertia;
     let local = Matrix3::new(

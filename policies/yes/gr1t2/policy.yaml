@@ -1,0 +1,142 @@
+# The contract of policy.onnx, the learned policy for the sign `yes`.
+# Written by `signbot train`; the node checks every field when it loads the policy.
+format: signbot-policy
+version: 1
+sign: yes
+body:
+  name: gr1t2
+  sha256: 0a4d1bb9452e4d9702794652c76fc2fb0eddb51a87b000c2ceaae27154b225e4
+onnx:
+  file: policy.onnx
+  sha256: b50ac0865a82d54455273d9c30a5241f7c1c09224a2256294c72ea410bb3d9d8
+  input: observation
+  output: action
+  opset: 17
+observation:
+  size: 226
+  layout:
+  - name: phase_sin_cos
+    size: 2
+  - name: joint_positions
+    size: 56
+  - name: joint_velocities
+    size: 56
+  - name: reference_positions
+    size: 56
+  - name: reference_positions_lookahead
+    size: 56
+  lookahead_s: 0.03333333333333333
+  normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
+action:
+  mode: residual
+  scale: 0.05
+  clip: 1.0
+  joints:
+  - left_hip_roll_joint
+  - left_hip_yaw_joint
+  - left_hip_pitch_joint
+  - left_knee_pitch_joint
+  - left_ankle_pitch_joint
+  - left_ankle_roll_joint
+  - right_hip_roll_joint
+  - right_hip_yaw_joint
+  - right_hip_pitch_joint
+  - right_knee_pitch_joint
+  - right_ankle_pitch_joint
+  - right_ankle_roll_joint
+  - waist_yaw_joint
+  - waist_pitch_joint
+  - waist_roll_joint
+  - left_shoulder_pitch_joint
+  - left_shoulder_roll_joint
+  - left_shoulder_yaw_joint
+  - left_elbow_pitch_joint
+  - left_wrist_yaw_joint
+  - left_wrist_roll_joint
+  - left_wrist_pitch_joint
+  - right_shoulder_pitch_joint
+  - right_shoulder_roll_joint
+  - right_shoulder_yaw_joint
+  - right_elbow_pitch_joint
+  - right_wrist_yaw_joint
+  - right_wrist_roll_joint
+  - right_wrist_pitch_joint
+  - head_roll_joint
+  - head_pitch_joint
+  - head_yaw_joint
+  - L_thumb_proximal_yaw_joint
+  - L_thumb_proximal_pitch_joint
+  - L_thumb_distal_joint
+  - L_index_metacarpal_joint
+  - L_index_proximal_joint
+  - L_index_intermediate_joint
+  - L_middle_proximal_joint
+  - L_middle_intermediate_joint
+  - L_ring_proximal_joint
+  - L_ring_intermediate_joint
+  - L_pinky_proximal_joint
+  - L_pinky_intermediate_joint
+  - R_thumb_proximal_yaw_joint
+  - R_thumb_proximal_pitch_joint
+  - R_thumb_distal_joint
+  - R_index_metacarpal_joint
+  - R_index_proximal_joint
+  - R_index_intermediate_joint
+  - R_middle_proximal_joint
+  - R_middle_intermediate_joint
+  - R_ring_proximal_joint
+  - R_ring_intermediate_joint
+  - R_pinky_proximal_joint
+  - R_pinky_intermediate_joint
+rates:
+  policy_hz: 30.0
+  physics_hz: 240.0
+reference:
+  sign_file: sign.toml
+  sign_sha256: 0096ccc6f1660cb2aaf8a96b4601458b1542e37cd7193ca57ccc42007b9abaa0
+  fps: 60.0
+  frames: 131
+  duration_s: 2.183333333333333
+training:
+  ppo:
+    learning_rate: 0.0001
+    n_steps: 2048
+    batch_size: 512
+    n_epochs: 5
+    gamma: 0.95
+    gae_lambda: 0.95
+    clip_range: 0.2
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    target_kl: 0.02
+    net_arch:
+      pi:
+      - 128
+      - 128
+      vf:
+      - 128
+      - 128
+    log_std_init: -1.0
+    ortho_init: true
+    action_head_gain: 0.0
+  env:
+    policy_hz: 30.0
+    action_mode: residual
+    action_scale: 0.05
+    episode_steps: 2000
+    termination_reward: 0.3
+  total_timesteps: 2000000
+  n_envs: 2
+  seed: 0
+  eval_every: 5
+results:
+  score: 1997.5155457766134
+  retarget_score: 1957.5455556835784
+  initial_score: 1957.5455556835784
+  final_score: 1997.4848568630798
+  steps: 2000
+  samples: 1998848
+  wall_s: 625.760345485
+  best_update: 465
+  seed: 0
