@@ -42,7 +42,7 @@ pub(super) fn read_tree(text: &str, origin: &str) -> Result<Tree, ModelError> {
 /// The kinematic tree of a parsed URDF.
 fn tree(robot: &urdf_rs::Robot) -> Result<Tree, ModelError> {
     let (mut links, link_index) = read_links(robot)?;
-    let ordered = order_joints(&robot, &links, &link_index)?;
+    let ordered = order_joints(robot, &links, &link_index)?;
     // Revolute joints keep the file order as the canonical DoF order.
     let file_rank: HashMap<&str, usize> = robot
         .joints
