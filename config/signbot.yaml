@@ -47,6 +47,7 @@ signbot:
       state_timeout: 0.1           # s without a joint state before the watchdog ends the request and holds the last command
       max_acceleration: 500.0      # rad/s², every commanded joint, on top of position and velocity limits (the shipped signs exceed it in ~1% of ticks on GR1T2 and G1)
       trajectory_lead: 0.05        # s: time_from_start of each trajectory's one point
+      use_policies: false          # true: signs with a policy for this body play through it on the robot too (learned on the simulated body's dynamics)
     # Learning a sign (`signbot train`); not node parameters, kept here so policies learn on
     # the physics and reward above. PPO names and meanings are stable-baselines3's.
     train:

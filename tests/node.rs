@@ -662,7 +662,9 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
     assert!(r.success, "{r:?}");
     let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
     assert_eq!(names, ["father", "fs-j", "fs-o", "fs-h", "fs-n"]);
-    // Scored on the robot's measured joints: a 20 ms lag costs little.
+    // Scored on the robot's measured joints: a 20 ms lag costs little. Retargeting plays it
+    // (`robot.use_policies` is off by default).
+    assert_eq!(r.scores[0].controller, "retarget", "{r:?}");
     assert!(r.scores[0].mean_reward > 0.8, "{r:?}");
     let status = match ros::with_timeout(diagnostics.async_take(), Duration::from_secs(5)) {
         Some(Ok((m, _))) => m.status[0].clone(),

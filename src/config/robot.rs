@@ -42,6 +42,10 @@ pub struct RobotConfig {
     pub max_acceleration: f64,
     /// `time_from_start` of each trajectory's one point (s).
     pub trajectory_lead: f64,
+    /// Play signs that have a policy through it on the robot too. Off by default: a policy
+    /// learns corrections for the simulated body's dynamics, which a robot's own position
+    /// controllers do not share (see README, "A robot under the loop").
+    pub use_policies: bool,
 }
 
 impl Default for RobotConfig {
@@ -55,6 +59,7 @@ impl Default for RobotConfig {
             state_timeout: 0.1,
             max_acceleration: 500.0,
             trajectory_lead: 0.05,
+            use_policies: false,
         }
     }
 }

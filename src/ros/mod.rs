@@ -348,18 +348,21 @@ fn robot_performer(
             trajectory_lead: config.robot.trajectory_lead,
         },
     );
+    // Policies learned the simulated body's dynamics; on a robot only when asked for.
+    let mut perform = config.perform.clone();
+    perform.use_policies &= config.robot.use_policies;
     let lexicon = Lexicon::load(
-        &config.perform.signs_dir,
+        &perform.signs_dir,
         model,
         config.sim.physics_hz,
-        config.perform.use_policies,
+        perform.use_policies,
     );
     Ok(Performer::with_plant(
         model,
         Box::new(plant),
         Arc::new(lexicon),
         &config.reward,
-        &config.perform,
+        &perform,
     )?)
 }
 
