@@ -502,3 +502,114 @@ fn degenerate_training_budgets_are_refused_before_anything_is_written() {
         );
     }
 }
+
+#[test]
+fn a_policy_that_emits_nan_mid_sign_makes_the_body_hold_and_the_next_request_works() {
+    use signbot::config::{NetArch, PpoConfig};
+    use signbot::policy::contract::Results;
+    use signbot::train::export::{export, RunFacts};
+    use signbot::train::ppo::Agent;
+    use signbot::train::rng::Rng;
+    let model = std::sync::Arc::new(Model::signbot());
+    let cfg = Config::default();
+    let source = library::source(Path::new("policies"), "yes").unwrap();
+    let (clip, _) = source.clip(&model).unwrap();
+    let n = model.ndofs();
+    let n_obs = signbot::imitation::env::obs_size(n);
+    let ppo = PpoConfig {
+        net_arch: NetArch {
+            pi: vec![4],
+            vf: vec![4],
+        },
+        ..PpoConfig::default()
+    };
+    let mut agent = Agent::new(n_obs, n, &ppo, &mut Rng::new(1));
+    for l in &mut agent.policy.layers {
+        l.w.iter_mut().for_each(|w| *w = 0.0);
+        l.b.iter_mut().for_each(|b| *b = 0.0);
+    }
+    // Two hidden units step from -1 to +1 when the phase's sine passes 0.5 (a twelfth into
+    // the sign); the first action then sums 2 × 3e38 (overflowing to +inf) with a bias of
+    // -inf: NaN from there on, a finite -1 before.
+    let hidden = &mut agent.policy.layers[0];
+    for unit in 0..2 {
+        hidden.w[unit * n_obs] = 1000.0;
+        hidden.b[unit] = -500.0;
+    }
+    let out = &mut agent.policy.layers[1];
+    out.w[0] = 3e38;
+    out.w[1] = 3e38;
+    out.b[0] = f32::NEG_INFINITY;
+    let results = Results {
+        score: 0.0,
+        retarget_score: 0.0,
+        initial_score: 0.0,
+        final_score: 0.0,
+        steps: 0,
+        samples: 0,
+        wall_s: 0.0,
+        best_update: 0,
+        seed: 0,
+    };
+    let (onnx, contract) = export(
+        &agent,
+        &model,
+        RunFacts {
+            sign: "yes",
+            sign_text: &source.text,
+            sign_file: "sign.toml",
+            clip: &clip,
+            env: &cfg.train.env,
+            physics_hz: cfg.sim.physics_hz,
+            training: serde_yaml::Value::Null,
+            results,
+        },
+    );
+    let signs = scratch("policy-nan");
+    let dir = signs.join("yes");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("sign.toml"), &source.text).unwrap();
+    std::fs::write(dir.join("policy.onnx"), onnx).unwrap();
+    std::fs::write(dir.join("policy.yaml"), contract.to_yaml()).unwrap();
+    let mut perform = cfg.perform.clone();
+    perform.signs_dir = signs.clone();
+    let mut p = Performer::new(&model, &cfg.sim, &cfg.reward, &perform).unwrap();
+    p.request(&Request {
+        signs: vec!["yes".into()],
+        speed: 1.0,
+    })
+    .unwrap();
+    let records = p.run_to_idle(20_000).unwrap();
+    let outcome = p.take_finished().pop().expect("finished");
+    assert!(!outcome.success, "{outcome:?}");
+    assert!(
+        outcome.message.starts_with("fault: "),
+        "{}",
+        outcome.message
+    );
+    // It faulted inside the sign, after the policy had played some steps.
+    let played = records.iter().filter(|r| r.policy).count();
+    assert!(
+        played > 8,
+        "the policy played {played} ticks before the fault"
+    );
+    // The body held: every command after the fault is the same finite pose.
+    let at = records.iter().position(|r| r.fault.is_some()).unwrap();
+    let held = records[at].command.clone();
+    assert!(held.iter().all(|v| v.is_finite()));
+    for _ in 0..50 {
+        assert_eq!(p.tick().unwrap().command, held);
+    }
+    // And the next request (a sign without a policy) plays.
+    p.stop();
+    p.run_to_idle(20_000).unwrap();
+    p.take_finished();
+    p.request(&Request {
+        signs: vec!["father".into()],
+        speed: 1.0,
+    })
+    .unwrap();
+    p.run_to_idle(20_000).unwrap();
+    let next = p.take_finished().pop().unwrap();
+    assert!(next.success, "{next:?}");
+}

@@ -200,16 +200,24 @@ impl RobotPlant {
         }
     }
 
-    /// `cmd` limited so its velocity changes by at most `max_acceleration · dt` a period.
+    /// `cmd` limited so its velocity changes by at most `max_acceleration · dt` a period, and
+    /// is never faster than lets the joint stop at that deceleration before its limit.
     fn limit_acceleration(&self, cmd: &mut [f64]) {
         let Some((last, before)) = &self.sent else {
             return;
         };
-        let dv = self.opts.max_acceleration * self.opts.dt;
+        let (a, dt) = (self.opts.max_acceleration, self.opts.dt);
+        let stoppable = |d: f64| stoppable(d, a * dt, dt);
         for (i, c) in cmd.iter_mut().enumerate() {
-            let v_prev = (last[i] - before[i]) / self.opts.dt;
-            let v = ((*c - last[i]) / self.opts.dt).clamp(v_prev - dv, v_prev + dv);
-            *c = self.model.dofs()[i].clamp(last[i] + v * self.opts.dt);
+            let dof = &self.model.dofs()[i];
+            let v_prev = (last[i] - before[i]) / dt;
+            let v = ((*c - last[i]) / dt)
+                .clamp(v_prev - a * dt, v_prev + a * dt)
+                .clamp(
+                    -stoppable(last[i] - dof.lower),
+                    stoppable(dof.upper - last[i]),
+                );
+            *c = dof.clamp(last[i] + v * dt);
         }
     }
 
@@ -247,6 +255,26 @@ impl RobotPlant {
         self.sent = Some((positions, before));
         Ok(())
     }
+}
+
+/// The fastest speed that can still stop within `d` (m or rad) when speed may drop by `dv`
+/// each period of `dt`: from `v` in (k·dv, (k+1)·dv] the periods cover
+/// `dt·((k+1)·v − dv·k(k+1)/2)` before standing, so `v = d/(dt·(k+1)) + dv·k/2`. Moving at it
+/// leaves exactly the distance whose stoppable speed is `v − dv`.
+fn stoppable(d: f64, dv: f64, dt: f64) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let guess = ((8.0 * d / (dv * dt) + 1.0).sqrt() - 1.0) / 2.0;
+    let base = guess.floor().max(1.0) as u64 - 1;
+    for k in base..base + 3 {
+        let k = k as f64;
+        let v = d / (dt * (k + 1.0)) + dv * k / 2.0;
+        if v > k * dv - 1e-12 && v <= (k + 1.0) * dv + 1e-12 {
+            return v;
+        }
+    }
+    dv * guess
 }
 
 impl Plant for RobotPlant {
@@ -564,6 +592,32 @@ mod tests {
         let last = r.forward.last().unwrap();
         for (a, b) in last.iter().zip(&idle) {
             assert!((a - b).abs() < 1e-9, "{a} vs idle {b}");
+        }
+    }
+
+    #[test]
+    fn a_joint_at_the_stoppable_speed_comes_to_rest_exactly_at_its_limit() {
+        let (dv, dt) = (200.0 / 240.0, 1.0 / 240.0);
+        for d in [1e-5, 0.0024, 0.01, 0.3, 2.0] {
+            let (mut left, mut v) = (d, stoppable(d, dv, dt));
+            let mut steps = 0;
+            while v > 1e-12 {
+                left -= v * dt;
+                assert!(left >= -1e-12, "passed the limit from {d}");
+                let next = stoppable(left, dv, dt);
+                assert!(
+                    (v - next) <= dv + 1e-9,
+                    "decelerated by {} > {dv}",
+                    v - next
+                );
+                v = next;
+                steps += 1;
+                assert!(steps < 10_000);
+            }
+            assert!(
+                left.abs() < 1e-9,
+                "stopped {left} short of the limit from {d}"
+            );
         }
     }
 }
