@@ -708,3 +708,45 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
         "{again:?}"
     );
 }
+
+#[test]
+fn a_short_soak_answers_every_request_and_records_every_tick() {
+    if !isolated() {
+        return;
+    }
+    // The shortened CI version of `signbot soak` (README, Reliability, has the 1,000 run).
+    let dir = scratch("soak").join("bag");
+    let v: Value = serde_json::from_str(&signbot_ok(&[
+        "soak",
+        "--performances",
+        "20",
+        "--record",
+        s(&dir),
+        "--domain",
+        "21",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(v["answered"], 20, "{v}");
+    assert_eq!(v["failed"].as_array().unwrap().len(), 0, "{v}");
+    // Every tenth request gets a stop a few ms in (one that lands after a short request
+    // has finished stops nothing).
+    let (performed, stopped) = (
+        v["performed"].as_u64().unwrap(),
+        v["stopped"].as_u64().unwrap(),
+    );
+    assert!(performed + stopped == 20 && stopped <= 2, "{v}");
+    let ticks = v["ticks"].as_u64().unwrap();
+    assert!(ticks > 1000, "{v}");
+    for t in v["bag_messages"].as_array().unwrap() {
+        let (topic, n) = (t[0].as_str().unwrap(), t[1].as_u64().unwrap());
+        let want = if topic == "/robot_description" {
+            1
+        } else {
+            ticks
+        };
+        assert_eq!(n, want, "{topic}");
+    }
+    assert!(v["rss_kib_at_end"].as_u64().unwrap() > 0);
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}

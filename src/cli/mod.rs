@@ -14,6 +14,7 @@ mod perform;
 mod render;
 mod serve;
 mod sign;
+mod soak;
 mod train;
 
 use anyhow::{Context, Result};
@@ -66,6 +67,9 @@ enum Command {
     MockRobot(mock_robot::MockRobotArgs),
     /// Measure speed: physics, PPO training, policy inference (tract) and the closed loop.
     Bench(bench::BenchArgs),
+    /// Many performances back to back through a node's service while it records: answers,
+    /// memory, and ticks in the bag (run in a private network namespace).
+    Soak(soak::SoakArgs),
 }
 
 /// What every subcommand runs with: the config (after `--config` and `--engine`) and the
@@ -94,6 +98,7 @@ impl Cli {
             Command::Echo(c) => c.run(&ctx),
             Command::MockRobot(c) => c.run(&ctx),
             Command::Bench(c) => c.run(&ctx),
+            Command::Soak(c) => c.run(&ctx),
         }
     }
 }

@@ -153,6 +153,99 @@ where
         .map_err(ros("receiving the answer"))
 }
 
+/// One connection to the node's services, kept for many calls (a soak, a load test): one
+/// participant and one discovery instead of one per call.
+pub struct NodeClient {
+    perform: ros2_client::Client<PerformSignRequest, PerformSignResponse>,
+    stop: ros2_client::Client<TriggerRequest, TriggerResponse>,
+    node: Node,
+    opts: ClientOptions,
+    // Dropped last: the clients and the node leave the participant before it closes.
+    _context: Context,
+}
+
+impl NodeClient {
+    /// Connects to the node's `perform_sign` and `stop` services, waiting for both.
+    pub fn connect(opts: &ClientOptions, node_name: &str) -> Result<Self, RosError> {
+        let (context, mut node) = spinning_node(opts.domain_id, node_name)?;
+        let qos = service_qos();
+        let private = format!("/{NODE_NAME}");
+        let perform = node
+            .create_client::<PerformSignRequest, PerformSignResponse>(
+                opts.mapping,
+                &name(&private, "perform_sign")?,
+                &ServiceTypeName::new("signbot_msgs", "PerformSign"),
+                qos.clone(),
+                qos.clone(),
+            )
+            .map_err(ros("creating the client"))?;
+        let stop = node
+            .create_client::<TriggerRequest, TriggerResponse>(
+                opts.mapping,
+                &name(&private, "stop")?,
+                &ServiceTypeName::new("std_srvs", "Trigger"),
+                qos.clone(),
+                qos,
+            )
+            .map_err(ros("creating the client"))?;
+        for (what, ready) in [
+            (
+                "perform_sign",
+                with_timeout(perform.wait_for_service(&node), opts.discovery_timeout),
+            ),
+            (
+                "stop",
+                with_timeout(stop.wait_for_service(&node), opts.discovery_timeout),
+            ),
+        ] {
+            ready.ok_or_else(|| {
+                RosError::Ros(format!(
+                    "no node serves /{NODE_NAME}/{what} (waited {:?})",
+                    opts.discovery_timeout
+                ))
+            })?;
+        }
+        Ok(NodeClient {
+            _context: context,
+            node,
+            perform,
+            stop,
+            opts: opts.clone(),
+        })
+    }
+
+    /// Performs `signs` at `speed` and waits for the answer.
+    pub fn perform(&self, signs: &[String], speed: f64) -> Result<PerformSignResponse, RosError> {
+        let id = self
+            .perform
+            .send_request(PerformSignRequest {
+                signs: signs.to_vec(),
+                speed,
+            })
+            .map_err(ros("sending the request"))?;
+        self.answer(self.perform.async_receive_response(id))
+    }
+
+    /// Calls `~/stop`.
+    pub fn stop(&self) -> Result<TriggerResponse, RosError> {
+        let id = self
+            .stop
+            .send_request(TriggerRequest::default())
+            .map_err(ros("sending the request"))?;
+        self.answer(self.stop.async_receive_response(id))
+    }
+
+    fn answer<T, E: std::fmt::Debug>(
+        &self,
+        fut: impl Future<Output = Result<T, E>>,
+    ) -> Result<T, RosError> {
+        let _ = &self.node;
+        with_timeout(fut, self.opts.timeout)
+            .ok_or_else(|| RosError::Ros(format!("no answer within {:?}", self.opts.timeout)))?
+            .map_err(ros("receiving the answer"))
+    }
+}
+
 /// Asks the node to perform `signs` and waits for the answer.
 pub fn call_perform(
     opts: &ClientOptions,

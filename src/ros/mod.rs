@@ -28,7 +28,9 @@ mod robot_link;
 
 pub use crate::config::{Mapping, NodeConfig};
 pub use crate::perform::clock::{Clock, SystemClock};
-pub use client::{call_list, call_perform, echo_joint_states, with_timeout, ClientOptions};
+pub use client::{
+    call_list, call_perform, echo_joint_states, with_timeout, ClientOptions, NodeClient,
+};
 pub use env::{participant, DdsEnv};
 pub use mock_robot::{run_mock_robot, MockJoints, MockOptions, MockStats};
 pub use robot_link::DdsRobotLink;
