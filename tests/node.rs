@@ -527,7 +527,7 @@ fn the_mock_robot_follows_commands_and_its_fault_mode_stops_the_states() {
     if !isolated() {
         return;
     }
-    let domain = 17;
+    let domain = 23;
     let _robot = MockRobot::start(domain, &["--lag", "0.02", "--ticks", "24000"]);
     let mut me = test_node(domain, "mock_test");
     let qos = ros2_client::QosProfile::publisher_default();
@@ -749,4 +749,61 @@ fn a_short_soak_answers_every_request_and_records_every_tick() {
     }
     assert!(v["rss_kib_at_end"].as_u64().unwrap() > 0);
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
+#[test]
+fn under_load_one_of_eight_callers_wins_the_rest_hear_busy_first_and_twenty_subscribers_get_states()
+{
+    use ros2_client::MessageTypeName;
+    use signbot::interfaces::JointState;
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(22, &[], None);
+    let opts = node.client();
+    // Eight clients, each its own participant, asking for FATHER at the same moment.
+    let barrier = std::sync::Arc::new(std::sync::Barrier::new(8));
+    let callers: Vec<_> = (0..8)
+        .map(|i| {
+            let (opts, barrier) = (opts.clone(), barrier.clone());
+            std::thread::spawn(move || {
+                let c = ros::NodeClient::connect(&opts, &format!("load_{i}")).unwrap();
+                barrier.wait();
+                let r = c.perform(&["father".to_string()], 1.0).unwrap();
+                (r, std::time::Instant::now())
+            })
+        })
+        .collect();
+    // Meanwhile twenty subscribers on /joint_states.
+    let mut me = test_node(22, "load_subscribers");
+    let topic = me
+        .create_topic(
+            &ros2_client::Name::new("/", "joint_states").unwrap(),
+            MessageTypeName::new("sensor_msgs", "JointState"),
+            &ros2_client::QosProfile::publisher_default(),
+        )
+        .unwrap();
+    let subs: Vec<_> = (0..20)
+        .map(|_| me.create_subscription::<JointState>(&topic, None).unwrap())
+        .collect();
+    let answers: Vec<_> = callers.into_iter().map(|c| c.join().unwrap()).collect();
+    let winners: Vec<_> = answers.iter().filter(|(r, _)| r.success).collect();
+    assert_eq!(winners.len(), 1, "{answers:?}");
+    let won_at = winners[0].1;
+    for (r, at) in answers.iter().filter(|(r, _)| !r.success) {
+        assert!(r.message.contains("busy"), "{r:?}");
+        // Refused at once, not queued behind the performance.
+        assert!(
+            *at < won_at,
+            "a busy answer came after the performance: {r:?}"
+        );
+    }
+    for (i, sub) in subs.iter().enumerate() {
+        match ros::with_timeout(sub.async_take(), Duration::from_secs(10)) {
+            Some(Ok((m, _))) => assert_eq!(m.name.len(), 60),
+            other => panic!("subscriber {i} got no joint state: {other:?}"),
+        }
+    }
+    // And the node still serves.
+    assert!(node.perform(&["yes"], 1.0).success);
 }
