@@ -807,3 +807,56 @@ fn under_load_one_of_eight_callers_wins_the_rest_hear_busy_first_and_twenty_subs
     // And the node still serves.
     assert!(node.perform(&["yes"], 1.0).success);
 }
+
+#[test]
+fn an_action_client_that_vanishes_mid_goal_leaves_the_node_serving() {
+    use ros2_client::action::ActionClientQosPolicies;
+    use ros2_client::dds::ServiceMapping;
+    use ros2_client::{ActionTypeName, Name};
+    use signbot::interfaces::signbot::{PerformFeedback, PerformGoal, PerformResult};
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(24, &[], None);
+    {
+        let mut gone = test_node(node.domain, "vanishing_client");
+        let sq = ros::service_qos();
+        let qos = ActionClientQosPolicies {
+            goal_service: sq.clone(),
+            result_service: sq.clone(),
+            cancel_service: sq.clone(),
+            feedback_subscription: sq,
+            status_subscription: ros::latched_qos(),
+        };
+        let client = gone
+            .create_action_client::<PerformGoal, PerformResult, PerformFeedback>(
+                ServiceMapping::Enhanced,
+                &Name::new("/signbot", "perform").unwrap(),
+                &ActionTypeName::new("signbot_msgs", "Perform"),
+                qos,
+            )
+            .unwrap();
+        let wait = Duration::from_secs(30);
+        ros::with_timeout(client.goal_client().wait_for_service(&gone), wait)
+            .expect("goal service");
+        let goal = PerformGoal {
+            signs: vec!["father".into()],
+            speed: 1.0,
+        };
+        let (_, accepted) = ros::with_timeout(client.async_send_goal(goal), wait)
+            .unwrap()
+            .unwrap();
+        assert!(accepted.accepted);
+        // Gone: the client and its node drop here, the result never collected.
+    }
+    // The goal plays out; then the node takes new work (busy until then, never wedged).
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    loop {
+        let r = node.perform(&["yes"], 1.0);
+        if r.success {
+            break;
+        }
+        assert!(r.message.contains("busy"), "{r:?}");
+        assert!(std::time::Instant::now() < deadline, "still busy: {r:?}");
+    }
+}
