@@ -860,3 +860,55 @@ fn an_action_client_that_vanishes_mid_goal_leaves_the_node_serving() {
         assert!(std::time::Instant::now() < deadline, "still busy: {r:?}");
     }
 }
+
+#[test]
+fn a_full_disk_stops_the_recording_not_the_node() {
+    use ros2_client::MessageTypeName;
+    use signbot::interfaces::DiagnosticArray;
+    if !isolated() || !Path::new("/dev/full").exists() {
+        return;
+    }
+    let dir = scratch("disk_full").join("bag");
+    let dir_s = s(&dir).to_owned();
+    let node = Node::start(25, &["--record", &dir_s, "--split", "1"], None);
+    // The second file of the bag lands on a device that is always full.
+    std::os::unix::fs::symlink("/dev/full", dir.join("bag_1.mcap")).unwrap();
+    let mut me = test_node(node.domain, "disk_full_diagnostics");
+    let topic = me
+        .create_topic(
+            &ros2_client::Name::new("/", "diagnostics").unwrap(),
+            MessageTypeName::new("diagnostic_msgs", "DiagnosticArray"),
+            &ros2_client::QosProfile::publisher_default(),
+        )
+        .unwrap();
+    let diagnostics = me
+        .create_subscription::<DiagnosticArray>(&topic, None)
+        .unwrap();
+    // FATHER takes longer than the 1 s split: the recorder hits the full disk meanwhile.
+    let r = node.perform(&["father"], 1.0);
+    assert!(r.success, "{r:?}");
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    let error = loop {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no recorder error in /diagnostics"
+        );
+        if let Some(Ok((m, _))) =
+            ros::with_timeout(diagnostics.async_take(), Duration::from_secs(2))
+        {
+            if let Some(st) = m.status.iter().find(|s| s.name == "signbot: recorder") {
+                break st.clone();
+            }
+        }
+    };
+    assert_eq!(error.level, 2, "{error:?}");
+    assert!(error.message.contains("recording stopped"), "{error:?}");
+    // Performances go on, and the file finished before the failure stays listed and readable.
+    assert!(node.perform(&["yes"], 1.0).success);
+    drop(node);
+    let meta = std::fs::read_to_string(dir.join("metadata.yaml")).unwrap();
+    assert!(meta.contains("bag_0.mcap"), "{meta}");
+    let bytes = std::fs::read(dir.join("bag_0.mcap")).unwrap();
+    let n = mcap::MessageStream::new(&bytes).unwrap().count();
+    assert!(n > 4 * 200, "only {n} messages in the finished file");
+}

@@ -299,8 +299,14 @@ pub fn serve(
     println!("ready");
     use std::io::Write;
     let _ = std::io::stdout().flush();
+    let fault: publish::RecorderFault = Arc::default();
+    publishers.report_recorder(fault.clone());
+    let mut guarded = recorder.as_mut().map(|inner| publish::GuardedRecorder {
+        inner,
+        fault: fault.clone(),
+    });
     let mut sinks: Vec<&mut dyn MessageSink> = vec![&mut publishers];
-    if let Some(r) = recorder.as_mut() {
+    if let Some(r) = guarded.as_mut() {
         sinks.push(r);
     }
     let hardware = performer.plant().hardware_id();
@@ -320,12 +326,20 @@ pub fn serve(
         &stop,
     )?;
     drop(fanout);
+    drop(guarded);
     if let Some(r) = recorder {
-        tracing::info!(
-            "bag of {} ticks written to {}",
-            r.ticks(),
-            r.dir().display()
-        );
+        match fault.lock().ok().and_then(|f| f.clone()) {
+            Some(why) => tracing::error!(
+                "recording stopped after {} ticks ({why}); {} lists the files finished before it",
+                r.ticks(),
+                r.dir().join("metadata.yaml").display()
+            ),
+            None => tracing::info!(
+                "bag of {} ticks written to {}",
+                r.ticks(),
+                r.dir().display()
+            ),
+        }
     }
     Ok(())
 }

@@ -69,7 +69,12 @@ pub struct Publishers {
     model: Arc<Model>,
     every: [u64; 3],
     last_fault: String,
+    /// Set when the recorder has failed: reported as an error status in `/diagnostics`.
+    recorder_fault: Option<RecorderFault>,
 }
+
+/// Why the recorder stopped, shared between the recorder's guard and the publishers.
+pub type RecorderFault = Arc<std::sync::Mutex<Option<String>>>;
 
 impl Publishers {
     /// Creates the publishers of `node_name` on `node` and publishes the latched robot
@@ -113,9 +118,65 @@ impl Publishers {
                 every(config.status_rate),
             ],
             last_fault: String::new(),
+            recorder_fault: None,
         })
     }
 }
+
+impl Publishers {
+    /// Reports `fault` (once set) in `/diagnostics` as the recorder's error status.
+    pub fn report_recorder(&mut self, fault: RecorderFault) {
+        self.recorder_fault = Some(fault);
+    }
+}
+
+/// The recorder in a node: a failure (a full disk) stops the recording, not the node. It is
+/// logged and reported in `/diagnostics`; the files finished before it stay listed in the
+/// bag's metadata.
+pub struct GuardedRecorder<'a> {
+    /// The recorder.
+    pub inner: &'a mut crate::record::Recorder,
+    /// Set on the first failure.
+    pub fault: RecorderFault,
+}
+
+impl MessageSink for GuardedRecorder<'_> {
+    fn on_messages(
+        &mut self,
+        record: &TickRecord,
+        m: &Messages,
+        stamp_ns: u64,
+    ) -> Result<(), PartError> {
+        let mut fault = self
+            .fault
+            .lock()
+            .map_err(|_| PartError::new("recorder", Poisoned))?;
+        if fault.is_some() {
+            return Ok(());
+        }
+        if let Err(e) = self.inner.on_messages(record, m, stamp_ns) {
+            tracing::error!("{e}; recording stopped, the node goes on");
+            *fault = Some(e.to_string());
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), PartError> {
+        let failed = self.fault.lock().map(|f| f.is_some()).unwrap_or(true);
+        match self.inner.finish() {
+            Err(e) if failed => {
+                tracing::warn!("closing the failed recording: {e}");
+                Ok(())
+            }
+            other => other,
+        }
+    }
+}
+
+/// A lock held by a thread that panicked.
+#[derive(Debug, thiserror::Error)]
+#[error("the recorder's state lock was poisoned")]
+struct Poisoned;
 
 impl MessageSink for Publishers {
     fn on_messages(
@@ -140,7 +201,25 @@ impl MessageSink for Publishers {
         let _ = self.commands.publish(m.commands.clone());
         let _ = self.trajectory.publish(m.trajectory.clone());
         if tick.is_multiple_of(self.every[1]) {
-            let _ = self.diagnostics.publish(m.diagnostics.clone());
+            let mut d = m.diagnostics.clone();
+            let fault = self
+                .recorder_fault
+                .as_ref()
+                .and_then(|f| f.lock().ok()?.clone());
+            if let Some(why) = fault {
+                d.status.push(DiagnosticStatus {
+                    level: 2,
+                    name: "signbot: recorder".into(),
+                    message: format!("recording stopped: {why}"),
+                    hardware_id: d
+                        .status
+                        .first()
+                        .map(|s| s.hardware_id.clone())
+                        .unwrap_or_default(),
+                    values: Vec::new(),
+                });
+            }
+            let _ = self.diagnostics.publish(d);
         }
         if tick.is_multiple_of(self.every[2]) {
             let _ = self.status.publish(status(record, &self.last_fault));
