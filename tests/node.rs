@@ -13,6 +13,10 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
+/// Held by the tests that load the machine most (the soak's fast node keeps a core busy; the
+/// load test starts nine participants), so they do not starve each other's DDS discovery.
+static HEAVY: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// True inside a network namespace whose only interface is loopback.
 fn isolated() -> bool {
     let ifaces: Vec<String> = std::fs::read_dir("/sys/class/net")
@@ -714,6 +718,7 @@ fn a_short_soak_answers_every_request_and_records_every_tick() {
     if !isolated() {
         return;
     }
+    let _heavy = HEAVY.lock().unwrap_or_else(|e| e.into_inner());
     // The shortened CI version of `signbot soak` (README, Reliability, has the 1,000 run).
     let dir = scratch("soak").join("bag");
     let v: Value = serde_json::from_str(&signbot_ok(&[
@@ -759,8 +764,13 @@ fn under_load_one_of_eight_callers_wins_the_rest_hear_busy_first_and_twenty_subs
     if !isolated() {
         return;
     }
+    let _heavy = HEAVY.lock().unwrap_or_else(|e| e.into_inner());
     let node = Node::start(22, &[], None);
-    let opts = node.client();
+    // Nine participants discovering each other while other tests run: time enough.
+    let opts = ClientOptions {
+        discovery_timeout: Duration::from_secs(90),
+        ..node.client()
+    };
     // Eight clients, each its own participant, asking for FATHER at the same moment.
     let barrier = std::sync::Arc::new(std::sync::Barrier::new(8));
     let callers: Vec<_> = (0..8)
