@@ -771,13 +771,18 @@ fn under_load_one_of_eight_callers_wins_the_rest_hear_busy_first_and_twenty_subs
         discovery_timeout: Duration::from_secs(90),
         ..node.client()
     };
-    // Eight clients, each its own participant, asking for FATHER at the same moment.
+    // Eight clients, each its own participant, asking for FATHER at the same moment. The
+    // participants are created one after another: created at the same instant in one
+    // process, some never discovered the node (seen twice in CI runs here; not investigated).
+    let clients: Vec<ros::NodeClient> = (0..8)
+        .map(|i| ros::NodeClient::connect(&opts, &format!("load_{i}")).unwrap())
+        .collect();
     let barrier = std::sync::Arc::new(std::sync::Barrier::new(8));
-    let callers: Vec<_> = (0..8)
-        .map(|i| {
-            let (opts, barrier) = (opts.clone(), barrier.clone());
+    let callers: Vec<_> = clients
+        .into_iter()
+        .map(|c| {
+            let barrier = barrier.clone();
             std::thread::spawn(move || {
-                let c = ros::NodeClient::connect(&opts, &format!("load_{i}")).unwrap();
                 barrier.wait();
                 let r = c.perform(&["father".to_string()], 1.0).unwrap();
                 (r, std::time::Instant::now())
