@@ -345,34 +345,43 @@ fn serving_with_record_writes_one_message_per_tick() {
     assert_eq!(per_topic, [720, 720, 720, 720, 1], "{meta}");
 }
 
-#[test]
-fn the_perform_action_gives_feedback_results_and_can_be_canceled() {
+/// A client of the node's `~/perform` action on `me`, with the node's QoS.
+fn perform_action_client(
+    me: &mut ros2_client::Node,
+) -> ros2_client::action::ActionClient<
+    signbot::interfaces::signbot::PerformGoal,
+    signbot::interfaces::signbot::PerformResult,
+    signbot::interfaces::signbot::PerformFeedback,
+> {
     use ros2_client::action::ActionClientQosPolicies;
-    use ros2_client::action_msgs::{CancelGoalResponseEnum, GoalStatusEnum};
-    use ros2_client::dds::ServiceMapping;
     use ros2_client::{ActionTypeName, Name};
-    use signbot::interfaces::signbot::{PerformFeedback, PerformGoal, PerformResult};
-    if !isolated() {
-        return;
-    }
-    let node = Node::start(16, &[], None);
-    let mut me = test_node(node.domain, "action_test");
     let sq = ros::service_qos();
     let qos = ActionClientQosPolicies {
         goal_service: sq.clone(),
         result_service: sq.clone(),
         cancel_service: sq.clone(),
-        feedback_subscription: sq.clone(),
+        feedback_subscription: sq,
         status_subscription: ros::latched_qos(),
     };
-    let client = me
-        .create_action_client::<PerformGoal, PerformResult, PerformFeedback>(
-            ServiceMapping::Enhanced,
-            &Name::new("/signbot", "perform").unwrap(),
-            &ActionTypeName::new("signbot_msgs", "Perform"),
-            qos,
-        )
-        .unwrap();
+    me.create_action_client(
+        ros2_client::dds::ServiceMapping::Enhanced,
+        &Name::new("/signbot", "perform").unwrap(),
+        &ActionTypeName::new("signbot_msgs", "Perform"),
+        qos,
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_perform_action_gives_feedback_results_and_can_be_canceled() {
+    use ros2_client::action_msgs::{CancelGoalResponseEnum, GoalStatusEnum};
+    use signbot::interfaces::signbot::PerformGoal;
+    if !isolated() {
+        return;
+    }
+    let node = Node::start(16, &[], None);
+    let mut me = test_node(node.domain, "action_test");
+    let client = perform_action_client(&mut me);
     let wait = Duration::from_secs(30);
     ros::with_timeout(client.goal_client().wait_for_service(&me), wait).expect("goal service");
     ros::with_timeout(client.result_client().wait_for_service(&me), wait).expect("result service");
@@ -825,32 +834,14 @@ fn under_load_one_of_eight_callers_wins_the_rest_hear_busy_first_and_twenty_subs
 
 #[test]
 fn an_action_client_that_vanishes_mid_goal_leaves_the_node_serving() {
-    use ros2_client::action::ActionClientQosPolicies;
-    use ros2_client::dds::ServiceMapping;
-    use ros2_client::{ActionTypeName, Name};
-    use signbot::interfaces::signbot::{PerformFeedback, PerformGoal, PerformResult};
+    use signbot::interfaces::signbot::PerformGoal;
     if !isolated() {
         return;
     }
     let node = Node::start(24, &[], None);
     {
         let mut gone = test_node(node.domain, "vanishing_client");
-        let sq = ros::service_qos();
-        let qos = ActionClientQosPolicies {
-            goal_service: sq.clone(),
-            result_service: sq.clone(),
-            cancel_service: sq.clone(),
-            feedback_subscription: sq,
-            status_subscription: ros::latched_qos(),
-        };
-        let client = gone
-            .create_action_client::<PerformGoal, PerformResult, PerformFeedback>(
-                ServiceMapping::Enhanced,
-                &Name::new("/signbot", "perform").unwrap(),
-                &ActionTypeName::new("signbot_msgs", "Perform"),
-                qos,
-            )
-            .unwrap();
+        let client = perform_action_client(&mut gone);
         let wait = Duration::from_secs(30);
         ros::with_timeout(client.goal_client().wait_for_service(&gone), wait)
             .expect("goal service");

@@ -386,6 +386,13 @@ impl Model {
         .expect("the built-in body is checked by the tests")
     }
 
+    /// The built-in signer, built once and shared (handshapes are written on its hand, and
+    /// recorded clips on its body, so other bodies keep consulting it).
+    pub fn signbot_shared() -> &'static Model {
+        static SIGNBOT: std::sync::OnceLock<Model> = std::sync::OnceLock::new();
+        SIGNBOT.get_or_init(Model::signbot)
+    }
+
     /// A body by `--body`'s argument: the name of a built-in body ([`BODIES`]) or the path of
     /// a body description file.
     pub fn body(spec: &str) -> Result<Self, ModelError> {

@@ -10,7 +10,6 @@
 use super::handshape::{Finger, Handshape};
 use crate::model::{Hand, Model, FINGERS};
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
-use std::sync::OnceLock;
 
 /// A handshape as one hand forms it.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,11 +30,6 @@ const EXTENDED: f64 = 1.5;
 /// Thumb-to-fingertip vectors shorter than this (m) on signbot's hand are pinches, weighted
 /// up so the fitted thumb meets the finger.
 const PINCH: f64 = 0.03;
-
-fn signbot_model() -> &'static Model {
-    static SIGNBOT: OnceLock<Model> = OnceLock::new();
-    SIGNBOT.get_or_init(Model::signbot)
-}
 
 /// The joint of signbot's hand that a finger part of a handshape sets.
 fn signbot_joint(side: &str, finger: &str, part: &str) -> String {
@@ -120,7 +114,7 @@ pub fn follow(reference: &[f64], model: &Model, side: &str, start: Option<&Forme
             missing: FINGERS.to_vec(),
         };
     };
-    let r = signbot_model();
+    let r = Model::signbot_shared();
     let flexion = |finger: &str| -> f64 {
         ["prox", "inter"]
             .iter()
@@ -144,7 +138,7 @@ fn fit(shape: &Handshape, model: &Model, side: &str, hand: &Hand) -> Formed {
         .filter(|(name, f)| hand.finger(name).is_none() && (**name == "thumb" || extended(f)))
         .map(|(name, _)| *name)
         .collect();
-    let r = signbot_model();
+    let r = Model::signbot_shared();
     let mut q_ref = r.zero_pose();
     shape.apply(r, side, &mut q_ref);
     fit_to(model, side, hand, &q_ref, None, missing)
@@ -163,7 +157,7 @@ fn fit_to(
     start: Option<&Formed>,
     missing: Vec<&'static str>,
 ) -> Formed {
-    let reference_model = signbot_model();
+    let reference_model = Model::signbot_shared();
     let reference_hand = reference_model
         .hand(side)
         .expect("signbot's body has both hands");
@@ -343,7 +337,7 @@ mod tests {
 
     #[test]
     fn signbot_takes_the_shape_as_written() {
-        let m = signbot_model();
+        let m = Model::signbot_shared();
         let f = form(find("B").unwrap(), m, "right");
         assert_eq!(f.tip_error, 0.0);
         assert_eq!(f.joints.len(), 20);

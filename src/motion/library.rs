@@ -249,11 +249,11 @@ impl SignSource {
                     Ok(clip) => Ok((clip, None)),
                     // A clip recorded on signbot's body, asked for on another body.
                     Err(e) => {
-                        let signbot = Model::signbot();
-                        let Ok(on_signbot) = clip.conform(&signbot, &self.origin) else {
+                        let signbot = Model::signbot_shared();
+                        let Ok(on_signbot) = clip.conform(signbot, &self.origin) else {
                             return Err(e.into());
                         };
-                        let (clip, report) = super::transfer::onto(&on_signbot, &signbot, model);
+                        let (clip, report) = super::transfer::onto(&on_signbot, signbot, model);
                         Ok((clip, Some(report)))
                     }
                 }

@@ -708,15 +708,20 @@ fn pose_hand(
         }
     }
     set_joints(model, side, hand, pose)?;
-    check.at_limit = chain
+    check.at_limit = at_limit(model, &chain, pose);
+    Ok(check)
+}
+
+/// The joints of `chain` within 1 mrad of a limit in `pose`, by name.
+pub fn at_limit(model: &Model, chain: &[usize], pose: &[f64]) -> Vec<String> {
+    chain
         .iter()
         .filter(|&&d| {
             let dof = &model.dofs()[d];
             pose[d] <= dof.lower + 1e-3 || pose[d] >= dof.upper - 1e-3
         })
         .map(|&d| model.dofs()[d].name.clone())
-        .collect();
-    Ok(check)
+        .collect()
 }
 
 /// The world directions the palm faces and the fingers point, of `side`'s hand in `pose`.

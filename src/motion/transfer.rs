@@ -13,7 +13,7 @@
 //! reports.
 
 use super::handform::{self, Formed};
-use super::sign::{hand_directions, CompileReport, HandCheck};
+use super::sign::{at_limit, hand_directions, CompileReport, HandCheck};
 use super::Clip;
 use crate::model::ik::{self, IkGoal, IkOptions};
 use crate::model::Model;
@@ -150,12 +150,7 @@ impl Side {
                 check.cannot_form.push(f.to_string());
             }
         }
-        for &d in &self.chain {
-            let dof = &to.dofs()[d];
-            if q[d] <= dof.lower + 1e-3 || q[d] >= dof.upper - 1e-3 {
-                check.at_limit.push(dof.name.clone());
-            }
-        }
+        check.at_limit.extend(at_limit(to, &self.chain, q));
         formed
     }
 }

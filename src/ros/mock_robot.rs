@@ -4,12 +4,11 @@
 //! the joint states, as a dead hardware interface would, for testing the node's watchdog.
 
 use super::client::spinning_node;
-use super::{data_qos, ros, topic_name, RosError};
+use super::{publisher, ros, subscribe, RosError};
 use crate::interfaces::{Float64MultiArray, Header, JointState, JointTrajectory, Time};
 use crate::model::Model;
 use crate::perform::clock::{tick_ns, Clock};
-use ros2_client::dds::{Node, Subscription};
-use ros2_client::MessageTypeName;
+use ros2_client::dds::{Publisher, Subscription};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -175,23 +174,6 @@ pub struct MockStats {
     pub refused: u64,
 }
 
-/// A subscription to `full` (a full topic name) of type `pkg/ty`.
-pub(super) fn subscribe<M: 'static + serde::de::DeserializeOwned>(
-    node: &mut Node,
-    full: &str,
-    (pkg, ty): (&str, &str),
-) -> Result<Subscription<M>, RosError> {
-    let topic = node
-        .create_topic(
-            &topic_name(full)?,
-            MessageTypeName::new(pkg, ty),
-            &data_qos(10),
-        )
-        .map_err(ros("creating a topic"))?;
-    node.create_subscription::<M>(&topic, None)
-        .map_err(ros("subscribing"))
-}
-
 /// Applies every message waiting on `sub`, counting those taken and refused.
 fn drain<M: 'static + serde::de::DeserializeOwned>(
     sub: &Subscription<M>,
@@ -229,16 +211,8 @@ pub fn run_mock_robot(
         &opts.trajectory_topic,
         ("trajectory_msgs", "JointTrajectory"),
     )?;
-    let states_topic = node
-        .create_topic(
-            &topic_name(&opts.states_topic)?,
-            MessageTypeName::new("sensor_msgs", "JointState"),
-            &data_qos(10),
-        )
-        .map_err(ros("creating a topic"))?;
-    let states = node
-        .create_publisher::<JointState>(&states_topic, None)
-        .map_err(ros("creating a publisher"))?;
+    let states: Publisher<JointState> =
+        publisher(&mut node, &opts.states_topic, ("sensor_msgs", "JointState"))?;
 
     // As `serve` does: tests and launch scripts wait for this line.
     println!("ready");

@@ -55,10 +55,11 @@ use crate::record::{Distro, Recorder};
 use inbox::{RosInbox, Servers};
 use publish::Publishers;
 use ros2_client::action::ActionServerQosPolicies;
-use ros2_client::dds::{Context, Node, ServiceMapping};
+use ros2_client::dds::{Context, Node, Publisher, ServiceMapping, Subscription};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
-    ActionTypeName, Name, NodeName, NodeOptions, ParameterValue, QosProfile, ServiceTypeName,
+    ActionTypeName, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue, QosProfile,
+    ServiceTypeName,
 };
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -231,6 +232,40 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, Parameter
         )),
         _ => {}
     }
+}
+
+/// A subscription to `full` (a full topic name) of type `pkg/ty`.
+pub(super) fn subscribe<M: 'static + serde::de::DeserializeOwned>(
+    node: &mut Node,
+    full: &str,
+    (pkg, ty): (&str, &str),
+) -> Result<Subscription<M>, RosError> {
+    let topic = node
+        .create_topic(
+            &topic_name(full)?,
+            MessageTypeName::new(pkg, ty),
+            &data_qos(10),
+        )
+        .map_err(ros("creating a topic"))?;
+    node.create_subscription::<M>(&topic, None)
+        .map_err(ros("subscribing"))
+}
+
+/// A publisher on `full` (a full topic name) of type `pkg/ty`.
+pub(super) fn publisher<M: serde::Serialize>(
+    node: &mut Node,
+    full: &str,
+    (pkg, ty): (&str, &str),
+) -> Result<Publisher<M>, RosError> {
+    let topic = node
+        .create_topic(
+            &topic_name(full)?,
+            MessageTypeName::new(pkg, ty),
+            &data_qos(10),
+        )
+        .map_err(ros("creating a topic"))?;
+    node.create_publisher(&topic, None)
+        .map_err(ros("creating a publisher"))
 }
 
 fn name(ns: &str, base: &str) -> Result<Name, RosError> {

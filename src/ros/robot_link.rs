@@ -1,8 +1,7 @@
 //! The robot plant's link over ROS 2: the robot's `sensor_msgs/JointState` in, commands out on
 //! ros2_control's standard controller topics (see [`crate::config::RobotConfig`]).
 
-use super::mock_robot::subscribe;
-use super::{data_qos, ros, topic_name, RosError};
+use super::{publisher, subscribe, RosError};
 use crate::config::{CommandOutput, RobotConfig};
 use crate::interfaces::{
     Float64MultiArray, Header, JointState, JointTrajectory, JointTrajectoryPoint,
@@ -10,7 +9,6 @@ use crate::interfaces::{
 };
 use crate::perform::{JointReading, Outputs, RobotLink};
 use ros2_client::dds::{Node, Publisher, Subscription};
-use ros2_client::MessageTypeName;
 
 /// Joint states and commands on the robot's topics.
 pub struct DdsRobotLink {
@@ -29,22 +27,6 @@ pub fn outputs(config: &RobotConfig) -> Outputs {
             CommandOutput::Trajectory | CommandOutput::Both
         ),
     }
-}
-
-fn publisher<M: serde::Serialize>(
-    node: &mut Node,
-    full: &str,
-    (pkg, ty): (&str, &str),
-) -> Result<Publisher<M>, RosError> {
-    let topic = node
-        .create_topic(
-            &topic_name(full)?,
-            MessageTypeName::new(pkg, ty),
-            &data_qos(10),
-        )
-        .map_err(ros("creating a topic"))?;
-    node.create_publisher(&topic, None)
-        .map_err(ros("creating a publisher"))
 }
 
 impl DdsRobotLink {
