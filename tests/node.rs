@@ -223,6 +223,41 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
     ] {
         assert!(names.iter().any(|n| n == p), "{p} missing from {names:?}");
     }
+    // `fast` is the one parameter a running node takes: the loop then runs ahead of real
+    // time, and back (the ticks /diagnostics reports over two seconds: ~480 in real time).
+    let opts = node.client();
+    let mut client = ros::NodeClient::connect(&opts, "param_setter").unwrap();
+    let span = |opts: &ClientOptions| {
+        let s = ros::watch_loop(opts, Duration::from_secs(2)).unwrap();
+        s.last().unwrap().tick - s.first().unwrap().tick
+    };
+    client
+        .set_parameter("fast", ros2_client::ParameterValue::Boolean(true))
+        .unwrap();
+    let fast = span(&opts);
+    client
+        .set_parameter("fast", ros2_client::ParameterValue::Boolean(false))
+        .unwrap();
+    let real = span(&opts);
+    assert!(
+        fast > 2400 && real < 1200,
+        "fast {fast} ticks, real time {real}"
+    );
+    for (name, value, expect) in [
+        (
+            "fast",
+            ros2_client::ParameterValue::Integer(1),
+            "Cannot change type of parameter 'fast'",
+        ),
+        (
+            "sim.physics_hz",
+            ros2_client::ParameterValue::Double(100.0),
+            "read when the node starts",
+        ),
+    ] {
+        let e = client.set_parameter(name, value).unwrap_err().to_string();
+        assert!(e.contains(expect), "{name}: {e}");
+    }
 }
 
 /// `rcl_interfaces/ListParameters` on /signbot, as `ros2 param list` calls it.
@@ -313,6 +348,23 @@ fn a_cyclone_dds_peer_reads_topics_and_calls_the_service() {
     assert_eq!(r["success"], true, "{r}");
     assert!(r["score"].as_f64().unwrap() > 500.0, "{r}");
     assert_eq!(r["signs"][0], "yes");
+    // Malformed requests off the network are dropped (they carry no answerable request);
+    // oversized ones are refused with the reason; the node goes on serving.
+    let g = cyclone(node.domain, &["garbage"]);
+    assert!(g["malformed"].as_u64().unwrap() >= 60, "{g}");
+    let answers = g["answers"].as_array().unwrap();
+    for (i, expect) in ["1000000 bytes is too long", "100000 signs requested"]
+        .iter()
+        .enumerate()
+    {
+        let a = &answers[i];
+        assert!(
+            a["success"] == false && a["message"].as_str().unwrap().contains(expect),
+            "{expect}: {g}"
+        );
+    }
+    assert_eq!(answers[2]["success"], true, "{g}");
+    assert_eq!(g["extra"].as_array().unwrap().len(), 0, "{g}");
 }
 
 #[test]
@@ -695,6 +747,13 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
         .map(|kv| kv.value.parse().unwrap())
         .unwrap();
     assert!(tracking.is_finite() && tracking < 0.5, "{tracking}");
+    // A robot cannot be run ahead of time.
+    let e = ros::NodeClient::connect(&node.client(), "robot_param_setter")
+        .unwrap()
+        .set_parameter("fast", ros2_client::ParameterValue::Boolean(true))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("a robot lives in real time"), "{e}");
 
     // A robot whose joint states stop 8 s after it starts: the request in progress ends with
     // the watchdog's error, found within its 0.1 s timeout (and a tick).
@@ -738,10 +797,28 @@ fn a_short_soak_answers_every_request_and_records_every_tick() {
         s(&dir),
         "--domain",
         "21",
+        "--window",
+        "2",
         "--json",
     ]))
     .unwrap();
     assert_eq!(v["answered"], 20, "{v}");
+    // Before and after, in real time, a client sent 2,000 requests at 1 kHz: every one was
+    // answered (each performed or refused as busy), and the loop stayed in real time (about
+    // 480 ticks in the two seconds; fast mode runs tens of thousands).
+    for when in ["loop_before", "loop_after"] {
+        let c = &v[when];
+        let f = &c["flood"];
+        assert_eq!(f["sent"], 2000, "{when}: {c}");
+        assert_eq!(f["answered"], 2000, "{when}: {c}");
+        assert_eq!(f["unanswered"], 0, "{when}: {c}");
+        assert_eq!(f["other"].as_array().unwrap().len(), 0, "{when}: {c}");
+        let performed = f["performed"].as_u64().unwrap();
+        assert!(performed >= 1, "{when}: {c}");
+        assert_eq!(f["busy"].as_u64().unwrap() + performed, 2000, "{when}: {c}");
+        let ticks = c["ticks"].as_u64().unwrap();
+        assert!(ticks > 0 && ticks < 1200, "{when}: {c}");
+    }
     assert_eq!(v["failed"].as_array().unwrap().len(), 0, "{v}");
     // Every tenth request gets a stop a few ms in (one that lands after a short request
     // has finished stops nothing).
@@ -917,4 +994,138 @@ fn a_full_disk_stops_the_recording_not_the_node() {
     let bytes = std::fs::read(dir.join("bag_0.mcap")).unwrap();
     let n = mcap::MessageStream::new(&bytes).unwrap().count();
     assert!(n > 4 * 200, "only {n} messages in the finished file");
+}
+
+#[test]
+fn bad_requests_over_the_network_are_refused_with_the_reason() {
+    use ros2_client::ParameterValue as P;
+    if !isolated() {
+        return;
+    }
+    // Each refusal as a caller sees it; docs/bad-input-network.md is generated here
+    // (SIGNBOT_BLESS=1 rewrites it) and checked on every run.
+    let node = Node::start(26, &[], None);
+    let mut client = ros::NodeClient::connect(&node.client(), "bad_requests").unwrap();
+    let word = |n: usize| {
+        (0..n)
+            .map(|i| ((b'A' + (i % 26) as u8) as char).to_string())
+            .collect::<Vec<_>>()
+            .join("-")
+    };
+    let strings = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let perform_cases: Vec<(&str, Vec<String>, f64, &str)> = vec![
+        (
+            "an unknown sign",
+            strings(&["nosuchsign"]),
+            1.0,
+            "no sign `nosuchsign`",
+        ),
+        (
+            "a sign name that is a path",
+            strings(&["../etc/passwd"]),
+            1.0,
+            "not a sign name",
+        ),
+        ("no signs", vec![], 1.0, "names no signs"),
+        (
+            "100,000 signs",
+            vec!["yes".into(); 100_000],
+            1.0,
+            "100000 signs requested",
+        ),
+        (
+            "a word of 65 letters",
+            vec![word(65)],
+            1.0,
+            "65 signs requested",
+        ),
+        (
+            "a name of 1,000,000 bytes",
+            vec!["a".repeat(1_000_000)],
+            1.0,
+            "1000000 bytes is too long",
+        ),
+        (
+            "a digit in a spelled word",
+            strings(&["fs-J0HN"]),
+            1.0,
+            "cannot be fingerspelled",
+        ),
+        ("speed 0", strings(&["yes"]), 0.0, "speed 0 is not in"),
+        (
+            "speed NaN",
+            strings(&["yes"]),
+            f64::NAN,
+            "speed NaN is not in",
+        ),
+        (
+            "speed 10⁹",
+            strings(&["yes"]),
+            1e9,
+            "speed 1000000000 is not in",
+        ),
+    ];
+    let mut table = String::from(
+        "# Bad requests over the network\n\nGenerated by `tests/node.rs` \
+         (`SIGNBOT_BLESS=1 ./scripts/test --test node bad_requests`); every run checks that each \
+         request still gets this answer from a running node, and that the node then performs a \
+         request as before. Undecodable requests (cut short, strings or sequences claiming 2³¹ \
+         elements, random bytes) carry no request id to answer: the node logs and drops them and \
+         goes on serving (`a_cyclone_dds_peer_reads_topics_and_calls_the_service`).\n\n\
+         | bad request | sent to | what the caller gets |\n|---|---|---|\n",
+    );
+    let cell = |t: &str| t.replace('|', "\\|").replace('`', "'");
+    for (what, signs, speed, expect) in perform_cases {
+        let r = client.perform(&signs, speed).unwrap();
+        assert!(!r.success && r.message.contains(expect), "{what}: {r:?}");
+        assert!(
+            r.message.len() < 400,
+            "{what}: a long answer: {}",
+            r.message.len()
+        );
+        table.push_str(&format!(
+            "| {what} | `~/perform_sign` | `success: false`, {} |\n",
+            cell(&r.message)
+        ));
+    }
+    for (what, name, value, expect) in [
+        (
+            "`fast` set to a number",
+            "fast",
+            P::Integer(1),
+            "Cannot change type",
+        ),
+        (
+            "a start-up parameter changed",
+            "sim.physics_hz",
+            P::Double(100.0),
+            "read when the node starts",
+        ),
+        (
+            "an unknown parameter",
+            "no_such_parameter",
+            P::Boolean(true),
+            "no_such_parameter",
+        ),
+    ] {
+        let e = client.set_parameter(name, value).unwrap_err().to_string();
+        assert!(e.contains(expect), "{what}: {e}");
+        let shown = e.strip_prefix("ROS 2: ").unwrap_or(&e);
+        table.push_str(&format!(
+            "| {what} | `~/set_parameters` | `successful: false`, {} |\n",
+            cell(shown)
+        ));
+    }
+    // Nothing was lost: the node performs as before.
+    let r = client.perform(&strings(&["yes"]), 1.0).unwrap();
+    assert!(r.success, "{r:?}");
+    let path = root().join("docs/bad-input-network.md");
+    if std::env::var_os("SIGNBOT_BLESS").is_some() {
+        std::fs::write(&path, &table).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert_eq!(
+        committed, table,
+        "docs/bad-input-network.md is out of date: run SIGNBOT_BLESS=1 ./scripts/test --test node bad_requests"
+    );
 }

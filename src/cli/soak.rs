@@ -1,14 +1,18 @@
 //! `signbot soak`: many performances back to back through the node's service. It starts
-//! `signbot serve --fast --record DIR` as a child process on a DDS domain of its own, sends
-//! random requests (signs, sentences, fingerspelled words, random speeds; every tenth stopped
-//! partway through `~/stop`), and reports whether every request was answered, the node's
-//! resident memory after a tenth of the run and at its end, and whether the bag holds one
-//! message per tick on every tick topic. Run it in a private network namespace (DDS).
+//! `signbot serve --record DIR` as a child process on a DDS domain of its own and, in real
+//! time, measures the control loop (rate and late ticks from `/diagnostics`) while one client
+//! floods `~/perform_sign` at 1 kHz; then switches the node to fast mode (its `fast`
+//! parameter), sends random requests (signs, sentences, fingerspelled words, random speeds;
+//! every tenth stopped partway through `~/stop`), switches back and measures the loop again.
+//! It reports whether every request was answered, the node's resident memory after a tenth of
+//! the run and at its end, the loop before and after, and whether the bag holds one message
+//! per tick on every tick topic. Run it in a private network namespace (DDS).
 
 use super::Ctx;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use signbot::ros::{ClientOptions, NodeClient};
+use ros2_client::ParameterValue;
+use signbot::ros::{watch_loop, ClientOptions, Flood, LoopSample, NodeClient};
 use signbot::train::rng::Rng;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -30,6 +34,12 @@ pub struct SoakArgs {
     /// DDS domain of the node and the client.
     #[arg(long, default_value_t = 61)]
     domain: u16,
+    /// Seconds of real-time loop measurement before and after the soak.
+    #[arg(long, default_value_t = 10.0)]
+    window: f64,
+    /// Rate (Hz) of the request flood during each real-time measurement.
+    #[arg(long, default_value_t = 1000.0)]
+    flood_hz: f64,
     /// Print the figures as JSON.
     #[arg(long)]
     json: bool,
@@ -53,7 +63,7 @@ impl NodeProcess {
         let exe = std::env::current_exe().context("finding signbot's own binary")?;
         let mut child = Command::new(exe)
             .args(ctx_args)
-            .args(["serve", "--fast", "--record"])
+            .args(["serve", "--record"])
             .arg(record)
             .env("ROS_DOMAIN_ID", domain.to_string())
             .env("RUST_LOG", "info")
@@ -130,6 +140,50 @@ fn request(rng: &mut Rng, signs: &[&str]) -> (Vec<String>, f64) {
     (tokens, speed)
 }
 
+/// The real-time loop while a client floods the node with requests.
+#[derive(serde::Serialize)]
+struct LoopCheck {
+    /// Median, lowest and highest of the loop rates `/diagnostics` reported (Hz).
+    rate_hz: [f64; 3],
+    /// Late ticks during the window.
+    overruns: u64,
+    /// Ticks the reports span.
+    ticks: u64,
+    /// Reports received.
+    reports: usize,
+    flood: Flood,
+}
+
+/// Measures the loop for `window` while `client` floods the node at `hz`.
+fn loop_check(
+    client: &NodeClient,
+    opts: &ClientOptions,
+    window: f64,
+    hz: f64,
+) -> Result<LoopCheck> {
+    let watch_opts = opts.clone();
+    let span = Duration::from_secs_f64(window);
+    let watcher = std::thread::spawn(move || watch_loop(&watch_opts, span));
+    let flood = client
+        .flood(&["father".to_string()], hz, (window * hz).round() as usize)
+        .context("flooding the node")?;
+    let samples: Vec<LoopSample> = watcher
+        .join()
+        .map_err(|_| anyhow::anyhow!("the diagnostics reader panicked"))??;
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        bail!("no control-loop report on /diagnostics within {window} s");
+    };
+    let mut rates: Vec<f64> = samples.iter().map(|s| s.rate_hz).collect();
+    rates.sort_by(f64::total_cmp);
+    Ok(LoopCheck {
+        rate_hz: [rates[rates.len() / 2], rates[0], rates[rates.len() - 1]],
+        overruns: last.overruns - first.overruns,
+        ticks: last.tick - first.tick,
+        reports: samples.len(),
+        flood,
+    })
+}
+
 /// What the soak measured.
 #[derive(serde::Serialize)]
 struct Figures {
@@ -144,10 +198,24 @@ struct Figures {
     ticks: u64,
     bag_messages: Vec<(String, u64)>,
     wall_s: f64,
+    loop_before: LoopCheck,
+    loop_after: LoopCheck,
 }
 
 impl SoakArgs {
     pub fn run(self, _ctx: &Ctx) -> Result<()> {
+        if !(self.window.is_finite() && self.window > 0.0 && self.window <= 3600.0) {
+            bail!(
+                "--window: must be more than 0 and at most 3600 s, got {}",
+                self.window
+            );
+        }
+        if !(self.flood_hz.is_finite() && self.flood_hz > 0.0 && self.flood_hz <= 10_000.0) {
+            bail!(
+                "--flood-hz: must be more than 0 and at most 10000, got {}",
+                self.flood_hz
+            );
+        }
         if self.record.exists() {
             bail!(
                 "{}: already exists; the soak records a new bag",
@@ -161,7 +229,10 @@ impl SoakArgs {
             timeout: Duration::from_secs(120),
             ..ClientOptions::default()
         };
-        let client = NodeClient::connect(&opts, "soak_client")?;
+        let mut client = NodeClient::connect(&opts, "soak_client")?;
+        let before = loop_check(&client, &opts, self.window, self.flood_hz)
+            .context("measuring the loop before the soak")?;
+        client.set_parameter("fast", ParameterValue::Boolean(true))?;
         // A second client stops requests after a delay it is sent.
         let (stop_tx, stop_rx) = mpsc::channel::<Duration>();
         let stopper = NodeClient::connect(&opts, "soak_stopper")?;
@@ -202,6 +273,9 @@ impl SoakArgs {
         let wall_s = start.elapsed().as_secs_f64();
         drop(stop_tx);
         let _ = stopping.join();
+        client.set_parameter("fast", ParameterValue::Boolean(false))?;
+        let after = loop_check(&client, &opts, self.window, self.flood_hz)
+            .context("measuring the loop after the soak")?;
         drop(client);
         let ticks = node.finish()?;
         let bag_messages = bag_counts(&self.record)?;
@@ -217,6 +291,8 @@ impl SoakArgs {
             ticks,
             bag_messages,
             wall_s,
+            loop_before: before,
+            loop_after: after,
         };
         if self.json {
             println!("{}", serde_json::to_string_pretty(&figures)?);
@@ -236,6 +312,26 @@ impl SoakArgs {
             );
             for (topic, n) in &figures.bag_messages {
                 println!("  {topic}: {n} messages");
+            }
+            for (when, c) in [
+                ("before", &figures.loop_before),
+                ("after", &figures.loop_after),
+            ] {
+                println!(
+                    "  real-time loop {when}: {:.2} Hz median ({:.2}–{:.2}) over {} ticks, {} late; flood of {} requests at {} Hz: {} answered ({} performed, {} busy, {} other), {} unanswered",
+                    c.rate_hz[0],
+                    c.rate_hz[1],
+                    c.rate_hz[2],
+                    c.ticks,
+                    c.overruns,
+                    c.flood.sent,
+                    self.flood_hz,
+                    c.flood.answered,
+                    c.flood.performed,
+                    c.flood.busy,
+                    c.flood.other.len(),
+                    c.flood.unanswered
+                );
             }
         }
         Ok(())

@@ -46,6 +46,10 @@ use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// The longest token a request may hold (bytes): a spelled word of many letters with their
+/// hyphens fits; anything longer is refused before it is parsed.
+pub const MAX_TOKEN: usize = 256;
+
 /// Why a request was refused. The performer carries on as before.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum Rejection {
@@ -513,6 +517,21 @@ impl Performer {
     fn items(&self, req: &Request) -> Result<Vec<Item>, Rejection> {
         let mut items: Vec<Item> = Vec::with_capacity(req.signs.len());
         for (i, token) in req.signs.iter().enumerate() {
+            if token.len() > MAX_TOKEN {
+                // Quoted in part: the answer and the log stay small whatever arrived.
+                let cut = (0..=32)
+                    .rev()
+                    .find(|&n| token.is_char_boundary(n))
+                    .unwrap_or(0);
+                return Err(Rejection::Sign {
+                    index: i + 1,
+                    name: format!("{}…", &token[..cut]),
+                    reason: format!(
+                        "{} bytes is too long: a sign name has at most 64 characters, a spelled word at most {MAX_TOKEN}",
+                        token.len()
+                    ),
+                });
+            }
             let reject = |reason: String| Rejection::Sign {
                 index: i + 1,
                 name: token.clone(),

@@ -76,6 +76,11 @@ pub trait Inbox {
     fn done(&self) -> bool {
         false
     }
+    /// Whether the loop should now wait for each tick's time (`None`: as [`LoopOptions`]
+    /// says). The node's `fast` parameter switches it while it runs.
+    fn paced(&self) -> Option<bool> {
+        None
+    }
     /// The loop has ended: answer whoever still waits.
     fn finish(&mut self) {}
 }
@@ -107,6 +112,9 @@ pub fn run(
         overruns: 0,
     };
     let mut window = (start, performer.ticks());
+    let mut paced = options.paced;
+    // Pacing counts from here: (monotonic time, tick) at which real time last (re)started.
+    let mut origin = (start, performer.ticks());
     let result: Result<u64, LoopError> = (|| {
         while !stop() && !inbox.done() {
             if options.max_ticks.is_some_and(|m| performer.ticks() >= m) {
@@ -125,8 +133,22 @@ pub fn run(
                 stats.rate_hz = (record.tick - window.1) as f64 / ((now - window.0) as f64 * 1e-9);
                 window = (now, record.tick);
             }
-            if options.paced {
-                let due = start + tick_ns(record.tick, rate);
+            let want = inbox.paced().unwrap_or(paced);
+            if want != paced {
+                paced = want;
+                // Real time resumes from this tick; the rate window restarts so that it
+                // measures one mode only.
+                origin = (now, record.tick);
+                window = (now, record.tick);
+                stats.rate_hz = rate;
+                tracing::info!(
+                    "tick {}: {}",
+                    record.tick,
+                    if paced { "real time" } else { "fast" }
+                );
+            }
+            if paced {
+                let due = origin.0 + tick_ns(record.tick.saturating_sub(origin.1), rate);
                 if now > due + tick_ns(1, rate) {
                     stats.overruns += 1;
                 }

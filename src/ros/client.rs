@@ -1,12 +1,15 @@
 //! Talking to a running node without ROS installed: `signbot call …` and `signbot echo …`.
 
-use super::{data_qos, env::participant, name, ros, service_qos, DdsEnv, RosError};
+use super::{data_qos, env::participant, name, ros, service_qos, subscribe, DdsEnv, RosError};
 use crate::config::NODE_NAME;
 use crate::interfaces::signbot::*;
-use crate::interfaces::JointState;
+use crate::interfaces::{DiagnosticArray, JointState};
 use futures::FutureExt;
 use ros2_client::dds::{Context, Node, ServiceMapping};
-use ros2_client::{MessageTypeName, NodeName, NodeOptions, ServiceTypeName};
+use ros2_client::rcl_interfaces::{SetParametersRequest, SetParametersResponse};
+use ros2_client::{
+    MessageTypeName, NodeName, NodeOptions, Parameter, ParameterValue, ServiceTypeName,
+};
 use std::future::Future;
 use std::pin::Pin;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -83,19 +86,76 @@ pub fn with_timeout<T>(fut: impl Future<Output = T>, after: Duration) -> Option<
     })
 }
 
-fn client_node(opts: &ClientOptions) -> Result<(Context, Node), RosError> {
+/// Waits up to `timeout` for `client`'s service to match (`None` if it never does).
+/// ros2-client's wait re-checks the match only when a remote endpoint is first declared, so
+/// a client created after the server was discovered can wait forever: it is asked again in
+/// short slices.
+fn wait_for_service<Q, A>(
+    client: &ros2_client::Client<Q, A>,
+    node: &Node,
+    timeout: Duration,
+) -> Option<()>
+where
+    Q: ros2_client::Message + 'static,
+    A: ros2_client::Message + 'static,
+{
+    let end = Instant::now() + timeout;
+    loop {
+        let slice = end
+            .saturating_duration_since(Instant::now())
+            .min(Duration::from_millis(250));
+        if slice.is_zero() {
+            return None;
+        }
+        if with_timeout(client.wait_for_service(node), slice).is_some() {
+            return Some(());
+        }
+    }
+}
+
+fn client_node(opts: &ClientOptions) -> Result<SpunNode, RosError> {
     spinning_node(
         opts.domain_id,
         &format!("signbot_cli_{}", std::process::id()),
     )
 }
 
-/// A node named `node_name` on the environment's DDS domain (or `domain_id`), its spinner
-/// on a thread of its own. The context must outlive the node.
-pub(super) fn spinning_node(
-    domain_id: Option<u16>,
-    node_name: &str,
-) -> Result<(Context, Node), RosError> {
+/// Joins a thread when dropped.
+pub(super) struct Joiner(pub(super) Option<std::thread::JoinHandle<()>>);
+
+impl Drop for Joiner {
+    fn drop(&mut self) {
+        if let Some(h) = self.0.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+/// A node whose spinner runs on a thread of its own. Dropped in this order: the node (which
+/// tells the spinner to stop), the spinner's thread (joined, so the entities it holds go
+/// while the participant is still there; else RustDDS logs an error for each), the context.
+pub(super) struct SpunNode {
+    node: Node,
+    _spinner: Joiner,
+    _context: Context,
+}
+
+impl std::ops::Deref for SpunNode {
+    type Target = Node;
+    fn deref(&self) -> &Node {
+        &self.node
+    }
+}
+
+impl std::ops::DerefMut for SpunNode {
+    fn deref_mut(&mut self) -> &mut Node {
+        &mut self.node
+    }
+}
+
+/// A node named `node_name` on the environment's DDS domain (or `domain_id`), spinning.
+pub(super) fn spinning_node(domain_id: Option<u16>, node_name: &str) -> Result<SpunNode, RosError> {
+    let node_name = node_name.to_string();
     let mut env = DdsEnv::from_env().map_err(RosError::Env)?;
     if let Some(d) = domain_id {
         env.domain_id = d;
@@ -104,13 +164,21 @@ pub(super) fn spinning_node(
         .map_err(ros("creating the DDS context"))?;
     let mut node = context
         .new_node(
-            NodeName::new("/", node_name).map_err(ros("node name"))?,
+            NodeName::new("/", &node_name).map_err(ros("node name"))?,
             NodeOptions::new(),
         )
         .map_err(ros("creating the node"))?;
     let spinner = node.spinner().map_err(ros("starting the spinner"))?;
-    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
-    Ok((context, node))
+    let thread = std::thread::spawn(move || {
+        if let Err(e) = futures::executor::block_on(spinner.spin()) {
+            tracing::error!("ROS 2 spinner of {node_name}: {e:?}");
+        }
+    });
+    Ok(SpunNode {
+        node,
+        _spinner: Joiner(Some(thread)),
+        _context: context,
+    })
 }
 
 fn call<Req, Resp>(
@@ -123,7 +191,7 @@ where
     Req: ros2_client::Message + Clone + 'static,
     Resp: ros2_client::Message + 'static,
 {
-    let (_ctx, mut node) = client_node(opts)?;
+    let mut node = client_node(opts)?;
     let qos = service_qos();
     let client = node
         .create_client::<Req, Resp>(
@@ -134,7 +202,7 @@ where
             qos,
         )
         .map_err(ros("creating the client"))?;
-    with_timeout(client.wait_for_service(&node), opts.discovery_timeout).ok_or_else(|| {
+    wait_for_service(&client, &node, opts.discovery_timeout).ok_or_else(|| {
         RosError::Ros(format!(
             "no node serves /{NODE_NAME}/{service} (waited {:?}): is `signbot serve` running in this network and ROS_DOMAIN_ID?",
             opts.discovery_timeout
@@ -158,16 +226,15 @@ where
 pub struct NodeClient {
     perform: ros2_client::Client<PerformSignRequest, PerformSignResponse>,
     stop: ros2_client::Client<TriggerRequest, TriggerResponse>,
-    node: Node,
+    // Dropped after the clients: they leave the participant before it closes.
+    node: SpunNode,
     opts: ClientOptions,
-    // Dropped last: the clients and the node leave the participant before it closes.
-    _context: Context,
 }
 
 impl NodeClient {
     /// Connects to the node's `perform_sign` and `stop` services, waiting for both.
     pub fn connect(opts: &ClientOptions, node_name: &str) -> Result<Self, RosError> {
-        let (context, mut node) = spinning_node(opts.domain_id, node_name)?;
+        let mut node = spinning_node(opts.domain_id, node_name)?;
         let qos = service_qos();
         let private = format!("/{NODE_NAME}");
         let perform = node
@@ -191,11 +258,11 @@ impl NodeClient {
         for (what, ready) in [
             (
                 "perform_sign",
-                with_timeout(perform.wait_for_service(&node), opts.discovery_timeout),
+                wait_for_service(&perform, &node, opts.discovery_timeout),
             ),
             (
                 "stop",
-                with_timeout(stop.wait_for_service(&node), opts.discovery_timeout),
+                wait_for_service(&stop, &node, opts.discovery_timeout),
             ),
         ] {
             ready.ok_or_else(|| {
@@ -206,7 +273,6 @@ impl NodeClient {
             })?;
         }
         Ok(NodeClient {
-            _context: context,
             node,
             perform,
             stop,
@@ -226,6 +292,89 @@ impl NodeClient {
         self.answer(self.perform.async_receive_response(id))
     }
 
+    /// Sends `count` requests to perform `signs` at `rate_hz`, without waiting between them,
+    /// and collects every answer (waiting up to the client's timeout after the last send).
+    pub fn flood(&self, signs: &[String], rate_hz: f64, count: usize) -> Result<Flood, RosError> {
+        let period = Duration::from_secs_f64(1.0 / rate_hz);
+        let start = Instant::now();
+        let mut flood = Flood::default();
+        let mut pending = std::collections::BTreeSet::new();
+        let take = |flood: &mut Flood, pending: &mut std::collections::BTreeSet<_>| {
+            while let Ok(Some((id, r))) = self.perform.receive_response() {
+                if !pending.remove(&id) {
+                    continue; // not one of ours, or answered twice
+                }
+                flood.answered += 1;
+                if r.success {
+                    flood.performed += 1;
+                } else if r.message.starts_with("busy") {
+                    flood.busy += 1;
+                } else {
+                    flood.other.push(r.message);
+                }
+            }
+        };
+        while flood.sent < count {
+            let due = start + period.mul_f64(flood.sent as f64);
+            if Instant::now() >= due {
+                let id = self
+                    .perform
+                    .send_request(PerformSignRequest {
+                        signs: signs.to_vec(),
+                        speed: 1.0,
+                    })
+                    .map_err(ros("sending the request"))?;
+                pending.insert(id);
+                flood.sent += 1;
+            } else {
+                take(&mut flood, &mut pending);
+                std::thread::sleep(due.saturating_duration_since(Instant::now()));
+            }
+        }
+        flood.send_s = start.elapsed().as_secs_f64();
+        let deadline = Instant::now() + self.opts.timeout;
+        while !pending.is_empty() && Instant::now() < deadline {
+            take(&mut flood, &mut pending);
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        flood.unanswered = pending.len();
+        Ok(flood)
+    }
+
+    /// Sets one of the node's parameters (`ros2 param set`), failing with the node's reason
+    /// if it refuses.
+    pub fn set_parameter(&mut self, name_: &str, value: ParameterValue) -> Result<(), RosError> {
+        let qos = service_qos();
+        // ros2-client serves parameters with the rmw_fastrtps mapping whatever the node's own.
+        let client = self
+            .node
+            .create_client::<SetParametersRequest, SetParametersResponse>(
+                ServiceMapping::Enhanced,
+                &name(&format!("/{NODE_NAME}"), "set_parameters")?,
+                &ServiceTypeName::new("rcl_interfaces", "SetParameters"),
+                qos.clone(),
+                qos,
+            )
+            .map_err(ros("creating the client"))?;
+        wait_for_service(&client, &self.node, self.opts.discovery_timeout)
+            .ok_or_else(|| RosError::Ros(format!("no /{NODE_NAME}/set_parameters service")))?;
+        let id = client
+            .send_request(SetParametersRequest {
+                parameter: vec![Parameter {
+                    name: name_.into(),
+                    value,
+                }
+                .into()],
+            })
+            .map_err(ros("sending the request"))?;
+        let r = self.answer(client.async_receive_response(id))?;
+        match r.results.first() {
+            Some(r) if r.successful => Ok(()),
+            Some(r) => Err(RosError::Ros(format!("{name_}: {}", r.reason))),
+            None => Err(RosError::Ros(format!("{name_}: no result"))),
+        }
+    }
+
     /// Calls `~/stop`.
     pub fn stop(&self) -> Result<TriggerResponse, RosError> {
         let id = self
@@ -243,6 +392,83 @@ impl NodeClient {
         with_timeout(fut, self.opts.timeout)
             .ok_or_else(|| RosError::Ros(format!("no answer within {:?}", self.opts.timeout)))?
             .map_err(ros("receiving the answer"))
+    }
+}
+
+/// What came back from [`NodeClient::flood`].
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Flood {
+    /// Requests sent.
+    pub sent: usize,
+    /// Seconds the sending took.
+    pub send_s: f64,
+    /// Requests answered.
+    pub answered: usize,
+    /// Answered with a performance.
+    pub performed: usize,
+    /// Refused as busy.
+    pub busy: usize,
+    /// Any other answer (their messages).
+    pub other: Vec<String>,
+    /// Requests with no answer within the timeout.
+    pub unanswered: usize,
+}
+
+/// One `/diagnostics` report of the control loop.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct LoopSample {
+    /// The tick it reports.
+    pub tick: u64,
+    /// Measured loop rate over the last second (Hz).
+    pub rate_hz: f64,
+    /// Late ticks since the node started.
+    pub overruns: u64,
+}
+
+/// Collects the control loop's `/diagnostics` reports for `duration`.
+pub fn watch_loop(opts: &ClientOptions, duration: Duration) -> Result<Vec<LoopSample>, RosError> {
+    let mut node = spinning_node(opts.domain_id, "signbot_loop_watch")?;
+    let sub = subscribe::<DiagnosticArray>(
+        &mut node,
+        "/diagnostics",
+        ("diagnostic_msgs", "DiagnosticArray"),
+    )?;
+    let end = Instant::now() + duration;
+    let mut out = Vec::new();
+    loop {
+        let left = end.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Ok(out);
+        }
+        let msg = match with_timeout(sub.async_take(), left) {
+            Some(Ok((msg, _))) => msg,
+            Some(Err(e)) => return Err(RosError::Ros(format!("reading /diagnostics: {e:?}"))),
+            None => continue,
+        };
+        for s in msg
+            .status
+            .iter()
+            .filter(|s| s.name == "signbot: control loop")
+        {
+            let value = |k: &str| {
+                s.values
+                    .iter()
+                    .find(|v| v.key == k)
+                    .map(|v| v.value.as_str())
+            };
+            let parsed = (|| {
+                Some(LoopSample {
+                    tick: value("tick")?.parse().ok()?,
+                    rate_hz: value("loop_rate_hz")?.parse().ok()?,
+                    overruns: value("tick_overruns")?.parse().ok()?,
+                })
+            })();
+            out.push(parsed.ok_or_else(|| {
+                RosError::Ros(format!(
+                    "a control-loop status without tick, loop_rate_hz or tick_overruns: {s:?}"
+                ))
+            })?);
+        }
     }
 }
 
@@ -274,7 +500,7 @@ pub fn echo_joint_states(
     count: usize,
     mut each: impl FnMut(&JointState),
 ) -> Result<(), RosError> {
-    let (_ctx, mut node) = client_node(opts)?;
+    let mut node = client_node(opts)?;
     let topic = node
         .create_topic(
             &name("/", "joint_states")?,

@@ -16,6 +16,43 @@ use ros2_client::RmwRequestId;
 use serde::Deserialize;
 use std::collections::HashMap;
 
+/// Requests of one kind read per tick at most (1 kHz of them is about 4 per 240 Hz tick).
+const MAX_PER_TICK: usize = 64;
+
+/// The requests waiting at `server`, at most [`MAX_PER_TICK`] (the rest wait a tick).
+/// An undecodable one has no request id to answer: it is logged and dropped.
+fn take_requests<Q, A>(server: &Server<Q, A>, what: &str) -> Vec<(RmwRequestId, Q)>
+where
+    Q: ros2_client::Message + 'static,
+    A: ros2_client::Message + 'static,
+{
+    let mut out = Vec::new();
+    for _ in 0..MAX_PER_TICK {
+        match server.receive_request() {
+            Ok(Some(r)) => out.push(r),
+            Ok(None) => break,
+            Err(e) => tracing::warn!("dropped a malformed {what} request: {e:?}"),
+        }
+    }
+    out
+}
+
+/// A request's tokens for the log: the first few, each cut short.
+fn brief(signs: &[String]) -> String {
+    let mut out: Vec<String> = signs
+        .iter()
+        .take(4)
+        .map(|s| match s.char_indices().nth(24) {
+            Some((at, _)) => format!("{}…", &s[..at]),
+            None => s.clone(),
+        })
+        .collect();
+    if signs.len() > 4 {
+        out.push(format!("… {} in all", signs.len()));
+    }
+    format!("[{}]", out.join(", "))
+}
+
 /// The node's services and action server.
 pub struct Servers {
     pub perform: Server<PerformSignRequest, PerformSignResponse>,
@@ -43,21 +80,24 @@ pub struct RosInbox {
     waiting: HashMap<u64, Waiter>,
     goals: Vec<GoalRecord>,
     feedback_every: u64,
+    fast: super::FastSwitch,
 }
 
 impl RosInbox {
-    /// An inbox on `servers`, sending action feedback every `feedback_every` ticks.
-    pub fn new(servers: Servers, feedback_every: u64) -> Self {
+    /// An inbox on `servers`, sending action feedback every `feedback_every` ticks, pacing
+    /// the loop as `fast` says.
+    pub fn new(servers: Servers, feedback_every: u64, fast: super::FastSwitch) -> Self {
         RosInbox {
             servers,
             waiting: HashMap::new(),
             goals: Vec::new(),
             feedback_every: feedback_every.max(1),
+            fast,
         }
     }
 
     fn services(&mut self, performer: &mut Performer) {
-        while let Ok(Some((id, req))) = self.servers.perform.receive_request() {
+        for (id, req) in take_requests(&self.servers.perform, "perform_sign") {
             let request = Request {
                 signs: req.signs.clone(),
                 speed: req.speed,
@@ -72,7 +112,7 @@ impl RosInbox {
                     self.waiting.insert(rid, Waiter::Service(id));
                 }
                 Err(e) => {
-                    tracing::warn!("refused {:?}: {e}", req.signs);
+                    tracing::warn!("refused {}: {e}", brief(&req.signs));
                     let _ = self
                         .servers
                         .perform
@@ -80,14 +120,14 @@ impl RosInbox {
                 }
             }
         }
-        while let Ok(Some((id, _))) = self.servers.list.receive_request() {
+        for (id, _) in take_requests(&self.servers.list, "list_signs") {
             let (names, sources) = performer.list_signs().into_iter().unzip();
             let _ = self
                 .servers
                 .list
                 .send_response(id, ListSignsResponse { names, sources });
         }
-        while let Ok(Some((id, _))) = self.servers.stop.receive_request() {
+        for (id, _) in take_requests(&self.servers.stop, "stop") {
             let stopped = performer.stop();
             let message = if stopped {
                 "stopping: returning to idle"
@@ -287,6 +327,9 @@ impl RosInbox {
 }
 
 impl Inbox for RosInbox {
+    fn paced(&self) -> Option<bool> {
+        Some(!self.fast.fast())
+    }
     fn before_tick(&mut self, performer: &mut Performer, stamp_ns: u64) -> Result<(), PartError> {
         self.services(performer);
         self.new_goals(performer, stamp_ns);

@@ -200,7 +200,7 @@ pub fn run_mock_robot(
     clock: &mut dyn Clock,
     shutdown: &AtomicBool,
 ) -> Result<MockStats, RosError> {
-    let (_context, mut node) = spinning_node(opts.domain_id, "mock_robot")?;
+    let mut node = spinning_node(opts.domain_id, "mock_robot")?;
     let commands: Subscription<Float64MultiArray> = subscribe(
         &mut node,
         &opts.commands_topic,

@@ -17,7 +17,9 @@
 //!
 //! One request at a time: a request while another runs is refused (the service answers
 //! `success: false`, the action rejects the goal). The loop runs at the physics rate, paced in
-//! real time by an injected [`Clock`] unless `fast` is set.
+//! real time by an injected [`Clock`] unless the parameter `fast` is true (`serve --fast`, or
+//! `ros2 param set /signbot fast true` while it runs; stamps then run ahead of the wall clock).
+//! Every other parameter is read at start-up only.
 
 mod client;
 mod env;
@@ -29,7 +31,8 @@ mod robot_link;
 pub use crate::config::{Mapping, NodeConfig};
 pub use crate::perform::clock::{Clock, SystemClock};
 pub use client::{
-    call_list, call_perform, echo_joint_states, with_timeout, ClientOptions, NodeClient,
+    call_list, call_perform, echo_joint_states, watch_loop, with_timeout, ClientOptions, Flood,
+    LoopSample, NodeClient,
 };
 pub use env::{participant, DdsEnv};
 pub use mock_robot::{run_mock_robot, MockJoints, MockOptions, MockStats};
@@ -152,11 +155,36 @@ pub fn service_qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
+/// Whether the loop runs unpaced, as the node's `fast` parameter says; the parameter is the one
+/// a running node lets `ros2 param set` change (never while it drives a robot, which lives in
+/// real time).
+#[derive(Clone, Debug)]
+pub struct FastSwitch {
+    fast: Arc<AtomicBool>,
+    locked: bool,
+}
+
+impl FastSwitch {
+    /// Starting `fast` (unpaced) or not; `locked` refuses changes.
+    pub fn new(fast: bool, locked: bool) -> Self {
+        FastSwitch {
+            fast: Arc::new(AtomicBool::new(fast)),
+            locked,
+        }
+    }
+
+    /// True while the loop should run unpaced.
+    pub fn fast(&self) -> bool {
+        self.fast.load(Ordering::Relaxed)
+    }
+}
+
 fn parameters(
     options: NodeOptions,
     config: &Config,
     model: &Model,
     started: Arc<AtomicBool>,
+    fast: &FastSwitch,
 ) -> NodeOptions {
     // Every config value, flattened to `section.key` as ros2 param shows nested YAML.
     let mut value = serde_json::to_value(config).expect("configs serialise");
@@ -180,12 +208,23 @@ fn parameters(
             );
         }
     }
+    let (switch, setter) = (fast.clone(), fast.fast.clone());
     options
         .declare_parameter(
             "joints",
             ParameterValue::StringArray(model.dof_names()),
         )
-        .parameter_validator(Box::new(move |name, _| {
+        .declare_parameter("fast", ParameterValue::Boolean(fast.fast()))
+        .parameter_validator(Box::new(move |name, value| {
+            if name == "fast" {
+                return match value {
+                    _ if switch.locked && started.load(Ordering::Relaxed) => Err(
+                        "`fast` cannot change while the node drives a robot: a robot lives in real time".into(),
+                    ),
+                    ParameterValue::Boolean(_) => Ok(()),
+                    other => Err(format!("`fast` is a boolean, got {other:?}")),
+                };
+            }
             // Declaring at start-up is fine; changing later is not.
             if started.load(Ordering::Relaxed) {
                 Err(format!(
@@ -194,6 +233,13 @@ fn parameters(
             } else {
                 Ok(())
             }
+        }))
+        .parameter_set_action(Box::new(move |name, value| {
+            if let ("fast", ParameterValue::Boolean(b)) = (name, value) {
+                setter.store(*b, Ordering::Relaxed);
+                tracing::info!("parameter fast = {b}");
+            }
+            Ok(())
         }))
 }
 
@@ -295,7 +341,9 @@ pub fn serve(
     if let Some(d) = opts.domain_id {
         env.domain_id = d;
     }
-    let (mut node, servers) = start_node(model, config, &env)?;
+    // A robot lives in real time: its watchdog counts ticks as time.
+    let fast = FastSwitch::new(opts.fast && !opts.robot, opts.robot);
+    let (mut node, servers) = start_node(model, config, &env, &fast)?;
     let mut performer = if opts.robot {
         robot_performer(model, config, &mut node)?
     } else {
@@ -318,12 +366,12 @@ pub fn serve(
         None => None,
     };
     let feedback_every = ((1.0 / (config.node.feedback_rate * dt)).round() as u64).max(1);
-    let mut inbox = RosInbox::new(servers, feedback_every);
+    let mut inbox = RosInbox::new(servers, feedback_every, fast.clone());
     tracing::info!(
         "node /{NODE_NAME} ready: {} joints, {} Hz physics, {} mode, domain {}{}",
         model.ndofs(),
         1.0 / dt,
-        if opts.fast { "fast" } else { "real-time" },
+        if fast.fast() { "fast" } else { "real-time" },
         env.domain_id,
         if env.localhost_only {
             ", localhost only"
@@ -347,8 +395,7 @@ pub fn serve(
     let hardware = performer.plant().hardware_id();
     let mut fanout = Fanout::new(TickMessages::new(model, &hardware, dt), sinks);
     let options = LoopOptions {
-        // A robot lives in real time: its watchdog counts ticks as time.
-        paced: !opts.fast || opts.robot,
+        paced: !fast.fast(),
         max_ticks: opts.max_ticks,
     };
     let stop = || shutdown.load(Ordering::Relaxed);
@@ -459,6 +506,7 @@ fn start_node(
     model: &Arc<Model>,
     config: &Config,
     env: &DdsEnv,
+    fast: &FastSwitch,
 ) -> Result<(Node, Servers), RosError> {
     let mapping = config.node.service_mapping.into();
     let context = Context::from_domain_participant(participant(env).map_err(RosError::Env)?)
@@ -471,6 +519,7 @@ fn start_node(
         config,
         model,
         started.clone(),
+        fast,
     );
     let mut node = context
         .new_node(
