@@ -101,6 +101,9 @@ pub struct Reward {
     model: Arc<Model>,
     end_effectors: Vec<usize>,
     root: usize,
+    /// The joints that place the root and the end effectors (the only reference links the
+    /// reward reads).
+    chains: Vec<usize>,
 }
 
 impl Reward {
@@ -134,9 +137,12 @@ impl Reward {
             .find(|j| j.parent == model.root())
             .map(|j| j.child)
             .unwrap_or(model.root());
+        let mut needed = end_effectors.clone();
+        needed.push(root);
         Ok(Reward {
             config: config.clone(),
             model: Arc::clone(model),
+            chains: model.chains_to(&needed),
             end_effectors,
             root,
         })
@@ -200,7 +206,7 @@ impl Reward {
     /// against the reference pose `ref_q` and velocity `ref_qd`, whose link poses come from
     /// the model's forward kinematics.
     pub fn score(&self, body: &BodyState, ref_q: &[f64], ref_qd: &[f64]) -> StepReward {
-        let links = self.model.link_poses(ref_q);
+        let links = self.model.link_poses_along(ref_q, &self.chains);
         self.step(
             body,
             &BodyState {

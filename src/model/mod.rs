@@ -687,6 +687,38 @@ impl Model {
         poses
     }
 
+    /// The joints (indices into [`Self::joints`], in that order) that place `links`: each
+    /// link's chain up to the root. [`Self::link_poses_along`] then poses just those links.
+    pub fn chains_to(&self, links: &[usize]) -> Vec<usize> {
+        let mut needed = vec![false; self.joints.len()];
+        for &l in links {
+            let mut link = l;
+            while let Some(j) = self.joints.iter().position(|j| j.child == link) {
+                if needed[j] {
+                    break;
+                }
+                needed[j] = true;
+                link = self.joints[j].parent;
+            }
+        }
+        (0..self.joints.len()).filter(|&j| needed[j]).collect()
+    }
+
+    /// Like [`Self::link_poses`], computing only the links that `joints` (from
+    /// [`Self::chains_to`]) place; every other pose is left at identity.
+    pub fn link_poses_along(&self, q: &[f64], joints: &[usize]) -> Vec<Isometry3<f64>> {
+        assert_eq!(q.len(), self.dofs.len(), "one position per DoF");
+        let mut poses = vec![Isometry3::identity(); self.links.len()];
+        for j in joints.iter().map(|&j| &self.joints[j]) {
+            let mut local = j.origin;
+            if let Some(d) = j.dof {
+                local *= UnitQuaternion::from_axis_angle(&j.axis, q[d]);
+            }
+            poses[j.child] = poses[j.parent] * local;
+        }
+        poses
+    }
+
     /// Orientation kinematics of a chain of DoFs, parent first, each joint below the one
     /// before it (other joints taken at zero): the rotation of the last joint's child link
     /// relative to the first joint's frame. Used to split a wanted orientation over joints of

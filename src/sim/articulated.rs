@@ -45,8 +45,6 @@ pub(super) struct Body {
 #[derive(Clone, Debug)]
 pub(super) struct Articulated {
     bodies: Vec<Body>,
-    /// Internal index (body − 1) of the parent joint of each internal index, or `NONE`.
-    lambda: Vec<usize>,
     gravity: Vector3<f64>,
     poses: Vec<Isometry3<f64>>,
     // Workspace, indexed by body.
@@ -56,13 +54,30 @@ pub(super) struct Articulated {
     acc: Vec<Vector3<f64>>,
     force: Vec<Vector3<f64>>,
     torque: Vec<Vector3<f64>>,
+    /// The tree's sparsity: row `k` of every joint-space matrix holds its ancestors'
+    /// columns `anc[start[k]..start[k + 1]]`, nearest first.
+    start: Vec<usize>,
+    anc: Vec<usize>,
+    /// For each column `k`: the rows below it (descendants, ascending) and where their entry
+    /// for `k` is stored.
+    desc: Vec<Vec<(usize, usize)>>,
+    /// Positions `q` of the last forward kinematics (a step that starts where the last one
+    /// ended skips it).
+    fk_q: Vec<f64>,
+    // Workspace, indexed by body.
+    rot_w: Vec<Matrix3<f64>>,
+    inertia_w: Vec<Matrix3<f64>>,
+    sub_mass: Vec<f64>,
+    sub_moment: Vec<Vector3<f64>>,
+    sub_inertia: Vec<Matrix3<f64>>,
     // Workspace, indexed by internal DoF.
-    mass_matrix: Vec<f64>,
-    factor: Vec<f64>,
+    mass_matrix: TreeMatrix,
+    factor: TreeMatrix,
+    system: TreeMatrix,
     bias: Vec<f64>,
     zeros: Vec<f64>,
     rhs: Vec<f64>,
-    system: Vec<f64>,
+    tau_ff: Vec<f64>,
     stopped: Vec<Option<f64>>,
     qdd: Vec<f64>,
     saturated: Vec<f64>,
@@ -70,12 +85,29 @@ pub(super) struct Articulated {
 
 const NONE: usize = usize::MAX;
 
+/// A symmetric joint-space matrix stored with the tree's sparsity: the diagonal, and each
+/// row's entries for its ancestors (the only other non-zeros of `M`, and of its `LᵀL`
+/// factor when parents come first).
+#[derive(Clone, Debug, Default)]
+struct TreeMatrix {
+    diag: Vec<f64>,
+    off: Vec<f64>,
+}
+
+impl TreeMatrix {
+    fn copy_from(&mut self, other: &TreeMatrix) {
+        self.diag.copy_from_slice(&other.diag);
+        self.off.copy_from_slice(&other.off);
+    }
+}
+
 impl Articulated {
     /// `bodies[0]` is the root (its fields other than mass are ignored); the rest must come
     /// parents first. Gravity in m/s² along −Z.
     pub fn new(bodies: Vec<Body>, gravity: f64) -> Self {
         let n = bodies.len() - 1;
-        let lambda = (1..=n)
+        // Internal index (body − 1) of the parent joint of each internal index, or `NONE`.
+        let lambda: Vec<usize> = (1..=n)
             .map(|b| {
                 let p = bodies[b].parent;
                 assert!(p < b, "bodies must be ordered parents first");
@@ -87,9 +119,30 @@ impl Articulated {
             })
             .collect();
         let nb = bodies.len();
+        let (mut start, mut anc) = (vec![0], Vec::new());
+        for k in 0..n {
+            let mut i = lambda[k];
+            while i != NONE {
+                anc.push(i);
+                i = lambda[i];
+            }
+            start.push(anc.len());
+        }
+        let mut desc = vec![Vec::new(); n];
+        for i in 0..n {
+            for at in start[i]..start[i + 1] {
+                desc[anc[at]].push((i, at));
+            }
+        }
+        let tree = || TreeMatrix {
+            diag: vec![0.0; n],
+            off: vec![0.0; anc.len()],
+        };
         Articulated {
+            mass_matrix: tree(),
+            factor: tree(),
+            system: tree(),
             bodies,
-            lambda,
             gravity: Vector3::new(0.0, 0.0, -gravity),
             poses: vec![Isometry3::identity(); nb],
             axis_w: vec![Vector3::zeros(); nb],
@@ -98,12 +151,19 @@ impl Articulated {
             acc: vec![Vector3::zeros(); nb],
             force: vec![Vector3::zeros(); nb],
             torque: vec![Vector3::zeros(); nb],
-            mass_matrix: vec![0.0; n * n],
-            factor: vec![0.0; n * n],
+            start,
+            anc,
+            desc,
+            fk_q: Vec::new(),
+            rot_w: vec![Matrix3::identity(); nb],
+            inertia_w: vec![Matrix3::zeros(); nb],
+            sub_mass: vec![0.0; nb],
+            sub_moment: vec![Vector3::zeros(); nb],
+            sub_inertia: vec![Matrix3::zeros(); nb],
             bias: vec![0.0; n],
             zeros: vec![0.0; n],
             rhs: vec![0.0; n],
-            system: vec![0.0; n * n],
+            tau_ff: vec![0.0; n],
             stopped: vec![None; n],
             qdd: vec![0.0; n],
             saturated: vec![0.0; n],
@@ -121,6 +181,9 @@ impl Articulated {
 
     /// Body poses and world joint axes for positions `q` (canonical order).
     pub fn forward_kinematics(&mut self, q: &[f64]) {
+        if self.fk_q == q {
+            return;
+        }
         for b in 1..self.bodies.len() {
             let body = &self.bodies[b];
             let rot = UnitQuaternion::from_scaled_axis(body.axis * q[body.dof]);
@@ -129,7 +192,13 @@ impl Articulated {
                 * Isometry3::from_parts(Translation3::identity(), rot);
             self.axis_w[b] = pose.rotation * body.axis;
             self.poses[b] = pose;
+            // World rotation and inertia, used by both dynamics passes.
+            let r = pose.rotation.to_rotation_matrix().into_inner();
+            self.rot_w[b] = r;
+            self.inertia_w[b] = r * body.inertia * r.transpose();
         }
+        self.fk_q.clear();
+        self.fk_q.extend_from_slice(q);
     }
 
     /// Joint torques `M(q) q̈ + C(q, q̇)` (recursive Newton–Euler) for the current poses;
@@ -162,8 +231,7 @@ impl Articulated {
             let rot = self.poses[b].rotation;
             let c = rot * body.com;
             let a_com = self.acc[b] + wd.cross(&c) + w.cross(&w.cross(&c));
-            let inertia =
-                rot.to_rotation_matrix() * body.inertia * rot.to_rotation_matrix().transpose();
+            let inertia = self.inertia_w[b];
             let f = a_com * body.mass;
             // Torque about this body's origin.
             self.force[b] = f;
@@ -182,22 +250,25 @@ impl Articulated {
     }
 
     /// Joint-space inertia for the current poses (composite rigid bodies), internal order,
-    /// into `self.mass_matrix` (only joint/ancestor pairs and their mirror are written).
+    /// into `self.mass_matrix` (its joint/ancestor pairs).
     fn mass_matrix(&mut self) {
         let nb = self.bodies.len();
-        let n = self.n();
         // Composite mass, first moment and inertia about the world origin of each subtree.
-        let mut mass = vec![0.0; nb];
-        let mut moment = vec![Vector3::zeros(); nb];
-        let mut inertia_o = vec![Matrix3::zeros(); nb];
+        let (mass, moment, inertia_o) = (
+            &mut self.sub_mass,
+            &mut self.sub_moment,
+            &mut self.sub_inertia,
+        );
+        mass.iter_mut().for_each(|m| *m = 0.0);
+        moment.iter_mut().for_each(|m| *m = Vector3::zeros());
+        inertia_o.iter_mut().for_each(|m| *m = Matrix3::zeros());
         for b in (1..nb).rev() {
             let body = &self.bodies[b];
-            let rot = self.poses[b].rotation.to_rotation_matrix();
             let c = self.poses[b] * nalgebra::Point3::from(body.com);
             let c = c.coords;
             mass[b] += body.mass;
             moment[b] += c * body.mass;
-            inertia_o[b] += rot * body.inertia * rot.transpose()
+            inertia_o[b] += self.inertia_w[b]
                 + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * body.mass;
             let p = body.parent;
             if p != 0 {
@@ -218,47 +289,44 @@ impl Articulated {
             // Wrench on the subtree from a unit acceleration of this joint, at rest.
             let f = s.cross(&(com - o)) * m;
             let t_com = inertia_c * s;
-            let mut j = b;
-            let mut kj = k;
-            loop {
+            let entry = |j: usize| {
                 let oj = self.poses[j].translation.vector;
-                let v = self.axis_w[j].dot(&(t_com + (com - oj).cross(&f)));
-                self.mass_matrix[k * n + kj] = v;
-                self.mass_matrix[kj * n + k] = v;
-                kj = self.lambda[kj];
-                if kj == NONE {
-                    break;
-                }
-                j = kj + 1;
+                self.axis_w[j].dot(&(t_com + (com - oj).cross(&f)))
+            };
+            self.mass_matrix.diag[k] = entry(b);
+            for at in self.start[k]..self.start[k + 1] {
+                self.mass_matrix.off[at] = entry(self.anc[at] + 1);
             }
         }
     }
 
     /// In-place LᵀL factorisation of `self.factor` following the tree; false if not
-    /// positive definite.
+    /// positive definite. Row `k`'s ancestors are, after the first, its parent's ancestors,
+    /// so every update reads and writes contiguous runs.
     fn factorise(&mut self) -> bool {
         let n = self.n();
-        let h = &mut self.factor;
+        let TreeMatrix { diag, off } = &mut self.factor;
         for k in (0..n).rev() {
-            let d = h[k * n + k];
+            let d = diag[k];
             if d.is_nan() || d <= 0.0 {
                 return false;
             }
             let d = d.sqrt();
-            h[k * n + k] = d;
-            let mut i = self.lambda[k];
-            while i != NONE {
-                h[k * n + i] /= d;
-                i = self.lambda[i];
-            }
-            let mut i = self.lambda[k];
-            while i != NONE {
-                let mut j = i;
-                while j != NONE {
-                    h[i * n + j] -= h[k * n + i] * h[k * n + j];
-                    j = self.lambda[j];
+            diag[k] = d;
+            let (lo, hi) = (self.start[k], self.start[k + 1]);
+            // Ancestors have smaller indices, so their rows lie before row k.
+            let (before, rest) = off.split_at_mut(lo);
+            let row_k = &mut rest[..hi - lo];
+            row_k.iter_mut().for_each(|v| *v /= d);
+            for (p, &i) in self.anc[lo..hi].iter().enumerate() {
+                let hki = row_k[p];
+                diag[i] -= hki * hki;
+                // Row i's ancestors are row k's after position p.
+                let tail = &row_k[p + 1..];
+                let row_i = &mut before[self.start[i]..self.start[i] + tail.len()];
+                for (h, &hkj) in row_i.iter_mut().zip(tail) {
+                    *h -= hki * hkj;
                 }
-                i = self.lambda[i];
             }
         }
         true
@@ -267,29 +335,28 @@ impl Articulated {
     /// Solves LᵀL x = b in place.
     fn solve(&self, x: &mut [f64]) {
         let n = self.n();
-        let l = &self.factor;
+        let TreeMatrix { diag, off } = &self.factor;
         for i in (0..n).rev() {
-            x[i] /= l[i * n + i];
-            let mut j = self.lambda[i];
-            while j != NONE {
-                x[j] -= l[i * n + j] * x[i];
-                j = self.lambda[j];
+            x[i] /= diag[i];
+            let xi = x[i];
+            let (lo, hi) = (self.start[i], self.start[i + 1]);
+            for (&j, &l) in self.anc[lo..hi].iter().zip(&off[lo..hi]) {
+                x[j] -= l * xi;
             }
         }
         for i in 0..n {
-            let mut j = self.lambda[i];
-            while j != NONE {
-                x[i] -= l[i * n + j] * x[j];
-                j = self.lambda[j];
+            let mut xi = x[i];
+            let (lo, hi) = (self.start[i], self.start[i + 1]);
+            for (&j, &l) in self.anc[lo..hi].iter().zip(&off[lo..hi]) {
+                xi -= l * x[j];
             }
-            x[i] /= l[i * n + i];
+            x[i] = xi / diag[i];
         }
     }
 
     /// Advances `q`, `qd` (canonical order) by `dt` under the PD servos; false if the
     /// system could not be solved (the state is then left as it was).
     pub fn step(&mut self, q: &mut [f64], qd: &mut [f64], servo: &Servo, dt: f64) -> bool {
-        let n = self.n();
         self.forward_kinematics(q);
         let (mut bias, zeros) = (
             std::mem::take(&mut self.bias),
@@ -300,13 +367,12 @@ impl Articulated {
         self.mass_matrix();
         self.saturated.iter_mut().for_each(|s| *s = 0.0);
         // Feed-forward PD torque with the implicit damping left out.
-        let tau_ff: Vec<f64> = (0..n)
-            .map(|k| {
-                let d = self.bodies[k + 1].dof;
-                servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
-                    + servo.kd[d] * (servo.target_velocity[d] - qd[d])
-            })
-            .collect();
+        let mut tau_ff = std::mem::take(&mut self.tau_ff);
+        for (k, t) in tau_ff.iter_mut().enumerate() {
+            let d = self.bodies[k + 1].dof;
+            *t = servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
+                + servo.kd[d] * (servo.target_velocity[d] - qd[d]);
+        }
         // Active sets: joints whose PD torque would exceed its limit get the limit as an
         // explicit torque; joints that would pass a position limit are held to land on it,
         // and released when the stop would have to pull. A few passes settle both.
@@ -314,6 +380,7 @@ impl Articulated {
         for _ in 0..8 {
             self.assemble(servo, dt, &tau_ff);
             if !self.factorise() {
+                self.tau_ff = tau_ff;
                 return false;
             }
             let mut x = std::mem::take(&mut self.qdd);
@@ -323,6 +390,7 @@ impl Articulated {
                 break;
             }
         }
+        self.tau_ff = tau_ff;
         self.integrate(q, qd, servo, dt);
         self.forward_kinematics(q);
         true
@@ -333,32 +401,38 @@ impl Articulated {
     /// the stops are imposed, to read their forces afterwards.
     fn assemble(&mut self, servo: &Servo, dt: f64, tau_ff: &[f64]) {
         let n = self.n();
-        self.factor.copy_from_slice(&self.mass_matrix);
+        self.factor.copy_from(&self.mass_matrix);
         for k in 0..n {
             let d = self.bodies[k + 1].dof;
             if self.saturated[k] == 0.0 {
-                self.factor[k * n + k] += servo.kp[d] * dt * dt + servo.kd[d] * dt;
+                self.factor.diag[k] += servo.kp[d] * dt * dt + servo.kd[d] * dt;
                 self.rhs[k] = tau_ff[k] - self.bias[k];
             } else {
                 self.rhs[k] = self.saturated[k] * servo.max_torque[d] - self.bias[k];
             }
         }
         if self.stopped.iter().any(Option::is_some) {
-            self.system.copy_from_slice(&self.factor);
+            self.system.copy_from(&self.factor);
         }
         self.qdd.copy_from_slice(&self.rhs);
         for k in 0..n {
             if let Some(a) = self.stopped[k] {
                 // Fix q̈_k = a: move its column to the right-hand side, make its row trivial.
-                for i in 0..n {
-                    if i != k {
-                        self.qdd[i] -= self.factor[i * n + k] * a;
-                        self.factor[i * n + k] = 0.0;
-                        self.factor[k * n + i] = 0.0;
+                // (Rows of other stopped joints are overwritten below.)
+                for at in self.start[k]..self.start[k + 1] {
+                    let i = self.anc[at];
+                    if self.stopped[i].is_none() {
+                        self.qdd[i] -= self.factor.off[at] * a;
                     }
+                    self.factor.off[at] = 0.0;
                 }
-                self.factor[k * n + k] = 1.0;
-                self.qdd[k] = a;
+                for &(i, at) in &self.desc[k] {
+                    if self.stopped[i].is_none() {
+                        self.qdd[i] -= self.factor.off[at] * a;
+                    }
+                    self.factor.off[at] = 0.0;
+                }
+                self.factor.diag[k] = 1.0;
             }
         }
         for k in 0..n {
@@ -406,7 +480,7 @@ impl Articulated {
                 Some(_) => {
                     // The stop's force: what the joint's own equation lacks. An upper stop
                     // may only push down, a lower one only up.
-                    let row: f64 = (0..n).map(|j| self.system[k * n + j] * self.qdd[j]).sum();
+                    let row = self.system_row_times_qdd(k);
                     let force = row - self.rhs[k];
                     let at_upper = q[d] + dt * (qd[d] + dt * self.qdd[k]) >= servo.upper[d] - 1e-12;
                     if (at_upper && force > 0.0) || (!at_upper && force < 0.0) {
@@ -417,6 +491,34 @@ impl Articulated {
             }
         }
         changed
+    }
+
+    /// Row `k` of the system before its stops were imposed, times the solved accelerations
+    /// (columns in ascending order).
+    fn system_row_times_qdd(&self, k: usize) -> f64 {
+        let (lo, hi) = (self.start[k], self.start[k + 1]);
+        let mut sum = 0.0;
+        for at in (lo..hi).rev() {
+            sum += self.system.off[at] * self.qdd[self.anc[at]];
+        }
+        sum += self.system.diag[k] * self.qdd[k];
+        for &(i, at) in &self.desc[k] {
+            sum += self.system.off[at] * self.qdd[i];
+        }
+        sum
+    }
+
+    /// The joint-space inertia's entry (i, j), internal order (zero unless one is the
+    /// other's ancestor).
+    #[cfg(test)]
+    fn mass_entry(&self, i: usize, j: usize) -> f64 {
+        if i == j {
+            return self.mass_matrix.diag[i];
+        }
+        let (row, col) = if i > j { (i, j) } else { (j, i) };
+        (self.start[row]..self.start[row + 1])
+            .find(|&at| self.anc[at] == col)
+            .map_or(0.0, |at| self.mass_matrix.off[at])
     }
 
     /// Semi-implicit Euler with the solved accelerations, clamped at the position limits.
@@ -521,7 +623,7 @@ mod tests {
             let mut col = vec![0.0; n];
             a.inverse_dynamics(&zero, &e, false, &mut col);
             for i in 0..n {
-                let m = a.mass_matrix[i * n + j];
+                let m = a.mass_entry(i, j);
                 assert!(
                     (col[i] - m).abs() < 1e-12,
                     "M[{i}][{j}] {m} vs RNEA {}",
@@ -575,13 +677,13 @@ mod tests {
         let mut a = Articulated::new(chain(n), 9.81);
         a.forward_kinematics(&[0.2, -0.4, 0.9, 0.1, 0.5, -1.0]);
         a.mass_matrix();
-        a.factor.copy_from_slice(&a.mass_matrix);
+        a.factor.copy_from(&a.mass_matrix.clone());
         assert!(a.factorise());
         let b: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.5).collect();
         let mut x = b.clone();
         a.solve(&mut x);
         for i in 0..n {
-            let row: f64 = (0..n).map(|j| a.mass_matrix[i * n + j] * x[j]).sum();
+            let row: f64 = (0..n).map(|j| a.mass_entry(i, j) * x[j]).sum();
             assert!((row - b[i]).abs() < 1e-10, "row {i}: {row} vs {}", b[i]);
         }
     }
@@ -651,7 +753,7 @@ mod tests {
         // With 1 N·m on the link's inertia about the axis, the speed after one step is bounded.
         a.forward_kinematics(&[0.0]);
         a.mass_matrix();
-        let expected = dt * 1.0 / a.mass_matrix[0];
+        let expected = dt * 1.0 / a.mass_entry(0, 0);
         assert!((qd[0] - expected).abs() < 1e-9, "{} vs {expected}", qd[0]);
     }
 }

@@ -84,6 +84,47 @@ impl Grads {
     }
 }
 
+/// `a · b` in eight interleaved partial sums (a fixed order, so results repeat exactly; the
+/// compiler vectorises it).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for j in 0..8 {
+            acc[j] += x[j] * y[j];
+        }
+    }
+    let mut sum = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (x, y) in ra.iter().zip(rb) {
+        sum += x * y;
+    }
+    sum
+}
+
+/// tanh by the rational minimax fit on [−7.5, 7.5] that tract evaluates for ONNX `Tanh` in
+/// f32, so a network trained here and its exported file compute the same function; a few ulps
+/// from libm's and several times cheaper. Saturated inputs give ±(1 − 6e-7).
+pub fn tanh(x: f32) -> f32 {
+    let x = x.clamp(-7.5, 7.5);
+    let x2 = x * x;
+    let p = [
+        -8.488_492_7e-14,
+        5.277_853e-11,
+        -2.022_500_4e-8,
+        1.115_424_8e-5,
+        3.103_950_1e-3,
+        0.130_840_05,
+        0.999_999_99,
+    ]
+    .iter()
+    .fold(0.0f32, |acc, c| acc * x2 + c);
+    let q = [2.546_136_6e-4, 2.449_515_4e-2, 0.464_173_3, 1.0]
+        .iter()
+        .fold(0.0f32, |acc, c| acc * x2 + c);
+    p * x / q
+}
+
 /// `c (m×n) = alpha · a (m×k) · b (k×n) + beta · c`, all row-major unless the strides say
 /// otherwise.
 #[allow(clippy::too_many_arguments)]
@@ -208,16 +249,27 @@ impl Mlp {
                 1,
             );
             if i + 1 < self.layers.len() {
-                y.iter_mut().for_each(|v| *v = v.tanh());
+                y.iter_mut().for_each(|v| *v = tanh(*v));
             }
         }
         &cache.acts[self.layers.len()]
     }
 
-    /// Outputs for one input (allocates a cache; for inference).
+    /// Outputs for one input: a matrix-vector product per layer (sgemm would repack every
+    /// weight matrix for a single row).
     pub fn run(&self, x: &[f32]) -> Vec<f32> {
-        let mut cache = Cache::default();
-        self.forward(x, 1, &mut cache).to_vec()
+        let mut cur = x[..self.inputs()].to_vec();
+        for (i, l) in self.layers.iter().enumerate() {
+            let mut y = l.b.clone();
+            for (yo, row) in y.iter_mut().zip(l.w.chunks_exact(l.inputs)) {
+                *yo += dot(row, &cur);
+            }
+            if i + 1 < self.layers.len() {
+                y.iter_mut().for_each(|v| *v = tanh(*v));
+            }
+            cur = y;
+        }
+        cur
     }
 
     /// Adds into `grads` the gradients of a loss whose gradient with respect to the last
@@ -296,6 +348,35 @@ impl Mlp {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rational_tanh_is_within_a_few_ulps_of_libm_and_saturates_inside_one() {
+        let mut worst = 0.0f32;
+        for i in -200_000..=200_000 {
+            let x = i as f32 * 1e-4;
+            worst = worst.max((tanh(x) - x.tanh()).abs());
+        }
+        assert!(worst < 1e-6, "{worst}");
+        for x in [8.0f32, 100.0, f32::MAX] {
+            assert!(
+                tanh(x) < 1.0 && tanh(x) > 0.999_999 && tanh(-x) == -tanh(x),
+                "{x}"
+            );
+        }
+        assert!(tanh(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn one_input_runs_as_the_batched_forward_pass() {
+        let mut rng = Rng::new(3);
+        let net = Mlp::new(&[37, 16, 16, 5], true, 1.0, &mut rng);
+        let x: Vec<f32> = (0..37).map(|_| rng.normal() as f32).collect();
+        let mut cache = Cache::default();
+        let batched = net.forward(&x, 1, &mut cache).to_vec();
+        for (a, b) in net.run(&x).iter().zip(&batched) {
+            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+    }
 
     #[test]
     fn gradients_match_finite_differences() {
