@@ -425,7 +425,9 @@ pub struct LoopSample {
     pub overruns: u64,
 }
 
-/// Collects the control loop's `/diagnostics` reports for `duration`.
+/// Collects the control loop's `/diagnostics` reports for `duration`, and past it (for at
+/// most the discovery timeout) until at least two have come, so a short window still spans
+/// an interval.
 pub fn watch_loop(opts: &ClientOptions, duration: Duration) -> Result<Vec<LoopSample>, RosError> {
     let mut node = spinning_node(opts.domain_id, "signbot_loop_watch")?;
     let sub = subscribe::<DiagnosticArray>(
@@ -433,11 +435,14 @@ pub fn watch_loop(opts: &ClientOptions, duration: Duration) -> Result<Vec<LoopSa
         "/diagnostics",
         ("diagnostic_msgs", "DiagnosticArray"),
     )?;
-    let end = Instant::now() + duration;
+    let start = Instant::now();
+    let (end, cap) = (start + duration, start + duration + opts.discovery_timeout);
     let mut out = Vec::new();
     loop {
-        let left = end.saturating_duration_since(Instant::now());
-        if left.is_zero() {
+        let now = Instant::now();
+        let until = if out.len() >= 2 { end } else { cap };
+        let left = until.saturating_duration_since(now);
+        if left.is_zero() || (out.len() >= 2 && now >= end) {
             return Ok(out);
         }
         let msg = match with_timeout(sub.async_take(), left) {
