@@ -675,16 +675,7 @@ impl Model {
 
     /// World poses of every link (root at the identity) for joint positions `q`.
     pub fn link_poses(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
-        assert_eq!(q.len(), self.dofs.len(), "one position per DoF");
-        let mut poses = vec![Isometry3::identity(); self.links.len()];
-        for j in &self.joints {
-            let mut local = j.origin;
-            if let Some(d) = j.dof {
-                local *= UnitQuaternion::from_axis_angle(&j.axis, q[d]);
-            }
-            poses[j.child] = poses[j.parent] * local;
-        }
-        poses
+        self.poses_through(q, self.joints.iter())
     }
 
     /// The joints (indices into [`Self::joints`], in that order) that place `links`: each
@@ -693,7 +684,7 @@ impl Model {
         let mut needed = vec![false; self.joints.len()];
         for &l in links {
             let mut link = l;
-            while let Some(j) = self.joints.iter().position(|j| j.child == link) {
+            while let Some(j) = self.links[link].parent_joint {
                 if needed[j] {
                     break;
                 }
@@ -707,9 +698,18 @@ impl Model {
     /// Like [`Self::link_poses`], computing only the links that `joints` (from
     /// [`Self::chains_to`]) place; every other pose is left at identity.
     pub fn link_poses_along(&self, q: &[f64], joints: &[usize]) -> Vec<Isometry3<f64>> {
+        self.poses_through(q, joints.iter().map(|&j| &self.joints[j]))
+    }
+
+    /// Link poses placed by `joints` (parents first), the rest at identity.
+    fn poses_through<'a>(
+        &self,
+        q: &[f64],
+        joints: impl Iterator<Item = &'a Joint>,
+    ) -> Vec<Isometry3<f64>> {
         assert_eq!(q.len(), self.dofs.len(), "one position per DoF");
         let mut poses = vec![Isometry3::identity(); self.links.len()];
-        for j in joints.iter().map(|&j| &self.joints[j]) {
+        for j in joints {
             let mut local = j.origin;
             if let Some(d) = j.dof {
                 local *= UnitQuaternion::from_axis_angle(&j.axis, q[d]);

@@ -121,7 +121,7 @@ fn client_node(opts: &ClientOptions) -> Result<SpunNode, RosError> {
 }
 
 /// Joins a thread when dropped.
-pub(super) struct Joiner(pub(super) Option<std::thread::JoinHandle<()>>);
+struct Joiner(Option<std::thread::JoinHandle<()>>);
 
 impl Drop for Joiner {
     fn drop(&mut self) {
@@ -439,10 +439,9 @@ pub fn watch_loop(opts: &ClientOptions, duration: Duration) -> Result<Vec<LoopSa
     let (end, cap) = (start + duration, start + duration + opts.discovery_timeout);
     let mut out = Vec::new();
     loop {
-        let now = Instant::now();
         let until = if out.len() >= 2 { end } else { cap };
-        let left = until.saturating_duration_since(now);
-        if left.is_zero() || (out.len() >= 2 && now >= end) {
+        let left = until.saturating_duration_since(Instant::now());
+        if left.is_zero() {
             return Ok(out);
         }
         let msg = match with_timeout(sub.async_take(), left) {
