@@ -15,6 +15,7 @@ mod render;
 mod serve;
 mod sign;
 mod soak;
+mod sweep;
 mod train;
 
 use anyhow::{Context, Result};
@@ -70,6 +71,9 @@ enum Command {
     /// Many performances back to back through a node's service while it records: answers,
     /// memory, and ticks in the bag (run in a private network namespace).
     Soak(soak::SoakArgs),
+    /// Many trainings (signs × bodies × seeds × settings) as one Slurm job array: plan,
+    /// submit, status, collect (or --local: one after another here).
+    Sweep(sweep::SweepArgs),
 }
 
 /// What every subcommand runs with: the config (after `--config` and `--engine`) and the
@@ -99,6 +103,7 @@ impl Cli {
             Command::MockRobot(c) => c.run(&ctx),
             Command::Bench(c) => c.run(&ctx),
             Command::Soak(c) => c.run(&ctx),
+            Command::Sweep(c) => c.run(&ctx),
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod ppo;
 pub mod rng;
 pub mod seeds;
 pub mod sign;
+pub mod sweep;
 
 use crate::config::TrainConfig;
 use crate::imitation::env::{Env, PolicyController};

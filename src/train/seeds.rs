@@ -62,6 +62,28 @@ pub fn mean_std(values: &[f64]) -> (f64, f64) {
     (mean, std)
 }
 
+impl SeedRow {
+    /// The row of `sign` from its runs' results (at least one), in seed order.
+    pub fn from_results(sign: &str, runs: &[Results]) -> SeedRow {
+        let scores: Vec<f64> = runs.iter().map(|r| r.score).collect();
+        let (mean, std) = mean_std(&scores);
+        let last = runs.last().expect("a row has at least one run");
+        let paper = PAPER.iter().find(|p| p.0 == sign);
+        SeedRow {
+            sign: sign.to_owned(),
+            retarget: last.retarget_score,
+            scores,
+            mean,
+            std,
+            samples: last.samples,
+            wall_s: runs.iter().map(|r| r.wall_s).collect(),
+            paper_retarget: paper.map(|p| p.1),
+            paper_policy_mean: paper.map(|p| p.2),
+            paper_policy_std: paper.map(|p| p.3),
+        }
+    }
+}
+
 impl SeedTable {
     /// Trains each of `names` with seeds `0..seeds` (at least 1) by calling `train(sign, seed)`,
     /// sign after sign and each sign's seeds in order, and gathers the results. The first
@@ -73,29 +95,10 @@ impl SeedTable {
     ) -> Result<SeedTable, E> {
         let mut rows = Vec::new();
         for name in names {
-            let (mut scores, mut walls, mut retarget, mut samples) =
-                (Vec::new(), Vec::new(), 0.0, 0);
-            for seed in 0..seeds {
-                let r = train(name, seed)?;
-                scores.push(r.score);
-                walls.push(r.wall_s);
-                retarget = r.retarget_score;
-                samples = r.samples;
-            }
-            let (mean, std) = mean_std(&scores);
-            let paper = PAPER.iter().find(|p| p.0 == name);
-            rows.push(SeedRow {
-                sign: name.clone(),
-                retarget,
-                scores,
-                mean,
-                std,
-                samples,
-                wall_s: walls,
-                paper_retarget: paper.map(|p| p.1),
-                paper_policy_mean: paper.map(|p| p.2),
-                paper_policy_std: paper.map(|p| p.3),
-            });
+            let runs = (0..seeds.max(1))
+                .map(|seed| train(name, seed))
+                .collect::<Result<Vec<_>, E>>()?;
+            rows.push(SeedRow::from_results(name, &runs));
         }
         Ok(SeedTable {
             steps: EVAL_STEPS,
@@ -117,8 +120,14 @@ impl SeedTable {
                 }
                 _ => "– | – | –".into(),
             };
+            // A sweep's table can lack runs that have not finished: say how many it has.
+            let partial = if r.scores.len() as u64 == self.seeds {
+                String::new()
+            } else {
+                format!(" ({} of {})", r.scores.len(), self.seeds)
+            };
             s.push_str(&format!(
-                "| {} | {:.1} | {:.1} ± {:.1} | {:.4} | {} | {paper} |\n",
+                "| {} | {:.1} | {:.1} ± {:.1}{partial} | {:.4} | {} | {paper} |\n",
                 r.sign,
                 r.retarget,
                 r.mean,
