@@ -179,9 +179,9 @@ mod tests {
         let mut seen = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
-            if path.extension().is_some_and(|e| e == "yaml")
-                && path.to_string_lossy().contains("signbot")
-            {
+            // Sweep files (`sweep-*.yaml`) are not parameters files; tests/sweep.rs plans them.
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            if name.ends_with(".yaml") && !name.starts_with("sweep-") {
                 Config::load(&path).unwrap_or_else(|e| panic!("{e}"));
                 seen += 1;
             }
