@@ -139,14 +139,19 @@ impl Cluster {
         cluster
     }
 
-    /// signbot with SLURM_CONF pointing at this cluster.
-    fn signbot(&self, args: &[&str]) -> String {
-        let out = Command::new(env!("CARGO_BIN_EXE_signbot"))
+    /// Runs signbot with SLURM_CONF pointing at this cluster.
+    fn run(&self, args: &[&str]) -> std::process::Output {
+        Command::new(env!("CARGO_BIN_EXE_signbot"))
             .args(args)
             .env("SLURM_CONF", &self.conf)
             .current_dir(root())
             .output()
-            .unwrap();
+            .unwrap()
+    }
+
+    /// [`Self::run`]'s stdout, failing the test with stderr if signbot fails.
+    fn signbot(&self, args: &[&str]) -> String {
+        let out = self.run(args);
         assert!(
             out.status.success(),
             "signbot {args:?} failed:\n{}",
@@ -233,11 +238,7 @@ fn a_sweep_runs_on_a_real_slurm_cluster_and_a_failed_task_is_resubmitted_alone()
         );
     }
     // Submitting everything again is refused; only the failed run is resubmitted.
-    let again = Command::new(env!("CARGO_BIN_EXE_signbot"))
-        .args(["sweep", "submit", s(&dir)])
-        .env("SLURM_CONF", &cluster.conf)
-        .output()
-        .unwrap();
+    let again = cluster.run(&["sweep", "submit", s(&dir)]);
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("already submitted"));
     std::fs::remove_file(&blocked).unwrap();

@@ -8,7 +8,9 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use signbot::model::Model;
 use signbot::motion::library;
-use signbot::train::sweep::{self, Outcome, Plan, PlanInputs, RunStatus, SweepSpec, TaskState};
+use signbot::train::sweep::{
+    self, Outcome, Plan, PlanInputs, RunStatus, Submission, SweepSpec, TaskState,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -255,20 +257,18 @@ fn task_states(jobs: &[u64]) -> Result<Vec<TaskState>> {
     Ok(states)
 }
 
-fn run_statuses(dir: &Path) -> Result<(Plan, Vec<RunStatus>)> {
-    let plan = Plan::load(dir)?;
-    let submitted = sweep::submissions(dir)?;
+/// Each run's status, asking Slurm about every job in `submitted`.
+fn run_statuses(dir: &Path, plan: &Plan, submitted: &[Submission]) -> Result<Vec<RunStatus>> {
     let jobs: Vec<u64> = submitted.iter().map(|s| s.job).collect();
     let states = task_states(&jobs)?;
-    let statuses = sweep::status(dir, &plan, &submitted, &states);
-    Ok((plan, statuses))
+    Ok(sweep::status(dir, plan, submitted, &states))
 }
 
 fn submit(dir: &Path, failed_only: bool) -> Result<()> {
     let plan = Plan::load(dir)?;
     let submitted = sweep::submissions(dir)?;
     let tasks: Vec<usize> = if failed_only {
-        let (_, statuses) = run_statuses(dir)?;
+        let statuses = run_statuses(dir, &plan, &submitted)?;
         let tasks: Vec<usize> = statuses
             .iter()
             .filter(|s| s.state == "failed" || s.state == "not submitted")
@@ -288,11 +288,7 @@ fn submit(dir: &Path, failed_only: bool) -> Result<()> {
         }
         plan.runs.iter().map(|r| r.index).collect()
     };
-    let throttle = plan
-        .slurm
-        .max_parallel
-        .map(|m| format!("%{m}"))
-        .unwrap_or_default();
+    let throttle = plan.slurm.throttle();
     let script = std::path::absolute(dir.join(sweep::SCRIPT_FILE))?;
     let out = slurm(
         "sbatch",
@@ -325,7 +321,8 @@ fn submit(dir: &Path, failed_only: bool) -> Result<()> {
 }
 
 fn print_status(dir: &Path, json: bool) -> Result<()> {
-    let (plan, statuses) = run_statuses(dir)?;
+    let plan = Plan::load(dir)?;
+    let statuses = run_statuses(dir, &plan, &sweep::submissions(dir)?)?;
     let mut counts: Vec<(String, usize)> = Vec::new();
     for s in &statuses {
         match counts.iter_mut().find(|(k, _)| *k == s.state) {

@@ -65,7 +65,6 @@ pub(super) struct Articulated {
     /// ended skips it).
     fk_q: Vec<f64>,
     // Workspace, indexed by body.
-    rot_w: Vec<Matrix3<f64>>,
     inertia_w: Vec<Matrix3<f64>>,
     sub_mass: Vec<f64>,
     sub_moment: Vec<Vector3<f64>>,
@@ -155,7 +154,6 @@ impl Articulated {
             anc,
             desc,
             fk_q: Vec::new(),
-            rot_w: vec![Matrix3::identity(); nb],
             inertia_w: vec![Matrix3::zeros(); nb],
             sub_mass: vec![0.0; nb],
             sub_moment: vec![Vector3::zeros(); nb],
@@ -192,9 +190,8 @@ impl Articulated {
                 * Isometry3::from_parts(Translation3::identity(), rot);
             self.axis_w[b] = pose.rotation * body.axis;
             self.poses[b] = pose;
-            // World rotation and inertia, used by both dynamics passes.
+            // World inertia, used by both dynamics passes.
             let r = pose.rotation.to_rotation_matrix().into_inner();
-            self.rot_w[b] = r;
             self.inertia_w[b] = r * body.inertia * r.transpose();
         }
         self.fk_q.clear();

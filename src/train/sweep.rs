@@ -162,6 +162,15 @@ pub struct SlurmSpec {
     pub extra: Vec<String>,
 }
 
+impl SlurmSpec {
+    /// The `%N` that ends an `--array` spec, if tasks are throttled.
+    pub fn throttle(&self) -> String {
+        self.max_parallel
+            .map(|m| format!("%{m}"))
+            .unwrap_or_default()
+    }
+}
+
 impl Default for SlurmSpec {
     fn default() -> Self {
         SlurmSpec {
@@ -228,17 +237,22 @@ pub struct Variant {
     pub values: BTreeMap<String, Json>,
 }
 
+/// `key = value, …`, or `base` when nothing is varied.
+fn describe_values(values: &BTreeMap<String, Json>) -> String {
+    if values.is_empty() {
+        return "base".into();
+    }
+    values
+        .iter()
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 impl Variant {
     /// `key = value, …`, or `base` when nothing is varied.
     pub fn describe(&self) -> String {
-        if self.values.is_empty() {
-            return "base".into();
-        }
-        self.values
-            .iter()
-            .map(|(k, v)| format!("{k} = {v}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        describe_values(&self.values)
     }
 
     /// The configuration's parameters file in a sweep folder.
@@ -684,7 +698,7 @@ impl Plan {
             .job_name
             .clone()
             .unwrap_or_else(|| format!("signbot-{}", self.name));
-        let throttle = s.max_parallel.map(|m| format!("%{m}")).unwrap_or_default();
+        let throttle = s.throttle();
         out.push_str(&format!("#SBATCH --job-name={job}\n"));
         out.push_str(&format!(
             "#SBATCH --array=0-{}{throttle}\n",
@@ -1011,14 +1025,6 @@ pub fn collect(dir: &Path, plan: &Plan) -> Collected {
         best,
         unfinished,
     }
-}
-
-fn describe_values(values: &BTreeMap<String, Json>) -> String {
-    Variant {
-        index: 0,
-        values: values.clone(),
-    }
-    .describe()
 }
 
 impl Collected {
