@@ -114,7 +114,7 @@ pub fn choice<T: Described>() -> impl TypedValueParser<Value = T> {
 impl Described for Engine {
     fn help(self) -> &'static str {
         match self {
-            Engine::Articulated => "signbot's own sparse articulated-body solver (default)",
+            Engine::Articulated => "signbot's own articulated-body solver, O(n) per step (default)",
             Engine::Rapier => "rapier3d multibody",
         }
     }

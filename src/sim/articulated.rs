@@ -1,26 +1,24 @@
 //! A reduced-coordinate engine for a tree of revolute joints on a fixed root, written for this
-//! body: it exploits the tree's sparsity where rapier's multibody works with dense matrices.
+//! body: O(n) per step where rapier's multibody works with dense matrices.
 //!
-//! Per step (all in world coordinates, f64):
-//! - forward kinematics of every body;
-//! - bias forces `C(q, q̇)` (gravity, Coriolis, centrifugal) by recursive Newton–Euler;
-//! - the joint-space inertia `M(q)` by the composite-rigid-body algorithm, touching only
-//!   (joint, ancestor) pairs;
+//! Per step (all in world coordinates, f64; Featherstone, *Rigid Body Dynamics Algorithms*,
+//! ch. 7 and 9):
+//! - forward kinematics of every body, its joint's spatial axis and its spatial inertia, all
+//!   about the world origin, so no frame changes are needed between bodies;
+//! - velocities and the velocity-product terms, once;
 //! - the implicit PD of rapier's force-based motor, `τ = kp(q* − q − dt·q̇⁺) + kd(q̇* − q̇⁺)`,
-//!   which puts `kp·dt² + kd·dt` on the diagonal: `(M + D) q̈ = τ_ff − C`;
-//! - a sparse LᵀL factorisation that follows the tree (no fill-in when parents come first,
-//!   Featherstone, *Rigid Body Dynamics Algorithms* §6.5);
+//!   which adds `kp·dt² + kd·dt` to each joint's own inertia: `(M + D) q̈ = τ_ff − C`, solved
+//!   by the articulated-body algorithm (D enters where a joint's armature would);
 //! - torque limits by an active set: a joint whose PD torque would exceed its limit gets the
-//!   limit as an explicit torque and the system is solved again;
-//! - position limits by a second active set: a joint that would pass its limit is held to
-//!   land on it, and released when the stop would have to pull it;
+//!   limit as an explicit torque and the accelerations are solved again;
+//! - position limits by a second active set: a joint that would pass its limit gets the
+//!   acceleration that lands it there (hybrid dynamics: its subtree's inertia passes to the
+//!   parent whole), and is released when the stop would have to pull it;
 //! - semi-implicit Euler.
 
-// Matrix code indexes several arrays by the same joint index; iterators would hide that.
-#![allow(clippy::needless_range_loop)]
-
 use super::Servo;
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Quaternion, UnitQuaternion, Vector3};
+use std::ops::{Add, AddAssign, Sub};
 
 /// One body of the tree, in the frame of its joint.
 #[derive(Clone, Debug)]
@@ -41,126 +39,193 @@ pub(super) struct Body {
     pub inertia: Matrix3<f64>,
 }
 
+/// A spatial vector about the world origin: a motion (angular velocity, velocity of the
+/// body point at the origin) or a force (moment about the origin, force).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Spatial {
+    ang: Vector3<f64>,
+    lin: Vector3<f64>,
+}
+
+impl Spatial {
+    const ZERO: Spatial = Spatial {
+        ang: Vector3::new(0.0, 0.0, 0.0),
+        lin: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// The pairing of a motion with a force (power), or of a force with a motion.
+    #[inline]
+    fn dot(&self, other: &Spatial) -> f64 {
+        self.ang.dot(&other.ang) + self.lin.dot(&other.lin)
+    }
+
+    #[inline]
+    fn scale(&self, s: f64) -> Spatial {
+        Spatial {
+            ang: self.ang * s,
+            lin: self.lin * s,
+        }
+    }
+
+    /// `self ×ₘ m`: the rate of change of motion `m` carried by a body moving with `self`.
+    #[inline]
+    fn cross_motion(&self, m: &Spatial) -> Spatial {
+        Spatial {
+            ang: self.ang.cross(&m.ang),
+            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+        }
+    }
+
+    /// `self ×f f`: the same for a force (momentum).
+    #[inline]
+    fn cross_force(&self, f: &Spatial) -> Spatial {
+        Spatial {
+            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+            lin: self.ang.cross(&f.lin),
+        }
+    }
+}
+
+impl Add for Spatial {
+    type Output = Spatial;
+    #[inline]
+    fn add(self, o: Spatial) -> Spatial {
+        Spatial {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
+    }
+}
+
+impl Sub for Spatial {
+    type Output = Spatial;
+    #[inline]
+    fn sub(self, o: Spatial) -> Spatial {
+        Spatial {
+            ang: self.ang - o.ang,
+            lin: self.lin - o.lin,
+        }
+    }
+}
+
+impl AddAssign for Spatial {
+    #[inline]
+    fn add_assign(&mut self, o: Spatial) {
+        self.ang += o.ang;
+        self.lin += o.lin;
+    }
+}
+
+/// A symmetric spatial inertia about the world origin, `[[a, b], [bᵀ, c]]`: motion to force.
+#[derive(Clone, Copy, Debug, Default)]
+struct Inertia {
+    a: Matrix3<f64>,
+    b: Matrix3<f64>,
+    c: Matrix3<f64>,
+}
+
+impl Inertia {
+    /// A rigid body of `mass` with its centre at `com` and rotational inertia `inertia` about
+    /// it, all in world coordinates.
+    #[inline]
+    fn rigid(mass: f64, com: &Vector3<f64>, inertia: &Matrix3<f64>) -> Inertia {
+        let cx = com.cross_matrix();
+        Inertia {
+            a: inertia + (Matrix3::identity() * com.norm_squared() - com * com.transpose()) * mass,
+            b: cx * mass,
+            c: Matrix3::from_diagonal_element(mass),
+        }
+    }
+
+    #[inline]
+    fn apply(&self, m: &Spatial) -> Spatial {
+        Spatial {
+            ang: self.a * m.ang + self.b * m.lin,
+            lin: self.b.tr_mul(&m.ang) + self.c * m.lin,
+        }
+    }
+
+    /// `self − s · u uᵀ`.
+    #[inline]
+    fn sub_outer(&mut self, u: &Spatial, s: f64) {
+        let (us, ls) = (u.ang * s, u.lin * s);
+        self.a -= us * u.ang.transpose();
+        self.b -= us * u.lin.transpose();
+        self.c -= ls * u.lin.transpose();
+    }
+}
+
+impl AddAssign for Inertia {
+    #[inline]
+    fn add_assign(&mut self, o: Inertia) {
+        self.a += o.a;
+        self.b += o.b;
+        self.c += o.c;
+    }
+}
+
 /// The engine. Bodies are stored parents first; body 0 is the fixed root.
 #[derive(Clone, Debug)]
 pub(super) struct Articulated {
     bodies: Vec<Body>,
-    gravity: Vector3<f64>,
-    poses: Vec<Isometry3<f64>>,
-    // Workspace, indexed by body.
-    axis_w: Vec<Vector3<f64>>,
-    omega: Vec<Vector3<f64>>,
-    omega_dot: Vec<Vector3<f64>>,
-    acc: Vec<Vector3<f64>>,
-    force: Vec<Vector3<f64>>,
-    torque: Vec<Vector3<f64>>,
-    /// The tree's sparsity: row `k` of every joint-space matrix holds its ancestors'
-    /// columns `anc[start[k]..start[k + 1]]`, nearest first.
-    start: Vec<usize>,
-    anc: Vec<usize>,
-    /// For each column `k`: the rows below it (descendants, ascending) and where their entry
-    /// for `k` is stored.
-    desc: Vec<Vec<(usize, usize)>>,
+    /// Spatial acceleration of the root: gravity as an upward acceleration of the world.
+    root_acc: Spatial,
     /// Positions `q` of the last forward kinematics (a step that starts where the last one
     /// ended skips it).
     fk_q: Vec<f64>,
-    // Workspace, indexed by body.
-    inertia_w: Vec<Matrix3<f64>>,
-    sub_mass: Vec<f64>,
-    sub_moment: Vec<Vector3<f64>>,
-    sub_inertia: Vec<Matrix3<f64>>,
-    // Workspace, indexed by internal DoF.
-    mass_matrix: TreeMatrix,
-    factor: TreeMatrix,
-    system: TreeMatrix,
-    bias: Vec<f64>,
-    zeros: Vec<f64>,
-    rhs: Vec<f64>,
+    // Indexed by body, from the kinematics.
+    poses: Vec<Isometry3<f64>>,
+    /// Each joint's spatial axis: the motion of its body per unit joint rate.
+    axis: Vec<Spatial>,
+    rigid: Vec<Inertia>,
+    // Indexed by body, from the velocities.
+    vel: Vec<Spatial>,
+    /// Acceleration terms of the joint's velocity: `v ×ₘ S q̇`.
+    vel_acc: Vec<Spatial>,
+    /// Velocity-product forces: `v ×f I v`.
+    vel_force: Vec<Spatial>,
+    // Indexed by body, from the articulated-body passes.
+    art: Vec<Inertia>,
+    art_force: Vec<Spatial>,
+    /// `Iᴬ S`, `1 / (Sᵀ Iᴬ S + D)`, `τ − Sᵀ pᴬ` of each free joint.
+    u: Vec<Spatial>,
+    inv_d: Vec<f64>,
+    e: Vec<f64>,
+    acc: Vec<Spatial>,
+    // Indexed by internal DoF (body − 1).
     tau_ff: Vec<f64>,
     stopped: Vec<Option<f64>>,
     qdd: Vec<f64>,
     saturated: Vec<f64>,
 }
 
-const NONE: usize = usize::MAX;
-
-/// A symmetric joint-space matrix stored with the tree's sparsity: the diagonal, and each
-/// row's entries for its ancestors (the only other non-zeros of `M`, and of its `LᵀL`
-/// factor when parents come first).
-#[derive(Clone, Debug, Default)]
-struct TreeMatrix {
-    diag: Vec<f64>,
-    off: Vec<f64>,
-}
-
-impl TreeMatrix {
-    fn copy_from(&mut self, other: &TreeMatrix) {
-        self.diag.copy_from_slice(&other.diag);
-        self.off.copy_from_slice(&other.off);
-    }
-}
-
 impl Articulated {
     /// `bodies[0]` is the root (its fields other than mass are ignored); the rest must come
     /// parents first. Gravity in m/s² along −Z.
     pub fn new(bodies: Vec<Body>, gravity: f64) -> Self {
-        let n = bodies.len() - 1;
-        // Internal index (body − 1) of the parent joint of each internal index, or `NONE`.
-        let lambda: Vec<usize> = (1..=n)
-            .map(|b| {
-                let p = bodies[b].parent;
-                assert!(p < b, "bodies must be ordered parents first");
-                if p == 0 {
-                    NONE
-                } else {
-                    p - 1
-                }
-            })
-            .collect();
-        let nb = bodies.len();
-        let (mut start, mut anc) = (vec![0], Vec::new());
-        for k in 0..n {
-            let mut i = lambda[k];
-            while i != NONE {
-                anc.push(i);
-                i = lambda[i];
-            }
-            start.push(anc.len());
+        for (b, body) in bodies.iter().enumerate().skip(1) {
+            assert!(body.parent < b, "bodies must be ordered parents first");
         }
-        let mut desc = vec![Vec::new(); n];
-        for i in 0..n {
-            for at in start[i]..start[i + 1] {
-                desc[anc[at]].push((i, at));
-            }
-        }
-        let tree = || TreeMatrix {
-            diag: vec![0.0; n],
-            off: vec![0.0; anc.len()],
-        };
+        let (nb, n) = (bodies.len(), bodies.len() - 1);
         Articulated {
-            mass_matrix: tree(),
-            factor: tree(),
-            system: tree(),
             bodies,
-            gravity: Vector3::new(0.0, 0.0, -gravity),
-            poses: vec![Isometry3::identity(); nb],
-            axis_w: vec![Vector3::zeros(); nb],
-            omega: vec![Vector3::zeros(); nb],
-            omega_dot: vec![Vector3::zeros(); nb],
-            acc: vec![Vector3::zeros(); nb],
-            force: vec![Vector3::zeros(); nb],
-            torque: vec![Vector3::zeros(); nb],
-            start,
-            anc,
-            desc,
+            root_acc: Spatial {
+                ang: Vector3::zeros(),
+                lin: Vector3::new(0.0, 0.0, gravity),
+            },
             fk_q: Vec::new(),
-            inertia_w: vec![Matrix3::zeros(); nb],
-            sub_mass: vec![0.0; nb],
-            sub_moment: vec![Vector3::zeros(); nb],
-            sub_inertia: vec![Matrix3::zeros(); nb],
-            bias: vec![0.0; n],
-            zeros: vec![0.0; n],
-            rhs: vec![0.0; n],
+            poses: vec![Isometry3::identity(); nb],
+            axis: vec![Spatial::ZERO; nb],
+            rigid: vec![Inertia::default(); nb],
+            vel: vec![Spatial::ZERO; nb],
+            vel_acc: vec![Spatial::ZERO; nb],
+            vel_force: vec![Spatial::ZERO; nb],
+            art: vec![Inertia::default(); nb],
+            art_force: vec![Spatial::ZERO; nb],
+            u: vec![Spatial::ZERO; nb],
+            inv_d: vec![0.0; nb],
+            e: vec![0.0; nb],
+            acc: vec![Spatial::ZERO; nb],
             tau_ff: vec![0.0; n],
             stopped: vec![None; n],
             qdd: vec![0.0; n],
@@ -177,197 +242,115 @@ impl Articulated {
         &self.poses
     }
 
-    /// Body poses and world joint axes for positions `q` (canonical order).
+    /// Body poses, spatial joint axes and spatial inertias for positions `q` (canonical
+    /// order).
     pub fn forward_kinematics(&mut self, q: &[f64]) {
         if self.fk_q == q {
             return;
         }
         for b in 1..self.bodies.len() {
             let body = &self.bodies[b];
-            let rot = UnitQuaternion::from_scaled_axis(body.axis * q[body.dof]);
-            let pose = self.poses[body.parent]
-                * body.origin
-                * Isometry3::from_parts(Translation3::identity(), rot);
-            self.axis_w[b] = pose.rotation * body.axis;
-            self.poses[b] = pose;
-            // World inertia, used by both dynamics passes.
+            let frame = self.poses[body.parent] * body.origin;
+            let (sin, cos) = (0.5 * q[body.dof]).sin_cos();
+            let turn = UnitQuaternion::new_unchecked(Quaternion::from_parts(cos, body.axis * sin));
+            let pose = Isometry3::from_parts(frame.translation, frame.rotation * turn);
             let r = pose.rotation.to_rotation_matrix().into_inner();
-            self.inertia_w[b] = r * body.inertia * r.transpose();
+            let (o, s) = (pose.translation.vector, r * body.axis);
+            self.axis[b] = Spatial {
+                ang: s,
+                lin: o.cross(&s),
+            };
+            let com = o + r * body.com;
+            self.rigid[b] = Inertia::rigid(body.mass, &com, &(r * body.inertia * r.transpose()));
+            self.poses[b] = pose;
         }
         self.fk_q.clear();
         self.fk_q.extend_from_slice(q);
     }
 
-    /// Joint torques `M(q) q̈ + C(q, q̇)` (recursive Newton–Euler) for the current poses;
-    /// `qdd` in internal order, result into `out` (internal order).
-    fn inverse_dynamics(&mut self, qd: &[f64], qdd: &[f64], gravity: bool, out: &mut [f64]) {
-        let nb = self.bodies.len();
-        self.omega[0] = Vector3::zeros();
-        self.omega_dot[0] = Vector3::zeros();
-        // Gravity as an upward acceleration of the root.
-        self.acc[0] = if gravity {
-            -self.gravity
+    /// Body velocities and their velocity-product terms for rates `qd` (canonical order).
+    fn velocities(&mut self, qd: &[f64]) {
+        for b in 1..self.bodies.len() {
+            let body = &self.bodies[b];
+            let joint = self.axis[b].scale(qd[body.dof]);
+            let v = self.vel[body.parent] + joint;
+            self.vel_acc[b] = v.cross_motion(&joint);
+            self.vel_force[b] = v.cross_force(&self.rigid[b].apply(&v));
+            self.vel[b] = v;
+        }
+    }
+
+    /// Joint `k`'s drive in the current active set: the explicit torque and the implicit
+    /// damping added to its inertia.
+    #[inline]
+    fn drive(&self, k: usize, servo: &Servo, dt: f64) -> (f64, f64) {
+        let d = self.bodies[k + 1].dof;
+        if self.saturated[k] == 0.0 {
+            (self.tau_ff[k], servo.kp[d] * dt * dt + servo.kd[d] * dt)
         } else {
-            Vector3::zeros()
-        };
-        for b in 1..nb {
-            let body = &self.bodies[b];
-            let p = body.parent;
-            let s = self.axis_w[b];
-            let rate = qd[body.dof];
-            let (wp, wdp) = (self.omega[p], self.omega_dot[p]);
-            let r = self.poses[b].translation.vector - self.poses[p].translation.vector;
-            self.omega[b] = wp + s * rate;
-            self.omega_dot[b] = wdp + wp.cross(&(s * rate)) + s * qdd[b - 1];
-            // Acceleration of this body's frame origin, a point fixed in the parent.
-            self.acc[b] = self.acc[p] + wdp.cross(&r) + wp.cross(&wp.cross(&r));
+            (self.saturated[k] * servo.max_torque[d], 0.0)
         }
-        for b in 1..nb {
-            let body = &self.bodies[b];
-            let (w, wd) = (self.omega[b], self.omega_dot[b]);
-            let rot = self.poses[b].rotation;
-            let c = rot * body.com;
-            let a_com = self.acc[b] + wd.cross(&c) + w.cross(&w.cross(&c));
-            let inertia = self.inertia_w[b];
-            let f = a_com * body.mass;
-            // Torque about this body's origin.
-            self.force[b] = f;
-            self.torque[b] = inertia * wd + w.cross(&(inertia * w)) + c.cross(&f);
-        }
+    }
+
+    /// Accelerations `qdd` (internal order) for the current active sets, by the
+    /// articulated-body algorithm; false if a joint's inertia is not positive.
+    fn accelerations(&mut self, servo: &Servo, dt: f64) -> bool {
+        let nb = self.bodies.len();
+        self.art.copy_from_slice(&self.rigid);
+        self.art_force.copy_from_slice(&self.vel_force);
+        // Children come after their parents, so each body is complete when reached.
         for b in (1..nb).rev() {
-            out[b - 1] = self.axis_w[b].dot(&self.torque[b]);
+            let k = b - 1;
+            let (s, ia, pa) = (self.axis[b], self.art[b], self.art_force[b]);
+            let (to_parent, force_to_parent) = match self.stopped[k] {
+                // A prescribed acceleration: the whole subtree inertia reaches the parent.
+                Some(a) => (ia, pa + ia.apply(&(self.vel_acc[b] + s.scale(a)))),
+                None => {
+                    let (tau, damping) = self.drive(k, servo, dt);
+                    let u = ia.apply(&s);
+                    let d = s.dot(&u) + damping;
+                    if d.is_nan() || d <= 0.0 {
+                        return false;
+                    }
+                    let inv_d = 1.0 / d;
+                    let e = tau - s.dot(&pa);
+                    let mut projected = ia;
+                    projected.sub_outer(&u, inv_d);
+                    let force = pa + projected.apply(&self.vel_acc[b]) + u.scale(e * inv_d);
+                    (self.u[b], self.inv_d[b], self.e[b]) = (u, inv_d, e);
+                    (projected, force)
+                }
+            };
             let p = self.bodies[b].parent;
             if p != 0 {
-                let r = self.poses[b].translation.vector - self.poses[p].translation.vector;
-                let (f, t) = (self.force[b], self.torque[b]);
-                self.force[p] += f;
-                self.torque[p] += t + r.cross(&f);
+                self.art[p] += to_parent;
+                self.art_force[p] += force_to_parent;
             }
         }
-    }
-
-    /// Joint-space inertia for the current poses (composite rigid bodies), internal order,
-    /// into `self.mass_matrix` (its joint/ancestor pairs).
-    fn mass_matrix(&mut self) {
-        let nb = self.bodies.len();
-        // Composite mass, first moment and inertia about the world origin of each subtree.
-        let (mass, moment, inertia_o) = (
-            &mut self.sub_mass,
-            &mut self.sub_moment,
-            &mut self.sub_inertia,
-        );
-        mass.iter_mut().for_each(|m| *m = 0.0);
-        moment.iter_mut().for_each(|m| *m = Vector3::zeros());
-        inertia_o.iter_mut().for_each(|m| *m = Matrix3::zeros());
-        for b in (1..nb).rev() {
-            let body = &self.bodies[b];
-            let c = self.poses[b] * nalgebra::Point3::from(body.com);
-            let c = c.coords;
-            mass[b] += body.mass;
-            moment[b] += c * body.mass;
-            inertia_o[b] += self.inertia_w[b]
-                + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * body.mass;
-            let p = body.parent;
-            if p != 0 {
-                mass[p] += mass[b];
-                let (mb, ib) = (moment[b], inertia_o[b]);
-                moment[p] += mb;
-                inertia_o[p] += ib;
-            }
-        }
+        self.acc[0] = self.root_acc;
         for b in 1..nb {
             let k = b - 1;
-            let m = mass[b];
-            let com = moment[b] / m;
-            let inertia_c = inertia_o[b]
-                - (Matrix3::identity() * com.norm_squared() - com * com.transpose()) * m;
-            let s = self.axis_w[b];
-            let o = self.poses[b].translation.vector;
-            // Wrench on the subtree from a unit acceleration of this joint, at rest.
-            let f = s.cross(&(com - o)) * m;
-            let t_com = inertia_c * s;
-            let entry = |j: usize| {
-                let oj = self.poses[j].translation.vector;
-                self.axis_w[j].dot(&(t_com + (com - oj).cross(&f)))
+            let a = self.acc[self.bodies[b].parent] + self.vel_acc[b];
+            let qdd = match self.stopped[k] {
+                Some(x) => x,
+                None => (self.e[b] - self.u[b].dot(&a)) * self.inv_d[b],
             };
-            self.mass_matrix.diag[k] = entry(b);
-            for at in self.start[k]..self.start[k + 1] {
-                self.mass_matrix.off[at] = entry(self.anc[at] + 1);
-            }
-        }
-    }
-
-    /// In-place LᵀL factorisation of `self.factor` following the tree; false if not
-    /// positive definite. Row `k`'s ancestors are, after the first, its parent's ancestors,
-    /// so every update reads and writes contiguous runs.
-    fn factorise(&mut self) -> bool {
-        let n = self.n();
-        let TreeMatrix { diag, off } = &mut self.factor;
-        for k in (0..n).rev() {
-            let d = diag[k];
-            if d.is_nan() || d <= 0.0 {
-                return false;
-            }
-            let d = d.sqrt();
-            diag[k] = d;
-            let (lo, hi) = (self.start[k], self.start[k + 1]);
-            // Ancestors have smaller indices, so their rows lie before row k.
-            let (before, rest) = off.split_at_mut(lo);
-            let row_k = &mut rest[..hi - lo];
-            row_k.iter_mut().for_each(|v| *v /= d);
-            for (p, &i) in self.anc[lo..hi].iter().enumerate() {
-                let hki = row_k[p];
-                diag[i] -= hki * hki;
-                // Row i's ancestors are row k's after position p.
-                let tail = &row_k[p + 1..];
-                let row_i = &mut before[self.start[i]..self.start[i] + tail.len()];
-                for (h, &hkj) in row_i.iter_mut().zip(tail) {
-                    *h -= hki * hkj;
-                }
-            }
+            self.qdd[k] = qdd;
+            self.acc[b] = a + self.axis[b].scale(qdd);
         }
         true
-    }
-
-    /// Solves LᵀL x = b in place.
-    fn solve(&self, x: &mut [f64]) {
-        let n = self.n();
-        let TreeMatrix { diag, off } = &self.factor;
-        for i in (0..n).rev() {
-            x[i] /= diag[i];
-            let xi = x[i];
-            let (lo, hi) = (self.start[i], self.start[i + 1]);
-            for (&j, &l) in self.anc[lo..hi].iter().zip(&off[lo..hi]) {
-                x[j] -= l * xi;
-            }
-        }
-        for i in 0..n {
-            let mut xi = x[i];
-            let (lo, hi) = (self.start[i], self.start[i + 1]);
-            for (&j, &l) in self.anc[lo..hi].iter().zip(&off[lo..hi]) {
-                xi -= l * x[j];
-            }
-            x[i] = xi / diag[i];
-        }
     }
 
     /// Advances `q`, `qd` (canonical order) by `dt` under the PD servos; false if the
     /// system could not be solved (the state is then left as it was).
     pub fn step(&mut self, q: &mut [f64], qd: &mut [f64], servo: &Servo, dt: f64) -> bool {
         self.forward_kinematics(q);
-        let (mut bias, zeros) = (
-            std::mem::take(&mut self.bias),
-            std::mem::take(&mut self.zeros),
-        );
-        self.inverse_dynamics(qd, &zeros, true, &mut bias);
-        (self.bias, self.zeros) = (bias, zeros);
-        self.mass_matrix();
+        self.velocities(qd);
         self.saturated.iter_mut().for_each(|s| *s = 0.0);
         // Feed-forward PD torque with the implicit damping left out.
-        let mut tau_ff = std::mem::take(&mut self.tau_ff);
-        for (k, t) in tau_ff.iter_mut().enumerate() {
+        for k in 0..self.n() {
             let d = self.bodies[k + 1].dof;
-            *t = servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
+            self.tau_ff[k] = servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
                 + servo.kd[d] * (servo.target_velocity[d] - qd[d]);
         }
         // Active sets: joints whose PD torque would exceed its limit get the limit as an
@@ -375,93 +358,34 @@ impl Articulated {
         // and released when the stop would have to pull. A few passes settle both.
         self.stopped.iter_mut().for_each(|s| *s = None);
         for _ in 0..8 {
-            self.assemble(servo, dt, &tau_ff);
-            if !self.factorise() {
-                self.tau_ff = tau_ff;
+            if !self.accelerations(servo, dt) {
                 return false;
             }
-            let mut x = std::mem::take(&mut self.qdd);
-            self.solve(&mut x);
-            self.qdd = x;
-            if !self.update_active_sets(q, qd, servo, dt, &tau_ff) {
+            if !self.update_active_sets(q, qd, servo, dt) {
                 break;
             }
         }
-        self.tau_ff = tau_ff;
         self.integrate(q, qd, servo, dt);
         self.forward_kinematics(q);
         true
     }
 
-    /// The implicit-PD system for the current active sets, in `factor` and `qdd` (the
-    /// right-hand side), with stopped joints' accelerations fixed; `system` keeps it before
-    /// the stops are imposed, to read their forces afterwards.
-    fn assemble(&mut self, servo: &Servo, dt: f64, tau_ff: &[f64]) {
-        let n = self.n();
-        self.factor.copy_from(&self.mass_matrix);
-        for k in 0..n {
-            let d = self.bodies[k + 1].dof;
-            if self.saturated[k] == 0.0 {
-                self.factor.diag[k] += servo.kp[d] * dt * dt + servo.kd[d] * dt;
-                self.rhs[k] = tau_ff[k] - self.bias[k];
-            } else {
-                self.rhs[k] = self.saturated[k] * servo.max_torque[d] - self.bias[k];
-            }
-        }
-        if self.stopped.iter().any(Option::is_some) {
-            self.system.copy_from(&self.factor);
-        }
-        self.qdd.copy_from_slice(&self.rhs);
-        for k in 0..n {
-            if let Some(a) = self.stopped[k] {
-                // Fix q̈_k = a: move its column to the right-hand side, make its row trivial.
-                // (Rows of other stopped joints are overwritten below.)
-                for at in self.start[k]..self.start[k + 1] {
-                    let i = self.anc[at];
-                    if self.stopped[i].is_none() {
-                        self.qdd[i] -= self.factor.off[at] * a;
-                    }
-                    self.factor.off[at] = 0.0;
-                }
-                for &(i, at) in &self.desc[k] {
-                    if self.stopped[i].is_none() {
-                        self.qdd[i] -= self.factor.off[at] * a;
-                    }
-                    self.factor.off[at] = 0.0;
-                }
-                self.factor.diag[k] = 1.0;
-            }
-        }
-        for k in 0..n {
-            if let Some(a) = self.stopped[k] {
-                self.qdd[k] = a;
-            }
-        }
-    }
-
     /// Updates the active sets from the solved accelerations: a joint whose PD torque passes
     /// its limit saturates, one that would pass a position limit stops on it, a stop that
     /// would have to pull is released. Returns whether anything changed.
-    fn update_active_sets(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        servo: &Servo,
-        dt: f64,
-        tau_ff: &[f64],
-    ) -> bool {
-        let n = self.n();
+    fn update_active_sets(&mut self, q: &[f64], qd: &[f64], servo: &Servo, dt: f64) -> bool {
         let mut changed = false;
-        for k in 0..n {
+        for k in 0..self.n() {
             let d = self.bodies[k + 1].dof;
+            let qdd = self.qdd[k];
             match self.stopped[k] {
                 None => {
-                    let tau = tau_ff[k] - (servo.kp[d] * dt * dt + servo.kd[d] * dt) * self.qdd[k];
+                    let tau = self.tau_ff[k] - (servo.kp[d] * dt * dt + servo.kd[d] * dt) * qdd;
                     if self.saturated[k] == 0.0 && tau.abs() > servo.max_torque[d] {
                         self.saturated[k] = tau.signum();
                         changed = true;
                     }
-                    let next = q[d] + dt * (qd[d] + dt * self.qdd[k]);
+                    let next = q[d] + dt * (qd[d] + dt * qdd);
                     let limit = if next > servo.upper[d] {
                         Some(servo.upper[d])
                     } else if next < servo.lower[d] {
@@ -477,9 +401,8 @@ impl Articulated {
                 Some(_) => {
                     // The stop's force: what the joint's own equation lacks. An upper stop
                     // may only push down, a lower one only up.
-                    let row = self.system_row_times_qdd(k);
-                    let force = row - self.rhs[k];
-                    let at_upper = q[d] + dt * (qd[d] + dt * self.qdd[k]) >= servo.upper[d] - 1e-12;
+                    let force = self.stop_force(k, servo, dt);
+                    let at_upper = q[d] + dt * (qd[d] + dt * qdd) >= servo.upper[d] - 1e-12;
                     if (at_upper && force > 0.0) || (!at_upper && force < 0.0) {
                         self.stopped[k] = None;
                         changed = true;
@@ -490,32 +413,14 @@ impl Articulated {
         changed
     }
 
-    /// Row `k` of the system before its stops were imposed, times the solved accelerations
-    /// (columns in ascending order).
-    fn system_row_times_qdd(&self, k: usize) -> f64 {
-        let (lo, hi) = (self.start[k], self.start[k + 1]);
-        let mut sum = 0.0;
-        for at in (lo..hi).rev() {
-            sum += self.system.off[at] * self.qdd[self.anc[at]];
-        }
-        sum += self.system.diag[k] * self.qdd[k];
-        for &(i, at) in &self.desc[k] {
-            sum += self.system.off[at] * self.qdd[i];
-        }
-        sum
-    }
-
-    /// The joint-space inertia's entry (i, j), internal order (zero unless one is the
-    /// other's ancestor).
-    #[cfg(test)]
-    fn mass_entry(&self, i: usize, j: usize) -> f64 {
-        if i == j {
-            return self.mass_matrix.diag[i];
-        }
-        let (row, col) = if i > j { (i, j) } else { (j, i) };
-        (self.start[row]..self.start[row + 1])
-            .find(|&at| self.anc[at] == col)
-            .map_or(0.0, |at| self.mass_matrix.off[at])
+    /// The generalised force a stop applies to joint `k` to hold its prescribed
+    /// acceleration: `(M q̈ + C)ₖ + Dₖ q̈ₖ − τₖ`, from the force its subtree takes across the
+    /// joint, `Iᴬ a + pᴬ`.
+    fn stop_force(&self, k: usize, servo: &Servo, dt: f64) -> f64 {
+        let b = k + 1;
+        let (tau, damping) = self.drive(k, servo, dt);
+        let across = self.art[b].apply(&self.acc[b]) + self.art_force[b];
+        self.axis[b].dot(&across) + damping * self.qdd[k] - tau
     }
 
     /// Semi-implicit Euler with the solved accelerations, clamped at the position limits.
@@ -578,7 +483,7 @@ mod tests {
     use super::*;
 
     fn chain(n: usize) -> Vec<Body> {
-        // A zig-zag chain with off-axis masses, to exercise every term.
+        // A zig-zag chain with a branch and off-axis masses, to exercise every term.
         let mut v = vec![Body {
             parent: 0,
             dof: 0,
@@ -606,26 +511,138 @@ mod tests {
         v
     }
 
+    /// Joint torques `M(q) q̈ + C(q, q̇)` by recursive Newton–Euler on the poses of the last
+    /// kinematics, with 3-vectors about each body's origin: an oracle independent of the
+    /// spatial algebra the engine uses. Internal order.
+    fn inverse_dynamics(a: &Articulated, qd: &[f64], qdd: &[f64], gravity: f64) -> Vec<f64> {
+        let nb = a.bodies.len();
+        let origin = |b: usize| a.poses[b].translation.vector;
+        let axis = |b: usize| a.poses[b].rotation * a.bodies[b].axis;
+        let (mut w, mut wd, mut acc) = (
+            vec![Vector3::zeros(); nb],
+            vec![Vector3::zeros(); nb],
+            vec![Vector3::zeros(); nb],
+        );
+        acc[0] = Vector3::new(0.0, 0.0, gravity);
+        for b in 1..nb {
+            let (p, rate) = (a.bodies[b].parent, qd[a.bodies[b].dof]);
+            let r = origin(b) - origin(p);
+            let s = axis(b);
+            w[b] = w[p] + s * rate;
+            wd[b] = wd[p] + w[p].cross(&(s * rate)) + s * qdd[b - 1];
+            acc[b] = acc[p] + wd[p].cross(&r) + w[p].cross(&w[p].cross(&r));
+        }
+        let (mut force, mut torque) = (vec![Vector3::zeros(); nb], vec![Vector3::zeros(); nb]);
+        for b in 1..nb {
+            let body = &a.bodies[b];
+            let rot = a.poses[b].rotation.to_rotation_matrix().into_inner();
+            let c = rot * body.com;
+            let inertia = rot * body.inertia * rot.transpose();
+            let a_com = acc[b] + wd[b].cross(&c) + w[b].cross(&w[b].cross(&c));
+            force[b] = a_com * body.mass;
+            torque[b] = inertia * wd[b] + w[b].cross(&(inertia * w[b])) + c.cross(&force[b]);
+        }
+        let mut out = vec![0.0; nb - 1];
+        for b in (1..nb).rev() {
+            out[b - 1] = axis(b).dot(&torque[b]);
+            let p = a.bodies[b].parent;
+            if p != 0 {
+                let r = origin(b) - origin(p);
+                let (f, t) = (force[b], torque[b]);
+                force[p] += f;
+                torque[p] += t + r.cross(&f);
+            }
+        }
+        out
+    }
+
+    fn servo_for<'a>(
+        n: usize,
+        store: &'a mut [Vec<f64>; 7],
+        max_torque: f64,
+        upper: &[f64],
+    ) -> Servo<'a> {
+        store[0] = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
+        store[1] = (0..n).map(|i| 0.3 * (i as f64).cos()).collect();
+        store[2] = (0..n).map(|i| 40.0 + 10.0 * i as f64).collect();
+        store[3] = (0..n).map(|i| 2.0 + 0.5 * i as f64).collect();
+        store[4] = vec![max_torque; n];
+        store[5] = vec![-3.0; n];
+        store[6] = upper.to_vec();
+        let [target, target_velocity, kp, kd, max_torque, lower, upper] = store;
+        Servo {
+            target,
+            target_velocity,
+            kp,
+            kd,
+            max_torque,
+            lower,
+            upper,
+        }
+    }
+
+    /// The residual of each joint's equation after a step from (q, qd):
+    /// `(M q̈ + C)ₖ + Dₖ q̈ₖ − τ_ffₖ`.
+    fn residuals(bodies: Vec<Body>, q: &[f64], qd: &[f64], servo: &Servo, dt: f64) -> Vec<f64> {
+        let mut a = Articulated::new(bodies, 9.81);
+        let (mut q1, mut qd1) = (q.to_vec(), qd.to_vec());
+        assert!(a.step(&mut q1, &mut qd1, servo, dt));
+        let qdd = a.qdd.clone();
+        a.forward_kinematics(q);
+        let id = inverse_dynamics(&a, qd, &qdd, 9.81);
+        (0..q.len())
+            .map(|k| {
+                let d = servo.kp[k] * dt * dt + servo.kd[k] * dt;
+                let tau_ff = servo.kp[k] * (servo.target[k] - q[k] - dt * qd[k])
+                    + servo.kd[k] * (servo.target_velocity[k] - qd[k]);
+                id[k] + d * qdd[k] - tau_ff
+            })
+            .collect()
+    }
+
     #[test]
-    fn mass_matrix_matches_inverse_dynamics_columns() {
+    fn accelerations_solve_the_implicit_pd_system() {
         let n = 6;
-        let mut a = Articulated::new(chain(n), 9.81);
         let q: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.7).collect();
-        a.forward_kinematics(&q);
-        a.mass_matrix();
-        let zero = vec![0.0; n];
-        for j in 0..n {
-            let mut e = vec![0.0; n];
-            e[j] = 1.0;
-            let mut col = vec![0.0; n];
-            a.inverse_dynamics(&zero, &e, false, &mut col);
-            for i in 0..n {
-                let m = a.mass_entry(i, j);
-                assert!(
-                    (col[i] - m).abs() < 1e-12,
-                    "M[{i}][{j}] {m} vs RNEA {}",
-                    col[i]
-                );
+        let qd: Vec<f64> = (0..n).map(|i| 1.5 - 0.6 * i as f64).collect();
+        let mut store = Default::default();
+        let servo = servo_for(n, &mut store, 1e6, &[3.0; 6]);
+        for (k, r) in residuals(chain(n), &q, &qd, &servo, 1.0 / 240.0)
+            .iter()
+            .enumerate()
+        {
+            assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
+        }
+    }
+
+    #[test]
+    fn a_stop_lands_its_joint_on_the_limit_and_the_others_obey_their_equations() {
+        let n = 6;
+        let dt = 1.0 / 240.0;
+        let q: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.7).collect();
+        let mut qd: Vec<f64> = vec![0.2; n];
+        // Joint 3 (a branch from body 1) runs at its 0.8 rad upper limit.
+        qd[3] = 200.0;
+        let mut upper = [3.0; 6];
+        upper[3] = 0.8;
+        let mut store = Default::default();
+        let servo = servo_for(n, &mut store, 1e6, &upper);
+        let mut a = Articulated::new(chain(n), 9.81);
+        let (mut q1, mut qd1) = (q.clone(), qd.clone());
+        assert!(a.step(&mut q1, &mut qd1, &servo, dt));
+        assert_eq!(a.stopped.iter().filter(|s| s.is_some()).count(), 1);
+        let a_stop = a.stopped[3].expect("joint 3 stopped");
+        assert!((q1[3] - 0.8).abs() < 1e-12 && (a.qdd[3] - a_stop).abs() < 1e-12);
+        let res = residuals(chain(n), &q, &qd, &servo, dt);
+        for (k, r) in res.iter().enumerate() {
+            if k == 3 {
+                // The stop's force, by the oracle and by the engine, pushes down.
+                // (The engine's axes back at the step's start.)
+                a.forward_kinematics(&q);
+                let engine = a.stop_force(3, &servo, dt);
+                assert!(*r < 0.0 && (r - engine).abs() < 1e-9, "{r} vs {engine}");
+            } else {
+                assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
             }
         }
     }
@@ -637,8 +654,7 @@ mod tests {
         let mut a = Articulated::new(bodies.clone(), 9.81);
         let q: Vec<f64> = (0..n).map(|i| 0.4 * i as f64 - 0.9).collect();
         a.forward_kinematics(&q);
-        let mut tau = vec![0.0; n];
-        a.inverse_dynamics(&vec![0.0; n], &vec![0.0; n], true, &mut tau);
+        let tau = inverse_dynamics(&a, &vec![0.0; n], &vec![0.0; n], 9.81);
         // Subtree of each body: itself and every body whose parent chain reaches it.
         let in_subtree = |b: usize, j: usize| {
             let mut x = b;
@@ -659,29 +675,12 @@ mod tests {
                     t += (c - oj).cross(&Vector3::new(0.0, 0.0, bodies[b].mass * 9.81));
                 }
             }
-            let expected = a.axis_w[j].dot(&t);
+            let expected = a.axis[j].ang.dot(&t);
             assert!(
                 (tau[j - 1] - expected).abs() < 1e-9,
                 "joint {j}: {} vs {expected}",
                 tau[j - 1]
             );
-        }
-    }
-
-    #[test]
-    fn sparse_factorisation_solves_the_system() {
-        let n = 6;
-        let mut a = Articulated::new(chain(n), 9.81);
-        a.forward_kinematics(&[0.2, -0.4, 0.9, 0.1, 0.5, -1.0]);
-        a.mass_matrix();
-        a.factor.copy_from(&a.mass_matrix.clone());
-        assert!(a.factorise());
-        let b: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.5).collect();
-        let mut x = b.clone();
-        a.solve(&mut x);
-        for i in 0..n {
-            let row: f64 = (0..n).map(|j| a.mass_entry(i, j) * x[j]).sum();
-            assert!((row - b[i]).abs() < 1e-10, "row {i}: {row} vs {}", b[i]);
         }
     }
 
@@ -749,8 +748,8 @@ mod tests {
         assert_eq!(a.saturation()[0], 1.0);
         // With 1 N·m on the link's inertia about the axis, the speed after one step is bounded.
         a.forward_kinematics(&[0.0]);
-        a.mass_matrix();
-        let expected = dt * 1.0 / a.mass_entry(0, 0);
+        let inertia = inverse_dynamics(&a, &[0.0], &[1.0], 0.0)[0];
+        let expected = dt * 1.0 / inertia;
         assert!((qd[0] - expected).abs() < 1e-9, "{} vs {expected}", qd[0]);
     }
 }
