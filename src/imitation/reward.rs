@@ -169,10 +169,10 @@ impl Reward {
                     (sim.qd[d] - reference.qd[d]).powi(2),
                 )
             } else {
-                let angle = geodesic_angle(&kin.rotation(sim.q), &kin.rotation(reference.q));
-                let dw = kin.angular_velocity(sim.q, sim.qd)
-                    - kin.angular_velocity(reference.q, reference.qd);
-                (angle * angle, dw.norm_squared())
+                let (rs, ws) = kin.motion(sim.q, sim.qd);
+                let (rr, wr) = kin.motion(reference.q, reference.qd);
+                let angle = geodesic_angle(&rs, &rr);
+                ((angle * angle), (ws - wr).norm_squared())
             };
             match g.region {
                 Region::Body => {

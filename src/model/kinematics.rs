@@ -128,6 +128,12 @@ impl GroupKinematics {
     /// Angular velocity of the group's last link relative to its parent, in the first joint
     /// frame, for positions `q` and velocities `qd` (full vectors).
     pub fn angular_velocity(&self, q: &[f64], qd: &[f64]) -> Vector3<f64> {
+        self.motion(q, qd).1
+    }
+
+    /// [`rotation`](Self::rotation) and [`angular_velocity`](Self::angular_velocity) in one
+    /// pass (the reward needs both every physics step; each joint's turn is computed once).
+    pub fn motion(&self, q: &[f64], qd: &[f64]) -> (UnitQuaternion<f64>, Vector3<f64>) {
         let mut r = UnitQuaternion::identity();
         let mut w = Vector3::zeros();
         for ((p, a), &d) in self.pre.iter().zip(&self.axes).zip(&self.dofs) {
@@ -135,7 +141,7 @@ impl GroupKinematics {
             w += (r * a.into_inner()) * qd[d];
             r *= UnitQuaternion::from_axis_angle(a, q[d]);
         }
-        w
+        (r, w)
     }
 
     /// Angles (one per DoF of the group) whose [`rotation`](Self::rotation) is `target`; for

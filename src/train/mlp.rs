@@ -329,19 +329,16 @@ impl Mlp {
         }
     }
 
-    /// Every parameter and its gradient, in a fixed order (for the optimiser).
+    /// Every parameter block (each layer's weights, then its biases) with its gradients, in
+    /// a fixed order (for the optimiser).
     pub fn params_mut<'a>(
         &'a mut self,
         grads: &'a Grads,
-    ) -> impl Iterator<Item = (&'a mut f32, f32)> + 'a {
+    ) -> impl Iterator<Item = (&'a mut [f32], &'a [f32])> + 'a {
         self.layers
             .iter_mut()
             .zip(&grads.layers)
-            .flat_map(|(l, (gw, gb))| {
-                l.w.iter_mut()
-                    .zip(gw.iter().copied())
-                    .chain(l.b.iter_mut().zip(gb.iter().copied()))
-            })
+            .flat_map(|(l, (gw, gb))| [(&mut l.w[..], &gw[..]), (&mut l.b[..], &gb[..])])
     }
 }
 

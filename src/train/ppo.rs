@@ -114,18 +114,27 @@ impl Adam {
         }
     }
 
-    /// One step on `params` with gradients `grads` (same order).
-    pub fn step<'a>(&mut self, lr: f64, params: impl Iterator<Item = (&'a mut f32, f32)>) {
+    /// One step on the parameter blocks `params`, each with its gradients (same order every
+    /// call). Each block runs as one slice loop, which the compiler vectorises; every element
+    /// is computed as a scalar loop would.
+    pub fn step<'a>(&mut self, lr: f64, params: impl Iterator<Item = (&'a mut [f32], &'a [f32])>) {
         let (b1, b2, eps) = (0.9f32, 0.999f32, 1e-5f32);
         self.t += 1;
         let c1 = 1.0 - b1.powi(self.t);
         let c2 = 1.0 - b2.powi(self.t);
-        for (i, (p, g)) in params.enumerate() {
-            self.m[i] = b1 * self.m[i] + (1.0 - b1) * g;
-            self.v[i] = b2 * self.v[i] + (1.0 - b2) * g * g;
-            let mh = self.m[i] / c1;
-            let vh = self.v[i] / c2;
-            *p -= lr as f32 * mh / (vh.sqrt() + eps);
+        let lr = lr as f32;
+        let mut at = 0;
+        for (p, g) in params {
+            let n = p.len();
+            let (m, v) = (&mut self.m[at..at + n], &mut self.v[at..at + n]);
+            for (((p, &g), m), v) in p.iter_mut().zip(&g[..n]).zip(m).zip(v) {
+                *m = b1 * *m + (1.0 - b1) * g;
+                *v = b2 * *v + (1.0 - b2) * g * g;
+                let mh = *m / c1;
+                let vh = *v / c2;
+                *p -= lr * mh / (vh.sqrt() + eps);
+            }
+            at += n;
         }
     }
 }
@@ -346,7 +355,7 @@ pub fn apply(agent: &mut Agent, g: &mut AgentGrads, adam: &mut Adam, cfg: &PpoCo
     let params = policy
         .params_mut(&g.policy)
         .chain(value.params_mut(&g.value))
-        .chain(log_std.iter_mut().zip(g.log_std.iter().copied()));
+        .chain(std::iter::once((&mut log_std[..], &g.log_std[..])));
     adam.step(cfg.learning_rate, params);
     norm
 }
