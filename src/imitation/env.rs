@@ -160,6 +160,8 @@ pub struct Env {
     cmd: Command,
     ref_q: Vec<f64>,
     ref_qd: Vec<f64>,
+    /// The simulated links the reward reads (see [`Reward::links_read`]).
+    links: Vec<nalgebra::Isometry3<f64>>,
 }
 
 impl Env {
@@ -185,6 +187,7 @@ impl Env {
             cmd: Command::zeros(n),
             ref_q: vec![0.0; n],
             ref_qd: vec![0.0; n],
+            links: Vec::new(),
         })
     }
 
@@ -260,10 +263,11 @@ impl Env {
             self.sim.set_targets(&self.cmd.positions)?;
             self.sim.set_target_velocities(&self.cmd.velocities)?;
             self.sim.step()?;
-            let links = self.sim.link_poses();
+            self.sim
+                .link_poses_of(self.reward.links_read(), &mut self.links);
             let r = self
                 .reward
-                .score(&self.sim.body_state(&links), &self.ref_q, &self.ref_qd)
+                .score(&self.sim.body_state(&self.links), &self.ref_q, &self.ref_qd)
                 .total;
             total += r;
             lowest = lowest.min(r);

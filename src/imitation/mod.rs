@@ -218,6 +218,7 @@ pub fn evaluate(
     let mut cmd = Command::zeros(n);
     let mut ref_q = vec![0.0; n];
     let mut ref_qd = vec![0.0; n];
+    let mut links = Vec::new();
     let (mut score, mut min_reward) = (0.0, f64::INFINITY);
     let mut terms = Terms::default();
     let mut errors = Terms::default();
@@ -234,7 +235,8 @@ pub fn evaluate(
         sim.step()?;
         clip.pose_into(t_next, &mut ref_q);
         clip.velocity_into(t_next, &mut ref_qd);
-        let r = reward.score(&sim.body_state(&sim.link_poses()), &ref_q, &ref_qd);
+        sim.link_poses_of(reward.links_read(), &mut links);
+        let r = reward.score(&sim.body_state(&links), &ref_q, &ref_qd);
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
         score += r.total;

@@ -90,7 +90,7 @@ pub struct BodyState<'a> {
     pub q: &'a [f64],
     /// Joint velocities.
     pub qd: &'a [f64],
-    /// World poses of every link.
+    /// World poses indexed by link; only those of [`Reward::links_read`] are read.
     pub links: &'a [Isometry3<f64>],
 }
 
@@ -104,6 +104,8 @@ pub struct Reward {
     /// The joints that place the root and the end effectors (the only reference links the
     /// reward reads).
     chains: Vec<usize>,
+    /// The root, then the end effectors.
+    links_read: Vec<usize>,
 }
 
 impl Reward {
@@ -143,9 +145,17 @@ impl Reward {
             config: config.clone(),
             model: Arc::clone(model),
             chains: model.chains_to(&needed),
+            links_read: std::iter::once(root)
+                .chain(end_effectors.iter().copied())
+                .collect(),
             end_effectors,
             root,
         })
+    }
+
+    /// The links whose poses the reward reads: the root, then the end effectors.
+    pub fn links_read(&self) -> &[usize] {
+        &self.links_read
     }
 
     /// The scales in use.

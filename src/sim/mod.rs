@@ -382,6 +382,16 @@ impl Sim {
             .collect()
     }
 
+    /// World poses of the model links `links` into `out` (one entry per model link; the
+    /// others are left as they were): what a caller needs every step when it reads only a few
+    /// links, such as the reward.
+    pub fn link_poses_of(&self, links: &[usize], out: &mut Vec<Isometry3<f64>>) {
+        out.resize(self.placements.len(), Isometry3::identity());
+        for &l in links {
+            out[l] = self.link_pose(l);
+        }
+    }
+
     /// World pose of one model link.
     pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
         let p = self.placements[link];
