@@ -84,34 +84,8 @@ impl Grads {
     }
 }
 
-/// `y += w x` for a row-major `w` whose rows are `x.len()` long, each row one [`dot`]. With
-/// AVX where the CPU has it: the same eight lanes in one register instead of two, so the same
-/// numbers.
-fn matvec_add(w: &[f32], x: &[f32], y: &mut [f32]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX (checked just above).
-        return unsafe { matvec_add_avx(w, x, y) };
-    }
-    matvec_add_portable(w, x, y)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-unsafe fn matvec_add_avx(w: &[f32], x: &[f32], y: &mut [f32]) {
-    matvec_add_portable(w, x, y)
-}
-
-#[inline(always)]
-fn matvec_add_portable(w: &[f32], x: &[f32], y: &mut [f32]) {
-    for (yo, row) in y.iter_mut().zip(w.chunks_exact(x.len())) {
-        *yo += dot(row, x);
-    }
-}
-
 /// `a · b` in eight interleaved partial sums (a fixed order, so results repeat exactly; the
 /// compiler vectorises it).
-#[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
@@ -287,7 +261,9 @@ impl Mlp {
         let mut cur = x[..self.inputs()].to_vec();
         for (i, l) in self.layers.iter().enumerate() {
             let mut y = l.b.clone();
-            matvec_add(&l.w, &cur, &mut y);
+            for (yo, row) in y.iter_mut().zip(l.w.chunks_exact(l.inputs)) {
+                *yo += dot(row, &cur);
+            }
             if i + 1 < self.layers.len() {
                 y.iter_mut().for_each(|v| *v = tanh(*v));
             }
