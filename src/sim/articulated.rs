@@ -244,6 +244,7 @@ impl Articulated {
 
     /// Body poses, spatial joint axes and spatial inertias for positions `q` (canonical
     /// order).
+    #[inline(always)]
     pub fn forward_kinematics(&mut self, q: &[f64]) {
         if self.fk_q == q {
             return;
@@ -269,6 +270,7 @@ impl Articulated {
     }
 
     /// Body velocities and their velocity-product terms for rates `qd` (canonical order).
+    #[inline(always)]
     fn velocities(&mut self, qd: &[f64]) {
         for b in 1..self.bodies.len() {
             let body = &self.bodies[b];
@@ -294,6 +296,7 @@ impl Articulated {
 
     /// Accelerations `qdd` (internal order) for the current active sets, by the
     /// articulated-body algorithm; false if a joint's inertia is not positive.
+    #[inline(always)]
     fn accelerations(&mut self, servo: &Servo, dt: f64) -> bool {
         let nb = self.bodies.len();
         self.art.copy_from_slice(&self.rigid);
@@ -343,6 +346,7 @@ impl Articulated {
 
     /// Advances `q`, `qd` (canonical order) by `dt` under the PD servos; false if the
     /// system could not be solved (the state is then left as it was).
+    #[inline(always)]
     pub fn step(&mut self, q: &mut [f64], qd: &mut [f64], servo: &Servo, dt: f64) -> bool {
         self.forward_kinematics(q);
         self.velocities(qd);
@@ -373,6 +377,7 @@ impl Articulated {
     /// Updates the active sets from the solved accelerations: a joint whose PD torque passes
     /// its limit saturates, one that would pass a position limit stops on it, a stop that
     /// would have to pull is released. Returns whether anything changed.
+    #[inline(always)]
     fn update_active_sets(&mut self, q: &[f64], qd: &[f64], servo: &Servo, dt: f64) -> bool {
         let mut changed = false;
         for k in 0..self.n() {
@@ -416,6 +421,7 @@ impl Articulated {
     /// The generalised force a stop applies to joint `k` to hold its prescribed
     /// acceleration: `(M q̈ + C)ₖ + Dₖ q̈ₖ − τₖ`, from the force its subtree takes across the
     /// joint, `Iᴬ a + pᴬ`.
+    #[inline(always)]
     fn stop_force(&self, k: usize, servo: &Servo, dt: f64) -> f64 {
         let b = k + 1;
         let (tau, damping) = self.drive(k, servo, dt);
@@ -424,6 +430,7 @@ impl Articulated {
     }
 
     /// Semi-implicit Euler with the solved accelerations, clamped at the position limits.
+    #[inline(always)]
     fn integrate(&self, q: &mut [f64], qd: &mut [f64], servo: &Servo, dt: f64) {
         for k in 0..self.n() {
             let d = self.bodies[k + 1].dof;
@@ -449,6 +456,21 @@ impl Articulated {
     }
 }
 
+/// The steps compiled for AVX2 (the step's functions are inlined into it): 1.05–1.1× here.
+/// No FMA, so every operation rounds as in the portable build and results are the same.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn steps_avx2(
+    a: &mut Articulated,
+    q: &mut [f64],
+    qd: &mut [f64],
+    servo: &Servo,
+    h: f64,
+    substeps: usize,
+) -> bool {
+    (0..substeps).all(|_| a.step(q, qd, servo, h))
+}
+
 impl super::Solver for Articulated {
     fn step(
         &mut self,
@@ -459,6 +481,11 @@ impl super::Solver for Articulated {
         qd: &mut [f64],
     ) -> bool {
         let h = dt / substeps as f64;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { steps_avx2(self, q, qd, servo, h, substeps) };
+        }
         (0..substeps).all(|_| Articulated::step(self, q, qd, servo, h))
     }
 
@@ -479,6 +506,8 @@ impl super::Solver for Articulated {
 }
 
 #[cfg(test)]
+// Checks index several arrays by the same body index.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
 
