@@ -1,6 +1,7 @@
 //! Orientation and angular velocity of an anatomical joint made of revolutes, and the
 //! inverse: which revolute angles give a wanted orientation.
 
+use super::trig::turn;
 use super::{Dof, Joint, JointGroup};
 use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
 
@@ -120,7 +121,7 @@ impl GroupKinematics {
     pub fn rotation(&self, q: &[f64]) -> UnitQuaternion<f64> {
         let mut r = UnitQuaternion::identity();
         for ((p, a), &d) in self.pre.iter().zip(&self.axes).zip(&self.dofs) {
-            r = r * p * UnitQuaternion::from_axis_angle(a, q[d]);
+            r = r * p * turn(a, q[d]);
         }
         r
     }
@@ -139,7 +140,7 @@ impl GroupKinematics {
         for ((p, a), &d) in self.pre.iter().zip(&self.axes).zip(&self.dofs) {
             r *= p;
             w += (r * a.into_inner()) * qd[d];
-            r *= UnitQuaternion::from_axis_angle(a, q[d]);
+            r *= turn(a, q[d]);
         }
         (r, w)
     }

@@ -13,6 +13,7 @@
 pub mod body;
 pub mod ik;
 mod kinematics;
+pub mod trig;
 mod urdf;
 
 pub use body::{BodyFile, Hand, Site, FINGERS};
@@ -712,7 +713,7 @@ impl Model {
         for j in joints {
             let mut local = j.origin;
             if let Some(d) = j.dof {
-                local *= UnitQuaternion::from_axis_angle(&j.axis, q[d]);
+                local *= trig::turn(&j.axis, q[d]);
             }
             poses[j.child] = poses[j.parent] * local;
         }

@@ -17,6 +17,7 @@
 //! - semi-implicit Euler.
 
 use super::Servo;
+use crate::model::trig::sin_cos;
 use nalgebra::{Isometry3, Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::ops::{Add, AddAssign, Sub};
 
@@ -252,7 +253,7 @@ impl Articulated {
         for b in 1..self.bodies.len() {
             let body = &self.bodies[b];
             let frame = self.poses[body.parent] * body.origin;
-            let (sin, cos) = (0.5 * q[body.dof]).sin_cos();
+            let (sin, cos) = sin_cos(0.5 * q[body.dof]);
             let turn = UnitQuaternion::new_unchecked(Quaternion::from_parts(cos, body.axis * sin));
             let pose = Isometry3::from_parts(frame.translation, frame.rotation * turn);
             let r = pose.rotation.to_rotation_matrix().into_inner();
