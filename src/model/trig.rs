@@ -21,7 +21,7 @@ const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     // NaN and large angles go to libm.
-    if !(x.abs() <= 64.0) {
+    if x.is_nan() || x.abs() > 64.0 {
         return x.sin_cos();
     }
     let k = (x * TWO_OVER_PI).round();
@@ -55,11 +55,11 @@ fn kernel_sin(x: f64) -> f64 {
 #[inline]
 fn kernel_cos(x: f64) -> f64 {
     const C: [f64; 6] = [
-        4.166_666_666_666_660_2e-2,
+        4.166_666_666_666_66e-2,
         -1.388_888_888_887_411e-3,
         2.480_158_728_947_673e-5,
         -2.755_731_435_139_066_3e-7,
-        2.087_572_321_298_174_8e-9,
+        2.087_572_321_298_175e-9,
         -1.135_964_755_778_819_5e-11,
     ];
     let z = x * x;
