@@ -21,6 +21,8 @@ pub struct GroupKinematics {
     name: String,
     dofs: Vec<usize>,
     pre: Vec<UnitQuaternion<f64>>,
+    /// Whether each `pre` rotation is other than the identity.
+    pre_turns: Vec<bool>,
     axes: Vec<Unit<Vector3<f64>>>,
     split: Option<Split>,
 }
@@ -65,6 +67,10 @@ impl GroupKinematics {
         let mut g = GroupKinematics {
             name,
             dofs,
+            pre_turns: pre
+                .iter()
+                .map(|p| *p.quaternion() != nalgebra::Quaternion::identity())
+                .collect(),
             pre,
             axes,
             split: None,
@@ -135,14 +141,25 @@ impl GroupKinematics {
     /// [`rotation`](Self::rotation) and [`angular_velocity`](Self::angular_velocity) in one
     /// pass (the reward needs both every physics step; each joint's turn is computed once).
     pub fn motion(&self, q: &[f64], qd: &[f64]) -> (UnitQuaternion<f64>, Vector3<f64>) {
-        let mut r = UnitQuaternion::identity();
+        // `None` is the identity: products with it are skipped, as they change nothing.
+        let mut r: Option<UnitQuaternion<f64>> = None;
         let mut w = Vector3::zeros();
-        for ((p, a), &d) in self.pre.iter().zip(&self.axes).zip(&self.dofs) {
-            r *= p;
-            w += (r * a.into_inner()) * qd[d];
-            r *= turn(a, q[d]);
+        for (((p, a), &d), &fixed) in self
+            .pre
+            .iter()
+            .zip(&self.axes)
+            .zip(&self.dofs)
+            .zip(&self.pre_turns)
+        {
+            if fixed {
+                r = Some(r.map_or(*p, |r| r * p));
+            }
+            let axis = r.map_or(a.into_inner(), |r| r * a.into_inner());
+            w += axis * qd[d];
+            let t = turn(a, q[d]);
+            r = Some(r.map_or(t, |r| r * t));
         }
-        (r, w)
+        (r.unwrap_or_else(UnitQuaternion::identity), w)
     }
 
     /// Angles (one per DoF of the group) whose [`rotation`](Self::rotation) is `target`; for

@@ -24,7 +24,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() > 64.0 {
         return x.sin_cos();
     }
-    let k = (x * TWO_OVER_PI).round();
+    // Nearest integer, halves away from zero (a conversion, not a libm call).
+    let k = (x * TWO_OVER_PI + 0.5f64.copysign(x)) as i64 as f64;
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let (s, c) = (kernel_sin(r), kernel_cos(r));
     match (k as i64) & 3 {
