@@ -182,13 +182,13 @@ pub fn training(
         ..config.clone()
     };
     let t = crate::train::train(model, sim, reward, clip, &cfg, |_| {})?;
-    // The curve's clock stops before the final evaluation.
+    // The last curve point comes after the last evaluation: its clock holds both scorings.
     let last = t
         .curve
         .last()
         .ok_or(BenchError::Unfinished("no updates ran"))?;
     Ok(TrainingBench {
-        samples_per_s: last.timesteps as f64 / last.seconds,
+        samples_per_s: last.timesteps as f64 / (last.seconds - t.eval_seconds),
         samples: last.timesteps,
         n_envs: cfg.n_envs,
         net_arch: format!("pi {:?}, vf {:?}", cfg.ppo.net_arch.pi, cfg.ppo.net_arch.vf),

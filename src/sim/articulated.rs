@@ -117,42 +117,114 @@ impl AddAssign for Spatial {
     }
 }
 
+/// A symmetric 3×3 matrix, its upper triangle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Sym3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl Sym3 {
+    /// `r m rᵀ` for a symmetric `m`.
+    #[inline]
+    fn rotated(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Sym3 {
+        let rm = r * m;
+        let e = |i: usize, j: usize| rm.row(i).dot(&r.row(j));
+        Sym3 {
+            xx: e(0, 0),
+            yy: e(1, 1),
+            zz: e(2, 2),
+            xy: e(0, 1),
+            xz: e(0, 2),
+            yz: e(1, 2),
+        }
+    }
+
+    #[inline]
+    fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        )
+    }
+
+    /// `self − s · u uᵀ`.
+    #[inline]
+    fn sub_outer(&mut self, u: &Vector3<f64>, s: f64) {
+        let us = u * s;
+        self.xx -= us.x * u.x;
+        self.yy -= us.y * u.y;
+        self.zz -= us.z * u.z;
+        self.xy -= us.x * u.y;
+        self.xz -= us.x * u.z;
+        self.yz -= us.y * u.z;
+    }
+}
+
+impl AddAssign for Sym3 {
+    #[inline]
+    fn add_assign(&mut self, o: Sym3) {
+        self.xx += o.xx;
+        self.yy += o.yy;
+        self.zz += o.zz;
+        self.xy += o.xy;
+        self.xz += o.xz;
+        self.yz += o.yz;
+    }
+}
+
 /// A symmetric spatial inertia about the world origin, `[[a, b], [bᵀ, c]]`: motion to force.
 #[derive(Clone, Copy, Debug, Default)]
 struct Inertia {
-    a: Matrix3<f64>,
+    a: Sym3,
     b: Matrix3<f64>,
-    c: Matrix3<f64>,
+    c: Sym3,
 }
 
 impl Inertia {
-    /// A rigid body of `mass` with its centre at `com` and rotational inertia `inertia` about
-    /// it, all in world coordinates.
+    /// A rigid body of `mass` with its centre at `com` and rotational inertia `about_com`
+    /// about it, all in world coordinates (parallel axes: `a = I_c + m (|c|² − c cᵀ)`).
     #[inline]
-    fn rigid(mass: f64, com: &Vector3<f64>, inertia: &Matrix3<f64>) -> Inertia {
-        let cx = com.cross_matrix();
+    fn rigid(mass: f64, com: &Vector3<f64>, about_com: &Sym3) -> Inertia {
+        let mc = com * mass;
         Inertia {
-            a: inertia + (Matrix3::identity() * com.norm_squared() - com * com.transpose()) * mass,
-            b: cx * mass,
-            c: Matrix3::from_diagonal_element(mass),
+            a: Sym3 {
+                xx: about_com.xx + mc.y * com.y + mc.z * com.z,
+                yy: about_com.yy + mc.x * com.x + mc.z * com.z,
+                zz: about_com.zz + mc.x * com.x + mc.y * com.y,
+                xy: about_com.xy - mc.x * com.y,
+                xz: about_com.xz - mc.x * com.z,
+                yz: about_com.yz - mc.y * com.z,
+            },
+            b: mc.cross_matrix(),
+            c: Sym3 {
+                xx: mass,
+                yy: mass,
+                zz: mass,
+                ..Sym3::default()
+            },
         }
     }
 
     #[inline]
     fn apply(&self, m: &Spatial) -> Spatial {
         Spatial {
-            ang: self.a * m.ang + self.b * m.lin,
-            lin: self.b.tr_mul(&m.ang) + self.c * m.lin,
+            ang: self.a.mul(&m.ang) + self.b * m.lin,
+            lin: self.b.tr_mul(&m.ang) + self.c.mul(&m.lin),
         }
     }
 
     /// `self − s · u uᵀ`.
     #[inline]
     fn sub_outer(&mut self, u: &Spatial, s: f64) {
-        let (us, ls) = (u.ang * s, u.lin * s);
-        self.a -= us * u.ang.transpose();
-        self.b -= us * u.lin.transpose();
-        self.c -= ls * u.lin.transpose();
+        self.a.sub_outer(&u.ang, s);
+        self.b -= (u.ang * s) * u.lin.transpose();
+        self.c.sub_outer(&u.lin, s);
     }
 }
 
@@ -179,6 +251,8 @@ pub(super) struct Articulated {
     /// Each joint's spatial axis: the motion of its body per unit joint rate.
     axis: Vec<Spatial>,
     rigid: Vec<Inertia>,
+    /// Mass times the world centre of mass (the rigid inertia's `b` block, as a vector).
+    moment: Vec<Vector3<f64>>,
     // Indexed by body, from the velocities.
     vel: Vec<Spatial>,
     /// Acceleration terms of the joint's velocity: `v ×ₘ S q̇`.
@@ -218,6 +292,7 @@ impl Articulated {
             poses: vec![Isometry3::identity(); nb],
             axis: vec![Spatial::ZERO; nb],
             rigid: vec![Inertia::default(); nb],
+            moment: vec![Vector3::zeros(); nb],
             vel: vec![Spatial::ZERO; nb],
             vel_acc: vec![Spatial::ZERO; nb],
             vel_force: vec![Spatial::ZERO; nb],
@@ -263,7 +338,8 @@ impl Articulated {
                 lin: o.cross(&s),
             };
             let com = o + r * body.com;
-            self.rigid[b] = Inertia::rigid(body.mass, &com, &(r * body.inertia * r.transpose()));
+            self.moment[b] = com * body.mass;
+            self.rigid[b] = Inertia::rigid(body.mass, &com, &Sym3::rotated(&r, &body.inertia));
             self.poses[b] = pose;
         }
         self.fk_q.clear();
@@ -278,7 +354,13 @@ impl Articulated {
             let joint = self.axis[b].scale(qd[body.dof]);
             let v = self.vel[body.parent] + joint;
             self.vel_acc[b] = v.cross_motion(&joint);
-            self.vel_force[b] = v.cross_force(&self.rigid[b].apply(&v));
+            // The rigid inertia times v, its blocks spelled out: (I_O ω + mc × v, m v − mc × ω).
+            let (mass, mc) = (body.mass, self.moment[b]);
+            let momentum = Spatial {
+                ang: self.rigid[b].a.mul(&v.ang) + mc.cross(&v.lin),
+                lin: v.lin * mass - mc.cross(&v.ang),
+            };
+            self.vel_force[b] = v.cross_force(&momentum);
             self.vel[b] = v;
         }
     }

@@ -100,6 +100,9 @@ pub struct Trained {
     pub timesteps: u64,
     /// Wall seconds.
     pub seconds: f64,
+    /// Of those, the seconds spent scoring the policy (the initial score and every
+    /// evaluation).
+    pub eval_seconds: f64,
 }
 
 struct Worker {
@@ -207,11 +210,15 @@ pub fn train(
         .collect::<Result<Vec<_>, TrainError>>()?;
     let mut eval_sim = Sim::new(model, sim_config)?;
     let eval_reward = Reward::new(model, reward_config)?;
+    let mut eval_seconds = 0.0;
     let mut score = |agent: &Agent| -> Result<f64, TrainError> {
+        let t = Instant::now();
         let actor = |o: &[f32], a: &mut [f32]| agent.act_deterministic(o, a);
         let mut c =
             PolicyController::new(actor, &cfg.env, model, sim_config.physics_hz, duration, 0.0)?;
-        Ok(evaluate(&mut eval_sim, clip, &mut c, &eval_reward, EVAL_STEPS)?.score)
+        let s = evaluate(&mut eval_sim, clip, &mut c, &eval_reward, EVAL_STEPS)?.score;
+        eval_seconds += t.elapsed().as_secs_f64();
+        Ok(s)
     };
     let collect = |workers: &mut Vec<Worker>, agent: &Agent| -> Result<Vec<Rollout>, TrainError> {
         let results: Vec<Result<Rollout, SimError>> = std::thread::scope(|s| {
@@ -291,6 +298,7 @@ pub fn train(
         curve,
         timesteps,
         seconds: started.elapsed().as_secs_f64(),
+        eval_seconds,
     })
 }
 
