@@ -160,8 +160,10 @@ pub struct Env {
     cmd: Command,
     ref_q: Vec<f64>,
     ref_qd: Vec<f64>,
-    /// The simulated links the reward reads (see [`Reward::links_read`]).
+    /// The simulated links the reward reads (see [`Reward::links_read`]), and the
+    /// reference's.
     links: Vec<nalgebra::Isometry3<f64>>,
+    ref_links: Vec<nalgebra::Isometry3<f64>>,
 }
 
 impl Env {
@@ -188,6 +190,7 @@ impl Env {
             ref_q: vec![0.0; n],
             ref_qd: vec![0.0; n],
             links: Vec::new(),
+            ref_links: Vec::new(),
         })
     }
 
@@ -267,7 +270,12 @@ impl Env {
                 .link_poses_of(self.reward.links_read(), &mut self.links);
             let r = self
                 .reward
-                .score(&self.sim.body_state(&self.links), &self.ref_q, &self.ref_qd)
+                .score_with(
+                    &self.sim.body_state(&self.links),
+                    &self.ref_q,
+                    &self.ref_qd,
+                    &mut self.ref_links,
+                )
                 .total;
             total += r;
             lowest = lowest.min(r);

@@ -218,7 +218,7 @@ pub fn evaluate(
     let mut cmd = Command::zeros(n);
     let mut ref_q = vec![0.0; n];
     let mut ref_qd = vec![0.0; n];
-    let mut links = Vec::new();
+    let (mut links, mut ref_links) = (Vec::new(), Vec::new());
     let (mut score, mut min_reward) = (0.0, f64::INFINITY);
     let mut terms = Terms::default();
     let mut errors = Terms::default();
@@ -236,7 +236,7 @@ pub fn evaluate(
         clip.pose_into(t_next, &mut ref_q);
         clip.velocity_into(t_next, &mut ref_qd);
         sim.link_poses_of(reward.links_read(), &mut links);
-        let r = reward.score(&sim.body_state(&links), &ref_q, &ref_qd);
+        let r = reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links);
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
         score += r.total;

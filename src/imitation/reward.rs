@@ -216,13 +216,26 @@ impl Reward {
     /// against the reference pose `ref_q` and velocity `ref_qd`, whose link poses come from
     /// the model's forward kinematics.
     pub fn score(&self, body: &BodyState, ref_q: &[f64], ref_qd: &[f64]) -> StepReward {
-        let links = self.model.link_poses_along(ref_q, &self.chains);
+        self.score_with(body, ref_q, ref_qd, &mut Vec::new())
+    }
+
+    /// [`Self::score`] with the reference link poses computed into `ref_links`, a buffer the
+    /// caller keeps across steps.
+    pub fn score_with(
+        &self,
+        body: &BodyState,
+        ref_q: &[f64],
+        ref_qd: &[f64],
+        ref_links: &mut Vec<Isometry3<f64>>,
+    ) -> StepReward {
+        self.model
+            .link_poses_along_into(ref_q, &self.chains, ref_links);
         self.step(
             body,
             &BodyState {
                 q: ref_q,
                 qd: ref_qd,
-                links: &links,
+                links: ref_links,
             },
         )
     }

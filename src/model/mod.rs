@@ -702,6 +702,31 @@ impl Model {
         self.poses_through(q, joints.iter().map(|&j| &self.joints[j]))
     }
 
+    /// [`Self::link_poses_along`] into `out`, reused across calls: only the links `joints`
+    /// place are written (and the root, at identity); the others keep whatever they held.
+    pub fn link_poses_along_into(
+        &self,
+        q: &[f64],
+        joints: &[usize],
+        out: &mut Vec<Isometry3<f64>>,
+    ) {
+        assert_eq!(q.len(), self.dofs.len(), "one position per DoF");
+        out.resize(self.links.len(), Isometry3::identity());
+        out[self.root()] = Isometry3::identity();
+        for j in joints.iter().map(|&j| &self.joints[j]) {
+            out[j.child] = out[j.parent] * self.joint_transform(j, q);
+        }
+    }
+
+    /// A joint's parent-to-child transform at positions `q`.
+    fn joint_transform(&self, j: &Joint, q: &[f64]) -> Isometry3<f64> {
+        let mut local = j.origin;
+        if let Some(d) = j.dof {
+            local *= trig::turn(&j.axis, q[d]);
+        }
+        local
+    }
+
     /// Link poses placed by `joints` (parents first), the rest at identity.
     fn poses_through<'a>(
         &self,
@@ -711,11 +736,7 @@ impl Model {
         assert_eq!(q.len(), self.dofs.len(), "one position per DoF");
         let mut poses = vec![Isometry3::identity(); self.links.len()];
         for j in joints {
-            let mut local = j.origin;
-            if let Some(d) = j.dof {
-                local *= trig::turn(&j.axis, q[d]);
-            }
-            poses[j.child] = poses[j.parent] * local;
+            poses[j.child] = poses[j.parent] * self.joint_transform(j, q);
         }
         poses
     }

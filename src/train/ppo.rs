@@ -279,10 +279,11 @@ pub fn loss_and_grads(
     let mut st = LossStats::default();
     let eps = cfg.clip_range;
     let half_log_2pi = 0.5 * std::f64::consts::TAU.ln();
+    let sigma: Vec<f64> = agent.log_std.iter().map(|l| (*l as f64).exp()).collect();
     for r in 0..mb.rows {
         let mut logp = 0.0f64;
         for i in 0..act {
-            let s = (agent.log_std[i] as f64).exp();
+            let s = sigma[i];
             let z = (mb.actions[r * act + i] as f64 - mu[r * act + i] as f64) / s;
             logp += -0.5 * z * z - agent.log_std[i] as f64 - half_log_2pi;
         }
@@ -300,7 +301,7 @@ pub fn loss_and_grads(
         if unclipped <= clipped {
             let g = -adv * ratio * w; // d(loss)/d(logp)
             for i in 0..act {
-                let s = (agent.log_std[i] as f64).exp();
+                let s = sigma[i];
                 let diff = mb.actions[r * act + i] as f64 - mu[r * act + i] as f64;
                 dmu[r * act + i] += (g * diff / (s * s)) as f32;
                 dlog_std[i] += g * (diff * diff / (s * s) - 1.0);
