@@ -269,6 +269,13 @@ pub(super) struct Articulated {
     acc: Vec<Spatial>,
     // Indexed by internal DoF (body − 1).
     tau_ff: Vec<f64>,
+    /// `kp dt² + kd dt`: the implicit PD's addition to each joint's inertia this step.
+    damping: Vec<f64>,
+    /// The limit a stopped joint is held on (meaningful where `stopped` is set).
+    stop_limit: Vec<f64>,
+    /// The limit each joint ended the last step stopped on: the next step starts with those
+    /// stops, as a joint pressed on its limit usually stays there.
+    held: Vec<Option<f64>>,
     stopped: Vec<Option<f64>>,
     qdd: Vec<f64>,
     saturated: Vec<f64>,
@@ -303,6 +310,9 @@ impl Articulated {
             e: vec![0.0; nb],
             acc: vec![Spatial::ZERO; nb],
             tau_ff: vec![0.0; n],
+            damping: vec![0.0; n],
+            stop_limit: vec![0.0; n],
+            held: vec![None; n],
             stopped: vec![None; n],
             qdd: vec![0.0; n],
             saturated: vec![0.0; n],
@@ -368,19 +378,21 @@ impl Articulated {
     /// Joint `k`'s drive in the current active set: the explicit torque and the implicit
     /// damping added to its inertia.
     #[inline]
-    fn drive(&self, k: usize, servo: &Servo, dt: f64) -> (f64, f64) {
-        let d = self.bodies[k + 1].dof;
+    fn drive(&self, k: usize, servo: &Servo) -> (f64, f64) {
         if self.saturated[k] == 0.0 {
-            (self.tau_ff[k], servo.kp[d] * dt * dt + servo.kd[d] * dt)
+            (self.tau_ff[k], self.damping[k])
         } else {
-            (self.saturated[k] * servo.max_torque[d], 0.0)
+            (
+                self.saturated[k] * servo.max_torque[self.bodies[k + 1].dof],
+                0.0,
+            )
         }
     }
 
     /// Accelerations `qdd` (internal order) for the current active sets, by the
     /// articulated-body algorithm; false if a joint's inertia is not positive.
     #[inline(always)]
-    fn accelerations(&mut self, servo: &Servo, dt: f64) -> bool {
+    fn accelerations(&mut self, servo: &Servo) -> bool {
         let nb = self.bodies.len();
         self.art.copy_from_slice(&self.rigid);
         self.art_force.copy_from_slice(&self.vel_force);
@@ -392,7 +404,7 @@ impl Articulated {
                 // A prescribed acceleration: the whole subtree inertia reaches the parent.
                 Some(a) => (ia, pa + ia.apply(&(self.vel_acc[b] + s.scale(a)))),
                 None => {
-                    let (tau, damping) = self.drive(k, servo, dt);
+                    let (tau, damping) = self.drive(k, servo);
                     let u = ia.apply(&s);
                     let d = s.dot(&u) + damping;
                     if d.is_nan() || d <= 0.0 {
@@ -439,18 +451,30 @@ impl Articulated {
             let d = self.bodies[k + 1].dof;
             self.tau_ff[k] = servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
                 + servo.kd[d] * (servo.target_velocity[d] - qd[d]);
+            self.damping[k] = servo.kp[d] * dt * dt + servo.kd[d] * dt;
+            // A joint that ended the last step on a limit, and is still exactly there, starts
+            // stopped on it.
+            self.stopped[k] = match self.held[k] {
+                Some(l) if q[d] == l => {
+                    self.stop_limit[k] = l;
+                    Some(((l - q[d]) / dt - qd[d]) / dt)
+                }
+                _ => None,
+            };
         }
         // Active sets: joints whose PD torque would exceed its limit get the limit as an
         // explicit torque; joints that would pass a position limit are held to land on it,
         // and released when the stop would have to pull. A few passes settle both.
-        self.stopped.iter_mut().for_each(|s| *s = None);
         for _ in 0..8 {
-            if !self.accelerations(servo, dt) {
+            if !self.accelerations(servo) {
                 return false;
             }
             if !self.update_active_sets(q, qd, servo, dt) {
                 break;
             }
+        }
+        for k in 0..self.n() {
+            self.held[k] = self.stopped[k].map(|_| self.stop_limit[k]);
         }
         self.integrate(q, qd, servo, dt);
         self.forward_kinematics(q);
@@ -468,7 +492,7 @@ impl Articulated {
             let qdd = self.qdd[k];
             match self.stopped[k] {
                 None => {
-                    let tau = self.tau_ff[k] - (servo.kp[d] * dt * dt + servo.kd[d] * dt) * qdd;
+                    let tau = self.tau_ff[k] - self.damping[k] * qdd;
                     if self.saturated[k] == 0.0 && tau.abs() > servo.max_torque[d] {
                         self.saturated[k] = tau.signum();
                         changed = true;
@@ -483,14 +507,15 @@ impl Articulated {
                     };
                     if let Some(l) = limit {
                         self.stopped[k] = Some(((l - q[d]) / dt - qd[d]) / dt);
+                        self.stop_limit[k] = l;
                         changed = true;
                     }
                 }
                 Some(_) => {
                     // The stop's force: what the joint's own equation lacks. An upper stop
                     // may only push down, a lower one only up.
-                    let force = self.stop_force(k, servo, dt);
-                    let at_upper = q[d] + dt * (qd[d] + dt * qdd) >= servo.upper[d] - 1e-12;
+                    let force = self.stop_force(k, servo);
+                    let at_upper = self.stop_limit[k] == servo.upper[d];
                     if (at_upper && force > 0.0) || (!at_upper && force < 0.0) {
                         self.stopped[k] = None;
                         changed = true;
@@ -505,9 +530,9 @@ impl Articulated {
     /// acceleration: `(M q̈ + C)ₖ + Dₖ q̈ₖ − τₖ`, from the force its subtree takes across the
     /// joint, `Iᴬ a + pᴬ`.
     #[inline(always)]
-    fn stop_force(&self, k: usize, servo: &Servo, dt: f64) -> f64 {
+    fn stop_force(&self, k: usize, servo: &Servo) -> f64 {
         let b = k + 1;
-        let (tau, damping) = self.drive(k, servo, dt);
+        let (tau, damping) = self.drive(k, servo);
         let across = self.art[b].apply(&self.acc[b]) + self.art_force[b];
         self.axis[b].dot(&across) + damping * self.qdd[k] - tau
     }
@@ -575,6 +600,8 @@ impl super::Solver for Articulated {
     fn set_state(&mut self, q: &[f64], qd: &[f64], q_out: &mut [f64], qd_out: &mut [f64]) {
         q_out.copy_from_slice(q);
         qd_out.copy_from_slice(qd);
+        // A new state: no joint is known to rest on a limit.
+        self.held.iter_mut().for_each(|h| *h = None);
         self.forward_kinematics(q);
     }
 
@@ -751,7 +778,7 @@ mod tests {
                 // The stop's force, by the oracle and by the engine, pushes down.
                 // (The engine's axes back at the step's start.)
                 a.forward_kinematics(&q);
-                let engine = a.stop_force(3, &servo, dt);
+                let engine = a.stop_force(3, &servo);
                 assert!(*r < 0.0 && (r - engine).abs() < 1e-9, "{r} vs {engine}");
             } else {
                 assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
