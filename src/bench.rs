@@ -88,6 +88,9 @@ pub struct PhysicsBench {
     pub real_time_factor: f64,
     /// The clip tracked.
     pub clip: String,
+    /// Mean |q − q*| over the joints, every 50th timed step (rad): how closely the body
+    /// tracks, so that engines can be seen to do the same work.
+    pub mean_tracking_error_rad: f64,
 }
 
 /// Times `steps` physics steps of `model` tracking `clip`.
@@ -101,20 +104,31 @@ pub fn physics(
     sim.set_state(&clip.pose(0.0), &clip.velocity(0.0))?;
     let mut ctl = Retarget;
     let mut cmd = Command::zeros(model.ndofs());
-    let mut run = |sim: &mut Sim, n: usize| -> Result<(), SimError> {
-        for _ in 0..n {
+    let (mut error, mut samples) = (0.0, 0usize);
+    let mut run = |sim: &mut Sim, n: usize, track: bool| -> Result<(), SimError> {
+        for k in 0..n {
             let t = sim.time() + sim.dt();
             ctl.command(&sim.state(), clip, t, &mut cmd)
                 .expect("retargeting cannot fail");
             sim.set_targets(&cmd.positions)?;
             sim.set_target_velocities(&cmd.velocities)?;
             sim.step()?;
+            if track && k % 50 == 0 {
+                let q = sim.positions();
+                error += q
+                    .iter()
+                    .zip(&cmd.positions)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>()
+                    / q.len() as f64;
+                samples += 1;
+            }
         }
         Ok(())
     };
-    run(&mut sim, steps / 10 + 1)?;
+    run(&mut sim, steps / 10 + 1, false)?;
     let start = Instant::now();
-    run(&mut sim, steps)?;
+    run(&mut sim, steps, true)?;
     let wall = start.elapsed().as_secs_f64();
     let rate = steps as f64 / wall;
     Ok(PhysicsBench {
@@ -128,6 +142,7 @@ pub fn physics(
         physics_hz: config.physics_hz,
         real_time_factor: rate / config.physics_hz,
         clip: clip.name.clone(),
+        mean_tracking_error_rad: error / samples.max(1) as f64,
     })
 }
 
@@ -306,6 +321,7 @@ mod tests {
             physics_hz: 240.0,
             real_time_factor: 1.0,
             clip: clip.into(),
+            mean_tracking_error_rad: 0.0,
         }
     }
 
