@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Engine {
-    /// signbot's own sparse reduced-coordinate solver.
+    /// signbot's own articulated-body solver, O(n) per step.
     Articulated,
     /// A rapier3d multibody.
     Rapier,

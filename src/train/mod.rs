@@ -147,31 +147,46 @@ fn rollout(
         bootstrap: Vec::with_capacity(n_steps),
     };
     let mut z = vec![0.0f32; o];
-    for _ in 0..n_steps {
+    // Observations whose values are needed besides the steps' own: after each truncation
+    // (to bootstrap from) and after the last step. All values are computed in one batch at
+    // the end, where the weights are read once, not once per step.
+    let (mut extra, mut extra_at) = (Vec::new(), Vec::new());
+    for t in 0..n_steps {
         agent.normalizer.apply(&w.obs, &mut z);
-        let (action, logp, value) = agent.sample(&z, &mut w.rng);
+        let (action, logp) = agent.sample(&z, &mut w.rng);
         let step = w.env.step(&action)?;
         r.obs_raw.extend_from_slice(&w.obs);
         r.obs.extend_from_slice(&z);
         r.actions.extend_from_slice(&action);
         r.logp.push(logp);
-        r.values.push(value);
         r.rewards.push(step.reward as f32);
         w.env.observe(&mut w.obs);
         let end = step.terminated || step.truncated;
         r.ends.push(end);
-        r.bootstrap.push(if step.truncated && !step.terminated {
+        r.bootstrap.push(0.0);
+        if step.truncated && !step.terminated {
             agent.normalizer.apply(&w.obs, &mut z);
-            agent.value.run(&z)[0]
-        } else {
-            0.0
-        });
+            extra.extend_from_slice(&z);
+            extra_at.push(t);
+        }
         if end {
             random_reset(w, duration)?;
         }
     }
     agent.normalizer.apply(&w.obs, &mut z);
-    r.values.push(agent.value.run(&z)[0]);
+    extra.extend_from_slice(&z);
+    let mut batch = r.obs.clone();
+    batch.extend_from_slice(&extra);
+    let rows = n_steps + extra_at.len() + 1;
+    let values = agent
+        .value
+        .forward(&batch, rows, &mut crate::train::mlp::Cache::default())
+        .to_vec();
+    r.values.extend_from_slice(&values[..n_steps]);
+    for (i, &t) in extra_at.iter().enumerate() {
+        r.bootstrap[t] = values[n_steps + i];
+    }
+    r.values.push(values[rows - 1]);
     Ok(r)
 }
 

@@ -181,10 +181,9 @@ impl Agent {
         out.copy_from_slice(&self.policy.run(&z));
     }
 
-    /// Samples an action for a normalised observation; returns (action, log prob, value).
-    pub fn sample(&self, z: &[f32], rng: &mut Rng) -> (Vec<f32>, f32, f32) {
+    /// Samples an action for a normalised observation; returns (action, log prob).
+    pub fn sample(&self, z: &[f32], rng: &mut Rng) -> (Vec<f32>, f32) {
         let mu = self.policy.run(z);
-        let v = self.value.run(z)[0];
         let mut a = vec![0.0; mu.len()];
         let mut logp = 0.0f64;
         for i in 0..mu.len() {
@@ -193,7 +192,7 @@ impl Agent {
             a[i] = mu[i] + s * e as f32;
             logp += -0.5 * e * e - self.log_std[i] as f64 - 0.5 * (std::f64::consts::TAU).ln();
         }
-        (a, logp as f32, v)
+        (a, logp as f32)
     }
 }
 
