@@ -2,7 +2,8 @@
 //!
 //! - Physics rate: the whole body tracking a clip under PD (targets set every step, as the
 //!   retargeting controller does), single-threaded, timed with the wall clock over many steps
-//!   after a warm-up. Reward and bookkeeping are not included.
+//!   after a warm-up, several times from the clip's start: the median and the spread.
+//!   Reward and bookkeeping are not included.
 //! - Training: environment samples per second of PPO (rollouts on every worker, updates).
 //! - Inference: tract's latency for one observation (batch 1).
 //! - Closed loop: the performer playing signs with nothing to wait for (the node's fast mode).
@@ -70,12 +71,18 @@ pub fn inference_model(
 pub struct PhysicsBench {
     /// The engine measured.
     pub engine: String,
-    /// Physics steps per second of wall time.
+    /// Physics steps per second of wall time: the median of the timed runs.
     pub physics_steps_per_s: f64,
-    /// Mean wall time of one step (µs).
+    /// Each timed run's rate, in order.
+    pub physics_steps_per_s_runs: Vec<f64>,
+    /// (fastest − slowest) / median of the runs.
+    pub spread: f64,
+    /// Mean wall time of one step in the median run (µs).
     pub step_us: f64,
-    /// Steps timed.
+    /// Steps per timed run.
     pub steps: usize,
+    /// The CPU the runs were pinned to, if they were.
+    pub pinned_cpu: Option<usize>,
     /// Degrees of freedom simulated.
     pub dofs: usize,
     /// Rigid bodies in the multibody (fixed links merged).
@@ -93,15 +100,23 @@ pub struct PhysicsBench {
     pub mean_tracking_error_rad: f64,
 }
 
-/// Times `steps` physics steps of `model` tracking `clip`.
+/// Times `steps` physics steps of `model` tracking `clip`, `repeats` times (at least once)
+/// from the clip's start after one warm-up; `pinned_cpu` is only reported.
 pub fn physics(
     model: &Arc<Model>,
     config: &SimConfig,
     clip: &Clip,
     steps: usize,
+    repeats: usize,
+    pinned_cpu: Option<usize>,
 ) -> Result<PhysicsBench, SimError> {
     let mut sim = Sim::new(model, config)?;
-    sim.set_state(&clip.pose(0.0), &clip.velocity(0.0))?;
+    let start_of_clip = |sim: &mut Sim| -> Result<(), SimError> {
+        sim.set_state(&clip.pose(0.0), &clip.velocity(0.0))?;
+        sim.reset_clock();
+        Ok(())
+    };
+    start_of_clip(&mut sim)?;
     let mut ctl = Retarget;
     let mut cmd = Command::zeros(model.ndofs());
     let (mut error, mut samples) = (0.0, 0usize);
@@ -127,15 +142,25 @@ pub fn physics(
         Ok(())
     };
     run(&mut sim, steps / 10 + 1, false)?;
-    let start = Instant::now();
-    run(&mut sim, steps, true)?;
-    let wall = start.elapsed().as_secs_f64();
-    let rate = steps as f64 / wall;
+    let mut rates = Vec::new();
+    for r in 0..repeats.max(1) {
+        start_of_clip(&mut sim)?;
+        let start = Instant::now();
+        // The tracking error from the last run only.
+        run(&mut sim, steps, r + 1 == repeats.max(1))?;
+        rates.push(steps as f64 / start.elapsed().as_secs_f64());
+    }
+    let mut sorted = rates.clone();
+    sorted.sort_by(f64::total_cmp);
+    let rate = sorted[sorted.len() / 2];
     Ok(PhysicsBench {
         engine: config.engine.to_string(),
         physics_steps_per_s: rate,
-        step_us: wall * 1e6 / steps as f64,
+        spread: (sorted[sorted.len() - 1] - sorted[0]) / rate,
+        physics_steps_per_s_runs: rates,
+        step_us: 1e6 / rate,
         steps,
+        pinned_cpu,
         dofs: model.ndofs(),
         bodies: sim.body_count(),
         substeps: config.substeps,
@@ -313,8 +338,11 @@ mod tests {
         PhysicsBench {
             engine: "articulated".into(),
             physics_steps_per_s: 1.0,
+            physics_steps_per_s_runs: vec![1.0],
+            spread: 0.0,
             step_us: 1.0,
             steps: 1,
+            pinned_cpu: None,
             dofs: 1,
             bodies: 1,
             substeps: 1,

@@ -202,6 +202,23 @@ fn bench_reports_the_physics_rate() {
     let out = signbot_ok(&["bench", "--steps", "200", "--updates", "1", "--json"]);
     let b: Value = serde_json::from_str(&out).unwrap();
     assert!(b["physics_steps_per_s"].as_f64().unwrap() > 0.0);
+    // Three timed runs by default, the median reported, pinned to a CPU.
+    let mut runs: Vec<f64> = b["physics_steps_per_s_runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(runs.len(), 3, "{b}");
+    runs.sort_by(f64::total_cmp);
+    assert_eq!(b["physics_steps_per_s"].as_f64(), Some(runs[1]));
+    let spread = (runs[2] - runs[0]) / runs[1];
+    assert!(
+        (b["spread"].as_f64().unwrap() - spread).abs() < 1e-12,
+        "{b}"
+    );
+    assert!(b["pinned_cpu"].is_u64(), "{b}");
+    assert!(b["mean_tracking_error_rad"].as_f64().unwrap() < 0.05, "{b}");
     assert_eq!(b["dofs"], signbot::model::Model::signbot().ndofs());
     assert_eq!(b["steps"], 200);
     assert!(

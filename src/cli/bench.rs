@@ -10,9 +10,19 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Physics steps to time.
+    /// Physics steps to time, per run.
     #[arg(long, default_value_t = 5000)]
     steps: usize,
+    /// Timed physics runs (the median and spread are reported).
+    #[arg(long, default_value_t = 3)]
+    repeats: usize,
+    /// CPU to pin the physics runs to (default: the first this process may use); the
+    /// other benchmarks run unpinned.
+    #[arg(long)]
+    cpu: Option<usize>,
+    /// Do not pin the physics runs.
+    #[arg(long, conflicts_with = "cpu")]
+    no_pin: bool,
     /// Motion to track (default: the built-in wave).
     #[arg(long)]
     motion: Option<PathBuf>,
@@ -35,16 +45,32 @@ pub struct BenchArgs {
 
 impl BenchArgs {
     pub fn run(self, ctx: &Ctx) -> Result<()> {
-        if self.steps == 0 {
-            bail!("--steps must be at least 1");
+        if self.steps == 0 || self.repeats == 0 {
+            bail!("--steps and --repeats must be at least 1");
         }
         let clip = load_motion(&ctx.model, self.motion.as_deref())?;
-        let b = bench::physics(&ctx.model, &ctx.config.sim, &clip, self.steps)?;
+        let pin = if self.no_pin {
+            None
+        } else {
+            Some(Pinned::to(self.cpu)?)
+        };
+        let cpu = pin.as_ref().map(|p| p.cpu);
+        let b = bench::physics(
+            &ctx.model,
+            &ctx.config.sim,
+            &clip,
+            self.steps,
+            self.repeats,
+            cpu,
+        )?;
+        drop(pin);
         self.say(|| {
             format!(
-                "physics ({}): {:.0} steps/s ({:.1} µs/step, {:.1}× real time at {} Hz), {} DoF, {} bodies, {} substep(s), {} steps of `{}`",
-                b.engine, b.physics_steps_per_s, b.step_us, b.real_time_factor, b.physics_hz,
-                b.dofs, b.bodies, b.substeps, b.steps, b.clip
+                "physics ({}): {:.0} steps/s median of {} runs (spread {:.1}%; {:.1} µs/step, {:.1}× real time at {} Hz), {} DoF, {} bodies, {} substep(s), {} steps of `{}` per run{}",
+                b.engine, b.physics_steps_per_s, b.physics_steps_per_s_runs.len(),
+                100.0 * b.spread, b.step_us, b.real_time_factor, b.physics_hz,
+                b.dofs, b.bodies, b.substeps, b.steps, b.clip,
+                b.pinned_cpu.map_or(String::new(), |c| format!(", pinned to CPU {c}"))
             )
         });
         let mut report = Report {
@@ -119,5 +145,51 @@ impl BenchArgs {
         });
         report.closed_loop = Some(l);
         Ok(())
+    }
+}
+
+/// The calling thread pinned to one CPU until dropped (then its previous CPU set is back).
+struct Pinned {
+    cpu: usize,
+    before: libc::cpu_set_t,
+}
+
+impl Pinned {
+    /// Pins to `cpu`, or to the first CPU this process may run on.
+    fn to(cpu: Option<usize>) -> Result<Pinned> {
+        let size = std::mem::size_of::<libc::cpu_set_t>();
+        // SAFETY: cpu_set_t is plain data; the calls get its true size and a valid pointer.
+        unsafe {
+            let mut before: libc::cpu_set_t = std::mem::zeroed();
+            if libc::sched_getaffinity(0, size, &mut before) != 0 {
+                bail!("sched_getaffinity: {}", std::io::Error::last_os_error());
+            }
+            let allowed: Vec<usize> = (0..libc::CPU_SETSIZE as usize)
+                .filter(|&c| libc::CPU_ISSET(c, &before))
+                .collect();
+            let cpu = match cpu {
+                Some(c) if allowed.contains(&c) => c,
+                Some(c) => bail!("--cpu {c}: this process may run on CPUs {allowed:?} only"),
+                None => *allowed
+                    .first()
+                    .ok_or_else(|| anyhow::anyhow!("no CPU in this process's affinity mask"))?,
+            };
+            let mut one: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(cpu, &mut one);
+            if libc::sched_setaffinity(0, size, &one) != 0 {
+                bail!("pinning to CPU {cpu}: {}", std::io::Error::last_os_error());
+            }
+            Ok(Pinned { cpu, before })
+        }
+    }
+}
+
+impl Drop for Pinned {
+    fn drop(&mut self) {
+        let size = std::mem::size_of::<libc::cpu_set_t>();
+        // SAFETY: as in `to`; the mask is the one read there.
+        unsafe {
+            libc::sched_setaffinity(0, size, &self.before);
+        }
     }
 }
