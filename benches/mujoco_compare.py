@@ -22,8 +22,8 @@ error against the clip, so the two engines can be seen to do the same work.
 
 import argparse
 import json
-import math
 import os
+import sys
 import statistics
 import time
 
@@ -32,29 +32,10 @@ import mujoco
 from mujoco import rollout
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from peer_common import load_gains, sampler  # noqa: E402
 ROOT = os.path.dirname(HERE)
 HZ = 240.0
-
-
-def load_gains(body_path, names):
-    """kp, kd and torque limit of each joint, from the body description's classes (the same
-    `*` patterns and `{side}` expansion as src/model/body.rs)."""
-    import fnmatch
-    import yaml
-    body = yaml.safe_load(open(body_path))
-    sides = body.get("sides", [])
-    out = {}
-    for spec in body["classes"].values():
-        for pattern in spec["joints"]:
-            expanded = [pattern.replace("{side}", s) for s in sides] if "{side}" in pattern else [pattern]
-            for pat in expanded:
-                for n in names:
-                    if fnmatch.fnmatchcase(n, pat):
-                        out[n] = spec
-    missing = [n for n in names if n not in out]
-    if missing:
-        raise SystemExit(f"{body_path}: no class for {missing}")
-    return out
 
 
 def build(urdf, body_path, names):
@@ -90,8 +71,7 @@ def main():
         os.sched_setaffinity(0, {args.cpu})
 
     clip = json.load(open(args.clip))
-    fps, frames, names = clip["fps"], np.array(clip["frames"]), clip["joints"]
-    wrap = clip["loop"] == "wrap"
+    names = clip["joints"]
     model, gains = build(args.urdf, args.body, names)
     hinges = [model.joint(n) for n in names]
     assert all(j.type[0] == mujoco.mjtJoint.mjJNT_HINGE for j in hinges)
@@ -102,22 +82,7 @@ def main():
     lower = np.array([model.jnt_range[j.id][0] for j in hinges])
     upper = np.array([model.jnt_range[j.id][1] for j in hinges])
 
-    n = len(frames)
-
-    def sample(t):
-        """The clip's pose and velocity at time t (linear between frames, as signbot)."""
-        x = t * fps
-        if wrap:
-            x %= n
-            i = int(x)
-            k = (i + 1) % n
-        else:
-            x = min(max(x, 0.0), n - 1)
-            i = min(int(x), n - 2) if n > 1 else 0
-            k = min(i + 1, n - 1)
-        w = x - i
-        a, b = frames[i], frames[k]
-        return a + (b - a) * w, (b - a) * fps
+    sample = sampler(clip)
 
     warm = args.steps // 10 + 1
     total = warm + args.steps

@@ -16,11 +16,14 @@ import argparse
 import json
 import math
 import os
+import sys
 import time
 
 import pybullet as p
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from peer_common import load_gains, sampler  # noqa: E402
 ROOT = os.path.dirname(HERE)
 
 FRAMES = set()
@@ -32,27 +35,6 @@ def frame_links(urdf):
     return {l.get("name") for l in ET.parse(urdf).getroot().iter("link") if l.find("inertial") is None}
 
 
-def load_gains(body_path, names):
-    """kp, kd and torque limit of each joint, from the body description's classes (the same
-    `*` patterns and `{side}` expansion as src/model/body.rs)."""
-    import fnmatch
-    import yaml
-    body = yaml.safe_load(open(body_path))
-    sides = body.get("sides", [])
-    out = {}
-    for spec in body["classes"].values():
-        for pattern in spec["joints"]:
-            expanded = [pattern.replace("{side}", s) for s in sides] if "{side}" in pattern else [pattern]
-            for pat in expanded:
-                for n in names:
-                    if fnmatch.fnmatchcase(n, pat):
-                        out[n] = spec
-    missing = [n for n in names if n not in out]
-    if missing:
-        raise SystemExit(f"{body_path}: no class for {missing}")
-    return out
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("clip")
@@ -62,8 +44,7 @@ def main():
     args = ap.parse_args()
 
     clip = json.load(open(args.clip))
-    fps, frames, names = clip["fps"], clip["frames"], clip["joints"]
-    wrap = clip["loop"] == "wrap"
+    names = clip["joints"]
 
     FRAMES.update(frame_links(args.urdf))
     p.connect(p.DIRECT)
@@ -92,21 +73,7 @@ def main():
     # Turn off the default velocity motors so only the PD acts.
     p.setJointMotorControlArray(body, joints, p.VELOCITY_CONTROL, forces=[0.0] * len(joints))
 
-    n = len(frames)
-
-    def sample(t):
-        x = t * fps
-        if wrap:
-            x %= n
-            i = int(x)
-            k = (i + 1) % n
-        else:
-            x = min(max(x, 0.0), n - 1)
-            i = min(int(x), n - 2) if n > 1 else 0
-            k = min(i + 1, n - 1)
-        w = x - i
-        a, b = frames[i], frames[k]
-        return [u + (v - u) * w for u, v in zip(a, b)], [(v - u) * fps for u, v in zip(a, b)]
+    sample = sampler(clip)
 
     q0, _ = sample(0.0)
     for j, q in zip(joints, q0):
