@@ -358,16 +358,35 @@ impl NodeClient {
             .map_err(ros("creating the client"))?;
         wait_for_service(&client, &self.node, self.opts.discovery_timeout)
             .ok_or_else(|| RosError::Ros(format!("no /{NODE_NAME}/set_parameters service")))?;
-        let id = client
-            .send_request(SetParametersRequest {
-                parameter: vec![Parameter {
-                    name: name_.into(),
-                    value,
+        // The request path can match before the reply path does, and a reply sent to a
+        // reader the server has not yet discovered is lost: ask again every 2 s until the
+        // timeout (setting a parameter twice to one value is setting it once).
+        let deadline = Instant::now() + self.opts.timeout;
+        let r = loop {
+            let id = client
+                .send_request(SetParametersRequest {
+                    parameter: vec![Parameter {
+                        name: name_.into(),
+                        value: value.clone(),
+                    }
+                    .into()],
+                })
+                .map_err(ros("sending the request"))?;
+            let left = deadline.saturating_duration_since(Instant::now());
+            match with_timeout(
+                client.async_receive_response(id),
+                left.min(Duration::from_secs(2)),
+            ) {
+                Some(r) => break r.map_err(ros("receiving the answer"))?,
+                None if Instant::now() < deadline => continue,
+                None => {
+                    return Err(RosError::Ros(format!(
+                        "no answer within {:?}",
+                        self.opts.timeout
+                    )))
                 }
-                .into()],
-            })
-            .map_err(ros("sending the request"))?;
-        let r = self.answer(client.async_receive_response(id))?;
+            }
+        };
         match r.results.first() {
             Some(r) if r.successful => Ok(()),
             Some(r) => Err(RosError::Ros(format!("{name_}: {}", r.reason))),
