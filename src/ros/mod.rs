@@ -147,12 +147,16 @@ pub fn latched_qos() -> QosProfile {
         .history(History::KeepLast { depth: 1 })
 }
 
-/// Service QoS, as ROS 2's default for services.
+/// Service QoS: ROS 2's default for services (reliable, volatile), with a deeper history
+/// than its 10. A reliable keep-last writer may replace samples not yet acknowledged, so a
+/// burst of more than 10 requests or replies during a stall of a few milliseconds lost some
+/// (a 1 kHz flood in CI lost 6 of 2,000). History depth is each endpoint's own, so ROS 2
+/// peers still match.
 pub fn service_qos() -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::DEFAULT)
         .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 10 })
+        .history(History::KeepLast { depth: 1000 })
 }
 
 /// Whether the loop runs unpaced, as the node's `fast` parameter says; the parameter is the one
