@@ -99,12 +99,10 @@ pub struct BodyState<'a> {
 pub struct Reward {
     config: RewardConfig,
     model: Arc<Model>,
-    end_effectors: Vec<usize>,
-    root: usize,
     /// The joints that place the root and the end effectors (the only reference links the
     /// reward reads).
     chains: Vec<usize>,
-    /// The root, then the end effectors.
+    /// The root, then the end effectors (at least one).
     links_read: Vec<usize>,
 }
 
@@ -139,17 +137,12 @@ impl Reward {
             .find(|j| j.parent == model.root())
             .map(|j| j.child)
             .unwrap_or(model.root());
-        let mut needed = end_effectors.clone();
-        needed.push(root);
+        let links_read: Vec<usize> = std::iter::once(root).chain(end_effectors).collect();
         Ok(Reward {
             config: config.clone(),
             model: Arc::clone(model),
-            chains: model.chains_to(&needed),
-            links_read: std::iter::once(root)
-                .chain(end_effectors.iter().copied())
-                .collect(),
-            end_effectors,
-            root,
+            chains: model.chains_to(&links_read),
+            links_read,
         })
     }
 
@@ -182,7 +175,7 @@ impl Reward {
                 let (rs, ws) = kin.motion(sim.q, sim.qd);
                 let (rr, wr) = kin.motion(reference.q, reference.qd);
                 let angle = geodesic_angle(&rs, &rr);
-                ((angle * angle), (ws - wr).norm_squared())
+                (angle * angle, (ws - wr).norm_squared())
             };
             match g.region {
                 Region::Body => {
@@ -195,20 +188,20 @@ impl Reward {
                 }
             }
         }
-        let (rs, rr) = (sim.links[self.root], reference.links[self.root]);
+        let (root, end_effectors) = (self.links_read[0], &self.links_read[1..]);
+        let (rs, rr) = (sim.links[root], reference.links[root]);
         let root_angle = rs.rotation.angle_to(&rr.rotation);
         e.pose_body += root_angle * root_angle;
         let dp: Vector3<f64> = rs.translation.vector - rr.translation.vector;
         e.root = dp.norm_squared() + 0.1 * root_angle * root_angle;
-        e.end_effector = self
-            .end_effectors
+        e.end_effector = end_effectors
             .iter()
             .map(|&l| {
                 (sim.links[l].translation.vector - reference.links[l].translation.vector)
                     .norm_squared()
             })
             .sum::<f64>()
-            / self.end_effectors.len() as f64;
+            / end_effectors.len() as f64;
         e
     }
 

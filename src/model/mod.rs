@@ -699,7 +699,9 @@ impl Model {
     /// Like [`Self::link_poses`], computing only the links that `joints` (from
     /// [`Self::chains_to`]) place; every other pose is left at identity.
     pub fn link_poses_along(&self, q: &[f64], joints: &[usize]) -> Vec<Isometry3<f64>> {
-        self.poses_through(q, joints.iter().map(|&j| &self.joints[j]))
+        let mut poses = Vec::new();
+        self.link_poses_along_into(q, joints, &mut poses);
+        poses
     }
 
     /// [`Self::link_poses_along`] into `out`, reused across calls: only the links `joints`

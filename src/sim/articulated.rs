@@ -251,8 +251,6 @@ pub(super) struct Articulated {
     /// Each joint's spatial axis: the motion of its body per unit joint rate.
     axis: Vec<Spatial>,
     rigid: Vec<Inertia>,
-    /// Mass times the world centre of mass (the rigid inertia's `b` block, as a vector).
-    moment: Vec<Vector3<f64>>,
     // Indexed by body, from the velocities.
     vel: Vec<Spatial>,
     /// Acceleration terms of the joint's velocity: `v ×ₘ S q̇`.
@@ -299,7 +297,6 @@ impl Articulated {
             poses: vec![Isometry3::identity(); nb],
             axis: vec![Spatial::ZERO; nb],
             rigid: vec![Inertia::default(); nb],
-            moment: vec![Vector3::zeros(); nb],
             vel: vec![Spatial::ZERO; nb],
             vel_acc: vec![Spatial::ZERO; nb],
             vel_force: vec![Spatial::ZERO; nb],
@@ -348,7 +345,6 @@ impl Articulated {
                 lin: o.cross(&s),
             };
             let com = o + r * body.com;
-            self.moment[b] = com * body.mass;
             self.rigid[b] = Inertia::rigid(body.mass, &com, &Sym3::rotated(&r, &body.inertia));
             self.poses[b] = pose;
         }
@@ -365,7 +361,9 @@ impl Articulated {
             let v = self.vel[body.parent] + joint;
             self.vel_acc[b] = v.cross_motion(&joint);
             // The rigid inertia times v, its blocks spelled out: (I_O ω + mc × v, m v − mc × ω).
-            let (mass, mc) = (body.mass, self.moment[b]);
+            // Mass times the centre of mass, read back from the b block `[mc]×`.
+            let rb = &self.rigid[b].b;
+            let (mass, mc) = (body.mass, Vector3::new(rb.m32, rb.m13, rb.m21));
             let momentum = Spatial {
                 ang: self.rigid[b].a.mul(&v.ang) + mc.cross(&v.lin),
                 lin: v.lin * mass - mc.cross(&v.ang),
