@@ -4,11 +4,12 @@
 
 mod common;
 
+use common::dds::*;
 use common::*;
 use serde_json::Value;
 use signbot::interfaces::signbot::PerformSignResponse;
 use signbot::ros::{self, ClientOptions};
-use std::io::{BufRead, BufReader};
+use std::io::BufReader;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
@@ -16,89 +17,6 @@ use std::time::Duration;
 /// Held by the tests that load the machine most (the soak's fast node keeps a core busy; the
 /// load test starts nine participants), so they do not starve each other's DDS discovery.
 static HEAVY: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-/// True inside a network namespace whose only interface is loopback.
-fn isolated() -> bool {
-    let ifaces: Vec<String> = std::fs::read_dir("/sys/class/net")
-        .map(|d| {
-            d.flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .collect()
-        })
-        .unwrap_or_default();
-    let ok = ifaces == ["lo"];
-    if !ok {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("DDS tests must run in a private network namespace (interfaces: {ifaces:?})");
-        }
-        eprintln!("skipping: DDS tests run only in a private network namespace (./scripts/test makes one)");
-    }
-    ok
-}
-
-/// Starts `cmd` on DDS `domain` and waits for the "ready" line it prints once its topics
-/// exist.
-fn start_ready(
-    mut cmd: Command,
-    domain: u16,
-    what: &str,
-) -> (Child, BufReader<std::process::ChildStdout>) {
-    let mut child = cmd
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .current_dir(root())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    let mut stdout = BufReader::new(child.stdout.take().unwrap());
-    stdout.read_line(&mut line).unwrap();
-    assert_eq!(line.trim(), "ready", "{what} did not start");
-    (child, stdout)
-}
-
-/// A `signbot serve` child process on its own DDS domain, killed on drop.
-struct Node {
-    child: Child,
-    domain: u16,
-    _stdout: BufReader<std::process::ChildStdout>,
-}
-
-impl Node {
-    fn start(domain: u16, extra: &[&str], config: Option<&Path>) -> Node {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_signbot"));
-        if let Some(c) = config {
-            cmd.arg("--config").arg(c);
-        }
-        cmd.arg("serve").args(extra).stderr(Stdio::null());
-        let (child, stdout) = start_ready(cmd, domain, "node");
-        Node {
-            child,
-            domain,
-            _stdout: stdout,
-        }
-    }
-
-    fn client(&self) -> ClientOptions {
-        ClientOptions {
-            domain_id: Some(self.domain),
-            discovery_timeout: Duration::from_secs(20),
-            timeout: Duration::from_secs(120),
-            ..ClientOptions::default()
-        }
-    }
-
-    fn perform(&self, signs: &[&str], speed: f64) -> PerformSignResponse {
-        let signs: Vec<String> = signs.iter().map(|s| s.to_string()).collect();
-        ros::call_perform(&self.client(), &signs, speed).unwrap()
-    }
-}
-
-impl Drop for Node {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 #[test]
 fn performs_signs_lists_them_and_refuses_bad_requests() {

@@ -1,0 +1,108 @@
+//! Helpers for the tests that open DDS participants: the network-namespace guard and a
+//! `signbot serve` child process.
+
+use super::root;
+use signbot::interfaces::signbot::PerformSignResponse;
+use signbot::ros::{self, ClientOptions};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+/// True inside a network namespace whose only interface is loopback.
+pub fn isolated() -> bool {
+    let ifaces: Vec<String> = std::fs::read_dir("/sys/class/net")
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    let ok = ifaces == ["lo"];
+    if !ok {
+        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+            panic!("DDS tests must run in a private network namespace (interfaces: {ifaces:?})");
+        }
+        eprintln!("skipping: DDS tests run only in a private network namespace (./scripts/test makes one)");
+    }
+    ok
+}
+
+/// Starts `cmd` on DDS `domain` and waits for the "ready" line it prints once its topics
+/// exist.
+pub fn start_ready(
+    mut cmd: Command,
+    domain: u16,
+    what: &str,
+) -> (Child, BufReader<std::process::ChildStdout>) {
+    let mut child = cmd
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    stdout.read_line(&mut line).unwrap();
+    assert_eq!(line.trim(), "ready", "{what} did not start");
+    (child, stdout)
+}
+
+/// A `signbot serve` child process on its own DDS domain, killed on drop.
+pub struct Node {
+    child: Child,
+    /// Its DDS domain.
+    pub domain: u16,
+    _stdout: BufReader<std::process::ChildStdout>,
+}
+
+impl Node {
+    /// The node built with this crate's features.
+    pub fn start(domain: u16, extra: &[&str], config: Option<&Path>) -> Node {
+        Node::start_binary(
+            Path::new(env!("CARGO_BIN_EXE_signbot")),
+            domain,
+            extra,
+            config,
+        )
+    }
+
+    /// The node of the binary `bin` (another build of signbot, e.g. for another ROS
+    /// distribution).
+    pub fn start_binary(bin: &Path, domain: u16, extra: &[&str], config: Option<&Path>) -> Node {
+        let mut cmd = Command::new(bin);
+        if let Some(c) = config {
+            cmd.arg("--config").arg(c);
+        }
+        cmd.arg("serve").args(extra).stderr(Stdio::null());
+        let (child, stdout) = start_ready(cmd, domain, "node");
+        Node {
+            child,
+            domain,
+            _stdout: stdout,
+        }
+    }
+
+    /// Client options for this node's domain, with generous timeouts.
+    pub fn client(&self) -> ClientOptions {
+        ClientOptions {
+            domain_id: Some(self.domain),
+            discovery_timeout: Duration::from_secs(20),
+            timeout: Duration::from_secs(120),
+            ..ClientOptions::default()
+        }
+    }
+
+    /// Calls `perform_sign` with `signs` at `speed`.
+    pub fn perform(&self, signs: &[&str], speed: f64) -> PerformSignResponse {
+        let signs: Vec<String> = signs.iter().map(|s| s.to_string()).collect();
+        ros::call_perform(&self.client(), &signs, speed).unwrap()
+    }
+}
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
