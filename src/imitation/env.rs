@@ -17,13 +17,14 @@
 //! steps while the reference keeps moving under it; the step's reward is the mean of the
 //! per-physics-step rewards.
 //!
-//! **Episodes** start at a random phase in the reference's pose and velocity (reference-state
-//! initialisation), end early when the per-step reward falls below `termination_reward`
+//! **Episodes** start at a random physics step of the clip in the reference's pose and
+//! velocity (reference-state initialisation; on the step grid the reference is read from a
+//! table made once instead of recomputed at every step), end early when the per-step reward falls below `termination_reward`
 //! (the body has lost the motion), and are cut at `episode_steps` physics steps (2000, as the
 //! paper's). A trained policy is scored by [`super::evaluate`] through a [`PolicyController`],
 //! exactly like retargeting: 2000 physics steps from phase 0, no early end.
 
-use super::{Command, ControlError, Controller, Reference, Reward, State};
+use super::{Command, ControlError, Controller, Reference, ReferenceTable, Reward, State};
 use crate::config::{ActionMode, EnvConfig, Invalid};
 use crate::model::Model;
 use crate::motion::Clip;
@@ -164,6 +165,11 @@ pub struct Env {
     /// reference's.
     links: Vec<nalgebra::Isometry3<f64>>,
     ref_links: Vec<nalgebra::Isometry3<f64>>,
+    /// The reference on the physics-step grid, made at the first [`Env::reset_to_step`]:
+    /// episodes that start on the grid read it instead of recomputing the reference.
+    table: Option<ReferenceTable>,
+    /// Grid step where the episode started, when it did start on the grid.
+    start_step: Option<usize>,
 }
 
 impl Env {
@@ -191,6 +197,8 @@ impl Env {
             ref_qd: vec![0.0; n],
             links: Vec::new(),
             ref_links: Vec::new(),
+            table: None,
+            start_step: None,
         })
     }
 
@@ -221,11 +229,37 @@ impl Env {
 
     fn time(&self) -> f64 {
         // Counted in steps, not summed, so the times are exactly the evaluator's.
-        self.t0 + self.steps as f64 * self.sim.dt()
+        match self.start_step {
+            Some(k) => (k + self.steps) as f64 * self.sim.dt(),
+            None => self.t0 + self.steps as f64 * self.sim.dt(),
+        }
+    }
+
+    /// Physics steps in one pass of the clip: the episode starts [`Env::reset_to_step`] takes.
+    pub fn clip_steps(&self) -> usize {
+        ((self.clip.duration() / self.sim.dt()).floor() as usize).max(1)
     }
 
     /// Starts an episode at clip time `t0` in the reference's state.
     pub fn reset(&mut self, t0: f64) -> Result<(), SimError> {
+        self.start_step = None;
+        self.start(t0)
+    }
+
+    /// Starts an episode at clip time `k · dt` (k below [`Env::clip_steps`]), in the
+    /// reference's state. Such episodes score every step from a table of the reference on the
+    /// physics-step grid, made at the first call: the same rewards, without recomputing the
+    /// reference's kinematics at every step.
+    pub fn reset_to_step(&mut self, k: usize) -> Result<(), SimError> {
+        if self.table.is_none() {
+            let rows = self.clip_steps() + self.config.episode_steps;
+            self.table = Some(self.reward.reference_table(&self.clip, self.sim.dt(), rows));
+        }
+        self.start_step = Some(k);
+        self.start(k as f64 * self.sim.dt())
+    }
+
+    fn start(&mut self, t0: f64) -> Result<(), SimError> {
         self.t0 = t0;
         self.steps = 0;
         self.sim
@@ -253,14 +287,24 @@ impl Env {
         let (mut total, mut lowest) = (0.0, f64::INFINITY);
         for _ in 0..self.repeat {
             self.steps += 1;
-            let t = self.time();
-            self.clip.pose_into(t, &mut self.ref_q);
-            self.clip.velocity_into(t, &mut self.ref_qd);
+            let row = match (&self.table, self.start_step) {
+                (Some(table), Some(k)) if k + self.steps < table.len() => Some(k + self.steps),
+                _ => None,
+            };
+            let (ref_q, ref_qd) = match (row, &self.table) {
+                (Some(i), Some(table)) => (table.pose(i), table.velocity(i)),
+                _ => {
+                    let t = self.time();
+                    self.clip.pose_into(t, &mut self.ref_q);
+                    self.clip.velocity_into(t, &mut self.ref_qd);
+                    (&self.ref_q[..], &self.ref_qd[..])
+                }
+            };
             physics_command(
                 self.config.action_mode,
                 &self.held,
-                &self.ref_q,
-                &self.ref_qd,
+                ref_q,
+                ref_qd,
                 &mut self.cmd,
             );
             self.sim.set_targets(&self.cmd.positions)?;
@@ -268,15 +312,14 @@ impl Env {
             self.sim.step()?;
             self.sim
                 .link_poses_of(self.reward.links_read(), &mut self.links);
-            let r = self
-                .reward
-                .score_with(
-                    &self.sim.body_state(&self.links),
-                    &self.ref_q,
-                    &self.ref_qd,
-                    &mut self.ref_links,
-                )
-                .total;
+            let body = self.sim.body_state(&self.links);
+            let r = match (row, &self.table) {
+                (Some(i), Some(table)) => self.reward.step_from_table(&body, table, i),
+                _ => self
+                    .reward
+                    .score_with(&body, &self.ref_q, &self.ref_qd, &mut self.ref_links),
+            }
+            .total;
             total += r;
             lowest = lowest.min(r);
         }

@@ -10,7 +10,7 @@ pub mod env;
 pub mod reward;
 
 pub use crate::config::RewardConfig;
-pub use reward::{BodyState, Reward, StepReward, Terms};
+pub use reward::{BodyState, ReferenceTable, Reward, StepReward, Terms};
 
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};

@@ -16,7 +16,7 @@
 
 use crate::config::RewardConfig;
 use crate::model::{geodesic_angle, Model, ModelError, Region};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -94,6 +94,42 @@ pub struct BodyState<'a> {
     pub links: &'a [Isometry3<f64>],
 }
 
+/// The reference as the reward reads it, on a grid of times (see
+/// [`Reward::reference_table`]): pose and velocity, the root and end-effector poses, each joint
+/// group's rotation and angular velocity.
+#[derive(Clone, Debug)]
+pub struct ReferenceTable {
+    ndofs: usize,
+    nlinks: usize,
+    ngroups: usize,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    links: Vec<Isometry3<f64>>,
+    motions: Vec<(UnitQuaternion<f64>, Vector3<f64>)>,
+}
+
+impl ReferenceTable {
+    /// Rows (grid times) held.
+    pub fn len(&self) -> usize {
+        self.q.len() / self.ndofs.max(1)
+    }
+
+    /// True when it holds no row.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The reference pose at row `i`.
+    pub fn pose(&self, i: usize) -> &[f64] {
+        &self.q[i * self.ndofs..(i + 1) * self.ndofs]
+    }
+
+    /// The reference velocity at row `i`.
+    pub fn velocity(&self, i: usize) -> &[f64] {
+        &self.qd[i * self.ndofs..(i + 1) * self.ndofs]
+    }
+}
+
 /// The reward function for one model.
 #[derive(Clone, Debug)]
 pub struct Reward {
@@ -158,22 +194,41 @@ impl Reward {
 
     /// Errors of `sim` against `reference`.
     pub fn errors(&self, sim: &BodyState, reference: &BodyState) -> Terms {
+        let kins = self.model.group_kinematics();
+        self.errors_against(
+            sim,
+            reference.q,
+            reference.qd,
+            |g| kins[g].motion(reference.q, reference.qd),
+            |k| reference.links[self.links_read[k]],
+        )
+    }
+
+    /// Errors of `sim` against a reference given by its pose `q`, velocity `qd`, the rotation
+    /// and angular velocity of each joint group (`motion(group)`, only asked for groups of
+    /// more than one DoF) and the poses of [`Self::links_read`] (`link(k)` is the k-th).
+    fn errors_against(
+        &self,
+        sim: &BodyState,
+        q: &[f64],
+        qd: &[f64],
+        motion: impl Fn(usize) -> (UnitQuaternion<f64>, Vector3<f64>),
+        link: impl Fn(usize) -> Isometry3<f64>,
+    ) -> Terms {
         let mut e = Terms::default();
-        for (g, kin) in self
+        for (i, (g, kin)) in self
             .model
             .groups()
             .iter()
             .zip(self.model.group_kinematics())
+            .enumerate()
         {
             let (pose, vel) = if g.dofs.len() == 1 {
                 let d = g.dofs[0];
-                (
-                    (sim.q[d] - reference.q[d]).powi(2),
-                    (sim.qd[d] - reference.qd[d]).powi(2),
-                )
+                ((sim.q[d] - q[d]).powi(2), (sim.qd[d] - qd[d]).powi(2))
             } else {
                 let (rs, ws) = kin.motion(sim.q, sim.qd);
-                let (rr, wr) = kin.motion(reference.q, reference.qd);
+                let (rr, wr) = motion(i);
                 let angle = geodesic_angle(&rs, &rr);
                 (angle * angle, (ws - wr).norm_squared())
             };
@@ -189,20 +244,68 @@ impl Reward {
             }
         }
         let (root, end_effectors) = (self.links_read[0], &self.links_read[1..]);
-        let (rs, rr) = (sim.links[root], reference.links[root]);
+        let (rs, rr) = (sim.links[root], link(0));
         let root_angle = rs.rotation.angle_to(&rr.rotation);
         e.pose_body += root_angle * root_angle;
         let dp: Vector3<f64> = rs.translation.vector - rr.translation.vector;
         e.root = dp.norm_squared() + 0.1 * root_angle * root_angle;
         e.end_effector = end_effectors
             .iter()
-            .map(|&l| {
-                (sim.links[l].translation.vector - reference.links[l].translation.vector)
-                    .norm_squared()
+            .enumerate()
+            .map(|(k, &l)| {
+                (sim.links[l].translation.vector - link(k + 1).translation.vector).norm_squared()
             })
             .sum::<f64>()
             / end_effectors.len() as f64;
         e
+    }
+
+    /// Everything the reward reads of `reference` at the times `0, dt, 2 dt, …` up to
+    /// `steps · dt`, computed once: an environment whose episodes start on that grid scores
+    /// each step from the table instead of recomputing the reference.
+    pub fn reference_table(
+        &self,
+        reference: &dyn super::Reference,
+        dt: f64,
+        steps: usize,
+    ) -> ReferenceTable {
+        let n = self.model.ndofs();
+        let kins = self.model.group_kinematics();
+        let len = steps + 1;
+        let mut t = ReferenceTable {
+            ndofs: n,
+            nlinks: self.links_read.len(),
+            ngroups: kins.len(),
+            q: vec![0.0; len * n],
+            qd: vec![0.0; len * n],
+            links: Vec::with_capacity(len * self.links_read.len()),
+            motions: Vec::with_capacity(len * kins.len()),
+        };
+        let mut poses = Vec::new();
+        for i in 0..len {
+            let time = i as f64 * dt;
+            let (q, qd) = (&mut t.q[i * n..(i + 1) * n], &mut t.qd[i * n..(i + 1) * n]);
+            reference.pose_into(time, q);
+            reference.velocity_into(time, qd);
+            self.model
+                .link_poses_along_into(q, &self.chains, &mut poses);
+            t.links.extend(self.links_read.iter().map(|&l| poses[l]));
+            t.motions.extend(kins.iter().map(|k| k.motion(q, qd)));
+        }
+        t
+    }
+
+    /// [`Self::step`] against row `i` of `table` (the reference at `i · dt`).
+    pub fn step_from_table(&self, sim: &BodyState, table: &ReferenceTable, i: usize) -> StepReward {
+        let (n, nl, ng) = (table.ndofs, table.nlinks, table.ngroups);
+        let errors = self.errors_against(
+            sim,
+            &table.q[i * n..(i + 1) * n],
+            &table.qd[i * n..(i + 1) * n],
+            |g| table.motions[i * ng + g],
+            |k| table.links[i * nl + k],
+        );
+        self.rewards_of(errors)
     }
 
     /// The one scoring step of evaluation, training and performance: the reward of `body`
@@ -235,7 +338,10 @@ impl Reward {
 
     /// The reward of `sim` against `reference`.
     pub fn step(&self, sim: &BodyState, reference: &BodyState) -> StepReward {
-        let errors = self.errors(sim, reference);
+        self.rewards_of(self.errors(sim, reference))
+    }
+
+    fn rewards_of(&self, errors: Terms) -> StepReward {
         let c = &self.config;
         let rewards = Terms {
             pose_body: (-c.k_pb * errors.pose_body).exp(),
@@ -288,6 +394,37 @@ mod tests {
         assert_eq!(out.total, 1.0);
         for (name, e) in out.errors.named() {
             assert!(e < 1e-20, "{name} error {e}");
+        }
+    }
+
+    #[test]
+    fn a_table_row_scores_exactly_as_the_reference_computed_on_the_spot() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let r = Reward::new(&m, &RewardConfig::default()).unwrap();
+        let clip = crate::motion::demo::wave(&m);
+        let dt = 1.0 / 240.0;
+        let table = r.reference_table(&clip, dt, 900);
+        assert_eq!(table.len(), 901);
+        let mut ref_links = Vec::new();
+        for i in [0, 1, 17, 480, 899, 900] {
+            // A body off the reference: the reference a little later, moving the other way.
+            let q = clip.pose(i as f64 * dt + 0.05);
+            let qd: Vec<f64> = clip.velocity(i as f64 * dt).iter().map(|v| -v).collect();
+            let links = m.link_poses(&q);
+            let body = BodyState {
+                q: &q,
+                qd: &qd,
+                links: &links,
+            };
+            assert_eq!(table.pose(i), &clip.pose(i as f64 * dt)[..]);
+            assert_eq!(table.velocity(i), &clip.velocity(i as f64 * dt)[..]);
+            let on_the_spot = r.score_with(&body, table.pose(i), table.velocity(i), &mut ref_links);
+            let from_table = r.step_from_table(&body, &table, i);
+            assert_eq!(from_table, on_the_spot, "row {i}");
+            assert!(
+                from_table.total < 1.0,
+                "row {i}: the body is off the reference"
+            );
         }
     }
 

@@ -122,19 +122,17 @@ struct Rollout {
     bootstrap: Vec<f32>,
 }
 
-fn random_reset(w: &mut Worker, duration: f64) -> Result<(), SimError> {
-    let t0 = w.rng.uniform() * duration;
-    w.env.reset(t0)?;
+/// Starts a new episode at a random physics step of the clip (reference-state
+/// initialisation on the physics-step grid, where the environment reads the reference from its
+/// table).
+fn random_reset(w: &mut Worker) -> Result<(), SimError> {
+    let k = w.rng.below(w.env.clip_steps());
+    w.env.reset_to_step(k)?;
     w.env.observe(&mut w.obs);
     Ok(())
 }
 
-fn rollout(
-    w: &mut Worker,
-    agent: &Agent,
-    n_steps: usize,
-    duration: f64,
-) -> Result<Rollout, SimError> {
+fn rollout(w: &mut Worker, agent: &Agent, n_steps: usize) -> Result<Rollout, SimError> {
     let (o, a) = (w.env.obs_size(), w.env.action_size());
     let mut r = Rollout {
         obs_raw: Vec::with_capacity(n_steps * o),
@@ -170,7 +168,7 @@ fn rollout(
             extra_at.push(t);
         }
         if end {
-            random_reset(w, duration)?;
+            random_reset(w)?;
         }
     }
     agent.normalizer.apply(&w.obs, &mut z);
@@ -219,7 +217,7 @@ pub fn train(
                 rng: Rng::new(cfg.seed.wrapping_mul(1_000_003).wrapping_add(1 + i as u64)),
                 obs: vec![0.0; obs_n],
             };
-            random_reset(&mut w, duration)?;
+            random_reset(&mut w)?;
             Ok(w)
         })
         .collect::<Result<Vec<_>, TrainError>>()?;
@@ -239,7 +237,7 @@ pub fn train(
         let results: Vec<Result<Rollout, SimError>> = std::thread::scope(|s| {
             let handles: Vec<_> = workers
                 .iter_mut()
-                .map(|w| s.spawn(move || rollout(w, agent, cfg.ppo.n_steps, duration)))
+                .map(|w| s.spawn(move || rollout(w, agent, cfg.ppo.n_steps)))
                 .collect();
             handles
                 .into_iter()
