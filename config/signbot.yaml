@@ -17,6 +17,11 @@ signbot:
       k_ee: 40.0      # end effectors (wrists)
       k_root: 5.0     # root
       end_effectors: []    # links; empty: each hand's wrist, from the body description (signbot: right_hand_link, left_hand_link)
+      timing: after_step   # evaluations score after_step (the state after each step against the reference then) or before_step (the authors': before the action)
+    # Ideal retargeting, the baseline every policy is compared with (config/paper.yaml: the authors' harness).
+    retarget:
+      targets: interpolated        # interpolated (the reference at the step's end) or next_keyframe (the next keyframe's pose, held)
+      target_velocity: reference   # reference (its velocity then) or zero
     # Performing signs: blends into, between and out of signs, and request limits.
     perform:
       signs_dir: policies          # one folder per sign; the five built-in signs otherwise

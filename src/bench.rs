@@ -117,7 +117,7 @@ pub fn physics(
         Ok(())
     };
     start_of_clip(&mut sim)?;
-    let mut ctl = Retarget;
+    let mut ctl = Retarget::default();
     let mut cmd = Command::zeros(model.ndofs());
     let (mut error, mut samples) = (0.0, 0usize);
     let mut run = |sim: &mut Sim, n: usize, track: bool| -> Result<(), SimError> {

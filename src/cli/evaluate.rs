@@ -72,7 +72,7 @@ impl EvaluateArgs {
             None => load_motion(model, self.motion.as_deref())?,
         };
         let mut ctl: Box<dyn Controller> = match self.controller {
-            ControllerKind::Retarget => Box::new(Retarget),
+            ControllerKind::Retarget => Box::new(Retarget::new(&config.retarget)),
             ControllerKind::Policy => {
                 let Some(name) = sign else {
                     bail!("--controller policy needs --sign NAME (policies belong to signs)");

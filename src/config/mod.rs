@@ -14,6 +14,7 @@
 
 mod node;
 mod perform;
+mod retarget;
 mod reward;
 mod robot;
 mod sim;
@@ -21,7 +22,8 @@ mod train;
 
 pub use node::{Mapping, NodeConfig};
 pub use perform::PerformConfig;
-pub use reward::RewardConfig;
+pub use retarget::{RetargetConfig, TargetVelocity, Targets};
+pub use reward::{RewardConfig, RewardTiming};
 pub use robot::{CommandOutput, RobotConfig};
 pub use sim::{Engine, SimConfig};
 pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};
@@ -103,6 +105,8 @@ pub struct Config {
     pub sim: SimConfig,
     /// Imitation reward scales.
     pub reward: RewardConfig,
+    /// Ideal retargeting's PD targets.
+    pub retarget: RetargetConfig,
     /// Performing signs.
     pub perform: PerformConfig,
     /// The ROS 2 node.

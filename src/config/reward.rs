@@ -3,6 +3,22 @@
 use super::{require, Invalid};
 use serde::{Deserialize, Serialize};
 
+/// When each step is scored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardTiming {
+    /// The state after the step against the reference at the step's end (signbot).
+    AfterStep,
+    /// The state before the action against the reference at that time (the authors'
+    /// environment computes the reward before applying the action).
+    BeforeStep,
+}
+
+crate::choice::choice!(RewardTiming, "reward timing", {
+    RewardTiming::AfterStep => "after_step",
+    RewardTiming::BeforeStep => "before_step",
+});
+
 /// Scales of the reward's factors; the defaults are the authors' final values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -22,6 +38,8 @@ pub struct RewardConfig {
     /// Links whose origins are the end effectors; empty: each hand's wrist as the body
     /// description gives it (the paper: the wrists).
     pub end_effectors: Vec<String>,
+    /// When evaluations score each physics step.
+    pub timing: RewardTiming,
 }
 
 impl Default for RewardConfig {
@@ -34,6 +52,7 @@ impl Default for RewardConfig {
             k_ee: 40.0,
             k_root: 5.0,
             end_effectors: Vec::new(),
+            timing: RewardTiming::AfterStep,
         }
     }
 }

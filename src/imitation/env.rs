@@ -454,7 +454,7 @@ impl<A: Actor> Controller for PolicyController<A> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::imitation::{evaluate, Retarget, RewardConfig};
+    use crate::imitation::{evaluate, Retarget, RewardConfig, State};
     use crate::motion::demo;
     use crate::sim::SimConfig;
 
@@ -467,9 +467,65 @@ mod tests {
     }
 
     #[test]
+    fn the_authors_harness_holds_keyframe_targets_and_scores_before_the_action() {
+        use crate::config::{RetargetConfig, RewardTiming, TargetVelocity, Targets};
+        let (model, mut sim, clip, _) = parts();
+        let harness = RetargetConfig {
+            targets: Targets::NextKeyframe,
+            target_velocity: TargetVelocity::Zero,
+        };
+        // At 240 Hz and the wave's frame rate, one keyframe target per 240/fps steps.
+        let per_frame = (240.0 / clip.fps).round() as usize;
+        let mut ctl = Retarget::new(&harness);
+        let mut cmd = Command::zeros(model.ndofs());
+        let mut targets = Vec::new();
+        for k in 0..3 * per_frame {
+            let (t, dt) = (k as f64 / 240.0, 1.0 / 240.0);
+            let q = clip.pose(t);
+            let state = State {
+                time: t,
+                dt,
+                positions: &q,
+                velocities: &q,
+            };
+            ctl.command(&state, &clip, t + dt, &mut cmd).unwrap();
+            assert!(cmd.velocities.iter().all(|v| *v == 0.0));
+            targets.push(cmd.positions.clone());
+        }
+        for (k, target) in targets.iter().enumerate() {
+            let frame = &clip.frames[k / per_frame + 1];
+            assert_eq!(target, frame, "step {k} aims at the next keyframe");
+        }
+        // Scored before the action, the first step is the reference itself: exactly 1.
+        let reward_at = |timing| {
+            let cfg = RewardConfig {
+                timing,
+                ..RewardConfig::default()
+            };
+            let r = Reward::new(&model, &cfg).unwrap();
+            let mut sim = Sim::new(&model, &SimConfig::default()).unwrap();
+            evaluate(&mut sim, &clip, &mut Retarget::new(&harness), &r, 1)
+                .unwrap()
+                .score
+        };
+        assert_eq!(reward_at(RewardTiming::BeforeStep), 1.0);
+        assert!(reward_at(RewardTiming::AfterStep) < 1.0);
+        // Over a whole evaluation the harness tracks worse than signbot's targets.
+        let r = Reward::new(&model, &RewardConfig::default()).unwrap();
+        let ours = evaluate(&mut sim, &clip, &mut Retarget::default(), &r, 480).unwrap();
+        let theirs = evaluate(&mut sim, &clip, &mut Retarget::new(&harness), &r, 480).unwrap();
+        assert!(
+            theirs.score < ours.score - 1.0,
+            "{} vs {}",
+            theirs.score,
+            ours.score
+        );
+    }
+
+    #[test]
     fn a_zero_residual_policy_is_exactly_ideal_retargeting() {
         let (model, mut sim, clip, reward) = parts();
-        let retarget = evaluate(&mut sim, &clip, &mut Retarget, &reward, 480).unwrap();
+        let retarget = evaluate(&mut sim, &clip, &mut Retarget::default(), &reward, 480).unwrap();
         let zero = |_: &[f32], a: &mut [f32]| a.iter_mut().for_each(|x| *x = 0.0);
         let cfg = EnvConfig::default();
         let mut c = PolicyController::new(zero, &cfg, &model, 240.0, clip.duration(), 0.0).unwrap();

@@ -10,6 +10,7 @@ pub mod env;
 pub mod reward;
 
 pub use crate::config::RewardConfig;
+use crate::config::{RetargetConfig, RewardTiming, TargetVelocity, Targets};
 pub use reward::{BodyState, ReferenceTable, Reward, StepReward, Terms};
 
 use crate::motion::Clip;
@@ -118,11 +119,19 @@ pub trait Reference {
     fn pose_into(&self, t: f64, out: &mut [f64]);
     /// Reference velocity at time `t` into `out`.
     fn velocity_into(&self, t: f64, out: &mut [f64]);
+    /// The pose of the first keyframe after time `t` into `out`; a reference without
+    /// keyframes gives its pose at `t`.
+    fn next_keyframe_into(&self, t: f64, out: &mut [f64]) {
+        self.pose_into(t, out)
+    }
 }
 
 impl Reference for Clip {
     fn pose_into(&self, t: f64, out: &mut [f64]) {
         Clip::pose_into(self, t, out)
+    }
+    fn next_keyframe_into(&self, t: f64, out: &mut [f64]) {
+        Clip::next_keyframe_into(self, t, out)
     }
     fn velocity_into(&self, t: f64, out: &mut [f64]) {
         Clip::velocity_into(self, t, out)
@@ -148,10 +157,23 @@ pub trait Controller {
     ) -> Result<(), ControlError>;
 }
 
-/// The paper's "ideal retargeting": the PD targets are the reference pose (and velocity) at
-/// the time the step ends.
+/// The paper's "ideal retargeting": the PD targets are the reference pose and velocity at the
+/// time the step ends (by default; [`RetargetConfig`] also gives the authors' harness: the next
+/// keyframe's pose with zero velocity).
 #[derive(Clone, Debug, Default)]
-pub struct Retarget;
+pub struct Retarget {
+    /// Where the targets come from.
+    pub config: RetargetConfig,
+}
+
+impl Retarget {
+    /// Retargeting as `config` says.
+    pub fn new(config: &RetargetConfig) -> Self {
+        Retarget {
+            config: config.clone(),
+        }
+    }
+}
 
 impl Controller for Retarget {
     fn name(&self) -> &str {
@@ -160,13 +182,20 @@ impl Controller for Retarget {
 
     fn command(
         &mut self,
-        _state: &State,
+        state: &State,
         reference: &dyn Reference,
         t_next: f64,
         out: &mut Command,
     ) -> Result<(), ControlError> {
-        reference.pose_into(t_next, &mut out.positions);
-        reference.velocity_into(t_next, &mut out.velocities);
+        match self.config.targets {
+            Targets::Interpolated => reference.pose_into(t_next, &mut out.positions),
+            // The keyframe after the step's start, as the authors' harness picks it.
+            Targets::NextKeyframe => reference.next_keyframe_into(state.time, &mut out.positions),
+        }
+        match self.config.target_velocity {
+            TargetVelocity::Reference => reference.velocity_into(t_next, &mut out.velocities),
+            TargetVelocity::Zero => out.velocities.iter_mut().for_each(|v| *v = 0.0),
+        }
         Ok(())
     }
 }
@@ -230,13 +259,30 @@ pub fn evaluate(
                 controller: controller.name().into(),
                 source,
             })?;
+        // Scored before the action (the authors' environment): the state at the step's start
+        // against the reference then.
+        let before = reward.config().timing == RewardTiming::BeforeStep;
+        let mut scored = None;
+        if before {
+            let t = k as f64 * dt;
+            clip.pose_into(t, &mut ref_q);
+            clip.velocity_into(t, &mut ref_qd);
+            sim.link_poses_of(reward.links_read(), &mut links);
+            scored =
+                Some(reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links));
+        }
         sim.set_targets(&cmd.positions)?;
         sim.set_target_velocities(&cmd.velocities)?;
         sim.step()?;
-        clip.pose_into(t_next, &mut ref_q);
-        clip.velocity_into(t_next, &mut ref_qd);
-        sim.link_poses_of(reward.links_read(), &mut links);
-        let r = reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links);
+        let r = match scored {
+            Some(r) => r,
+            None => {
+                clip.pose_into(t_next, &mut ref_q);
+                clip.velocity_into(t_next, &mut ref_qd);
+                sim.link_poses_of(reward.links_read(), &mut links);
+                reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links)
+            }
+        };
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
         score += r.total;

@@ -250,6 +250,20 @@ impl Clip {
         }
     }
 
+    /// The first keyframe after time `t`, written into `out`: frame ⌊t · fps⌋ + 1 (past the
+    /// last frame: the first for a looping clip, else the last). A time within 1e-9 frames
+    /// of a keyframe counts as on it, so step times on a grid of the frame rate land where
+    /// they are meant to.
+    pub fn next_keyframe_into(&self, t: f64, out: &mut [f64]) {
+        let n = self.frames.len();
+        let i = (t * self.fps + 1e-9).floor();
+        let next = match self.loop_mode {
+            LoopMode::Wrap => ((i + 1.0).rem_euclid(n as f64) as usize).min(n - 1),
+            LoopMode::None => (i + 1.0).clamp(0.0, (n - 1) as f64) as usize,
+        };
+        out.copy_from_slice(&self.frames[next]);
+    }
+
     /// Pose at time `t` (s).
     pub fn pose(&self, t: f64) -> Vec<f64> {
         let mut out = vec![0.0; self.joints.len()];
@@ -376,6 +390,34 @@ mod tests {
             "",
         )
         .unwrap()
+    }
+
+    #[test]
+    fn the_next_keyframe_is_held_until_the_clip_passes_it() {
+        let frames = vec![vec![0.0], vec![1.0], vec![3.0]];
+        let next = |c: &Clip, t: f64| {
+            let mut out = [f64::NAN];
+            c.next_keyframe_into(t, &mut out);
+            out[0]
+        };
+        let wrap = clip(LoopMode::Wrap, frames.clone());
+        // 10 fps: frame k at k/10 s. On a step grid of 1/240 s, times just short of a frame by
+        // rounding still count as on it.
+        for (t, want) in [
+            (0.0, 1.0),
+            (0.05, 1.0),
+            (24.0 / 240.0, 3.0),
+            (0.15, 3.0),
+            (0.2, 0.0),
+            (0.29, 0.0),
+            (0.3, 1.0),
+        ] {
+            assert_eq!(next(&wrap, t), want, "wrap at {t}");
+        }
+        let once = clip(LoopMode::None, frames);
+        for (t, want) in [(-1.0, 0.0), (0.0, 1.0), (0.1, 3.0), (0.2, 3.0), (9.0, 3.0)] {
+            assert_eq!(next(&once, t), want, "no loop at {t}");
+        }
     }
 
     #[test]

@@ -385,7 +385,7 @@ impl Performer {
             plant,
             lexicon,
             reward,
-            controller: Box::new(Retarget),
+            controller: Box::new(Retarget::default()),
             idle: idle.clone(),
             tick: 0,
             program: None,

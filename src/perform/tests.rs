@@ -203,7 +203,7 @@ fn a_bad_controller_output_holds_the_pose_and_fails_the_request() {
         assert_eq!(r.command, held, "holds the pose");
     }
     // Stop clears the fault and walks home with a working controller.
-    p.set_controller(Box::new(Retarget));
+    p.set_controller(Box::new(Retarget::default()));
     assert!(p.stop());
     let last = p.run_to_idle(5_000).unwrap().pop().unwrap();
     assert_eq!(last.phase, Phase::Idle);
