@@ -10,6 +10,7 @@ signbot:
       # Their end effectors: both ankles, the right wrist and (surely meant to be the left
       # wrist) the left thumb's proximal link, whose origin is the thumb's base.
       end_effectors: [right_foot_link, left_foot_link, right_hand_link, left_thumb_metacarpal_link]
+      end_effector_point: center_of_mass   # PyBullet's getLinkState position, which their reward reads
     retarget:
       targets: next_keyframe       # their harness feeds Frames[frameNext] ...
       target_velocity: zero        # ... with target velocity 0

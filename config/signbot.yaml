@@ -17,6 +17,7 @@ signbot:
       k_ee: 40.0      # end effectors (wrists)
       k_root: 5.0     # root
       end_effectors: []    # links; empty: each hand's wrist, from the body description (signbot: right_hand_link, left_hand_link)
+      end_effector_point: origin   # origin (of each end-effector link) or center_of_mass (PyBullet's link position, the authors')
       timing: after_step   # evaluations score after_step (the state after each step against the reference then) or before_step (the authors': before the action)
     # Ideal retargeting, the baseline every policy is compared with (config/paper.yaml: the authors' harness).
     retarget:

@@ -23,7 +23,7 @@ mod train;
 pub use node::{Mapping, NodeConfig};
 pub use perform::PerformConfig;
 pub use retarget::{RetargetConfig, TargetVelocity, Targets};
-pub use reward::{RewardConfig, RewardTiming};
+pub use reward::{EndEffectorPoint, RewardConfig, RewardTiming};
 pub use robot::{CommandOutput, RobotConfig};
 pub use sim::{Engine, SimConfig};
 pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};

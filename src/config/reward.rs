@@ -19,6 +19,22 @@ crate::choice::choice!(RewardTiming, "reward timing", {
     RewardTiming::BeforeStep => "before_step",
 });
 
+/// Which point of an end-effector link the reward tracks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndEffectorPoint {
+    /// The link frame's origin (signbot: for a wrist, the wrist joint).
+    Origin,
+    /// The link's centre of mass (PyBullet's `getLinkState` position, which the authors'
+    /// reward reads).
+    CenterOfMass,
+}
+
+crate::choice::choice!(EndEffectorPoint, "end-effector point", {
+    EndEffectorPoint::Origin => "origin",
+    EndEffectorPoint::CenterOfMass => "center_of_mass",
+});
+
 /// Scales of the reward's factors; the defaults are the authors' final values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -38,6 +54,8 @@ pub struct RewardConfig {
     /// Links whose origins are the end effectors; empty: each hand's wrist as the body
     /// description gives it (the paper: the wrists).
     pub end_effectors: Vec<String>,
+    /// The point of each end-effector link that is tracked.
+    pub end_effector_point: EndEffectorPoint,
     /// When evaluations score each physics step.
     pub timing: RewardTiming,
 }
@@ -52,6 +70,7 @@ impl Default for RewardConfig {
             k_ee: 40.0,
             k_root: 5.0,
             end_effectors: Vec::new(),
+            end_effector_point: EndEffectorPoint::Origin,
             timing: RewardTiming::AfterStep,
         }
     }

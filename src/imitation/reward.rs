@@ -14,7 +14,7 @@
 //! - `e_root = |Δp|² + 0.1·Δθ² + 0.01·|Δv|² + 0.001·|Δω|²`; the root is fixed in signbot,
 //!   so its velocities are zero and only pose differences can count.
 
-use crate::config::RewardConfig;
+use crate::config::{EndEffectorPoint, RewardConfig};
 use crate::model::{geodesic_angle, Model, ModelError, Region};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -140,6 +140,8 @@ pub struct Reward {
     chains: Vec<usize>,
     /// The root, then the end effectors (at least one).
     links_read: Vec<usize>,
+    /// The tracked point of each end effector in its link's frame (`None`: the origin).
+    ee_points: Option<Vec<Vector3<f64>>>,
 }
 
 impl Reward {
@@ -173,12 +175,22 @@ impl Reward {
             .find(|j| j.parent == model.root())
             .map(|j| j.child)
             .unwrap_or(model.root());
+        let ee_points = match config.end_effector_point {
+            EndEffectorPoint::Origin => None,
+            EndEffectorPoint::CenterOfMass => Some(
+                end_effectors
+                    .iter()
+                    .map(|&l| model.links()[l].com)
+                    .collect(),
+            ),
+        };
         let links_read: Vec<usize> = std::iter::once(root).chain(end_effectors).collect();
         Ok(Reward {
             config: config.clone(),
             model: Arc::clone(model),
             chains: model.chains_to(&links_read),
             links_read,
+            ee_points,
         })
     }
 
@@ -253,7 +265,13 @@ impl Reward {
             .iter()
             .enumerate()
             .map(|(k, &l)| {
-                (sim.links[l].translation.vector - link(k + 1).translation.vector).norm_squared()
+                let (s, r) = (sim.links[l], link(k + 1));
+                match &self.ee_points {
+                    None => (s.translation.vector - r.translation.vector).norm_squared(),
+                    Some(p) => (s * nalgebra::Point3::from(p[k])
+                        - r * nalgebra::Point3::from(p[k]))
+                    .norm_squared(),
+                }
             })
             .sum::<f64>()
             / end_effectors.len() as f64;
@@ -395,6 +413,40 @@ mod tests {
         for (name, e) in out.errors.named() {
             assert!(e < 1e-20, "{name} error {e}");
         }
+    }
+
+    #[test]
+    fn an_end_effector_tracked_at_its_centre_of_mass_sees_its_own_joint_turn() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let zero = vec![0.0; m.ndofs()];
+        let mut turned = zero.clone();
+        // The thumb's metacarpal link turns about its own origin: the origin stays put, the
+        // centre of mass (2.25 cm out) moves.
+        turned[m.dof("left_thumb_prox_joint").unwrap()] = 0.5;
+        let error = |point| {
+            let cfg = RewardConfig {
+                end_effectors: vec!["left_thumb_metacarpal_link".into()],
+                end_effector_point: point,
+                ..RewardConfig::default()
+            };
+            let r = Reward::new(&m, &cfg).unwrap();
+            let (a, b) = (m.link_poses(&zero), m.link_poses(&turned));
+            let sim = BodyState {
+                q: &turned,
+                qd: &zero,
+                links: &b,
+            };
+            let reference = BodyState {
+                q: &zero,
+                qd: &zero,
+                links: &a,
+            };
+            r.errors(&sim, &reference).end_effector
+        };
+        assert!(error(EndEffectorPoint::Origin) < 1e-20);
+        // Chord of 0.5 rad on a 2.25 cm radius, squared.
+        let chord = 2.0 * 0.0225 * (0.25f64).sin();
+        assert!((error(EndEffectorPoint::CenterOfMass) - chord * chord).abs() < 1e-12);
     }
 
     #[test]
