@@ -14,3 +14,8 @@ signbot:
     retarget:
       targets: next_keyframe       # their harness feeds Frames[frameNext] ...
       target_velocity: zero        # ... with target velocity 0
+    # Training under the profile: residual actions on the same targets, so an untrained
+    # policy is exactly this profile's retargeting.
+    train:
+      env:
+        base: {targets: next_keyframe, target_velocity: zero}

@@ -67,6 +67,7 @@ signbot:
         action_scale: 0.05         # rad per unit action (residual mode)
         episode_steps: 2000        # physics steps per training episode
         termination_reward: 0.3    # a per-step reward below this ends the episode early
+        base: {targets: interpolated, target_velocity: reference}   # the targets a residual action is added to (as `retarget`)
       ppo:
         learning_rate: 0.0001
         n_steps: 2048              # per environment per rollout

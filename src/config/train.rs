@@ -1,7 +1,7 @@
 //! Settings of learning a sign (`signbot train`): PPO, named as in stable-baselines3, and
 //! the imitation environment.
 
-use super::{require, Invalid};
+use super::{require, Invalid, RetargetConfig};
 use serde::{Deserialize, Serialize};
 
 /// Everything a training run is configured with.
@@ -96,6 +96,9 @@ pub struct EnvConfig {
     pub episode_steps: usize,
     /// A per-step reward below this ends the episode.
     pub termination_reward: f64,
+    /// The PD targets a residual action is added to: ideal retargeting's, made as this says
+    /// (signbot's by default; `config/paper.yaml`: the authors' harness, like its `retarget`).
+    pub base: RetargetConfig,
 }
 
 impl Default for EnvConfig {
@@ -106,6 +109,7 @@ impl Default for EnvConfig {
             action_scale: 0.05,
             episode_steps: 2000,
             termination_reward: 0.3,
+            base: RetargetConfig::default(),
         }
     }
 }

@@ -24,8 +24,10 @@
 //! paper's). A trained policy is scored by [`super::evaluate`] through a [`PolicyController`],
 //! exactly like retargeting: 2000 physics steps from phase 0, no early end.
 
-use super::{Command, ControlError, Controller, Reference, ReferenceTable, Reward, State};
-use crate::config::{ActionMode, EnvConfig, Invalid};
+use super::{
+    Command, ControlError, Controller, Reference, ReferenceTable, Retarget, Reward, State,
+};
+use crate::config::{ActionMode, EnvConfig, Invalid, RetargetConfig, RewardTiming};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};
@@ -170,6 +172,9 @@ pub struct Env {
     table: Option<ReferenceTable>,
     /// Grid step where the episode started, when it did start on the grid.
     start_step: Option<usize>,
+    /// Ideal retargeting's targets under `config.base` (when not signbot's).
+    retarget: Retarget,
+    base: Command,
 }
 
 impl Env {
@@ -180,6 +185,7 @@ impl Env {
             return Err(EnvError::ClipMismatch { clip: clip.name });
         }
         let repeat = config.repeat(sim.config().physics_hz)?;
+        let retarget = Retarget::new(&config.base);
         let model = sim.model().clone();
         let n = model.ndofs();
         Ok(Env {
@@ -199,6 +205,8 @@ impl Env {
             ref_links: Vec::new(),
             table: None,
             start_step: None,
+            retarget,
+            base: Command::zeros(n),
         })
     }
 
@@ -284,42 +292,22 @@ impl Env {
     /// Applies `action` for one policy period.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult, SimError> {
         held_targets(&self.model, &self.config, action, &mut self.held);
+        let before = self.reward.config().timing == RewardTiming::BeforeStep;
         let (mut total, mut lowest) = (0.0, f64::INFINITY);
         for _ in 0..self.repeat {
+            // Scored before the action (the authors' environment): the state now against the
+            // reference now.
+            let scored_before = if before { Some(self.score_now()) } else { None };
+            let t_start = self.time();
             self.steps += 1;
-            let row = match (&self.table, self.start_step) {
-                (Some(table), Some(k)) if k + self.steps < table.len() => Some(k + self.steps),
-                _ => None,
-            };
-            let (ref_q, ref_qd) = match (row, &self.table) {
-                (Some(i), Some(table)) => (table.pose(i), table.velocity(i)),
-                _ => {
-                    let t = self.time();
-                    self.clip.pose_into(t, &mut self.ref_q);
-                    self.clip.velocity_into(t, &mut self.ref_qd);
-                    (&self.ref_q[..], &self.ref_qd[..])
-                }
-            };
-            physics_command(
-                self.config.action_mode,
-                &self.held,
-                ref_q,
-                ref_qd,
-                &mut self.cmd,
-            );
+            self.targets(t_start);
             self.sim.set_targets(&self.cmd.positions)?;
             self.sim.set_target_velocities(&self.cmd.velocities)?;
             self.sim.step()?;
-            self.sim
-                .link_poses_of(self.reward.links_read(), &mut self.links);
-            let body = self.sim.body_state(&self.links);
-            let r = match (row, &self.table) {
-                (Some(i), Some(table)) => self.reward.step_from_table(&body, table, i),
-                _ => self
-                    .reward
-                    .score_with(&body, &self.ref_q, &self.ref_qd, &mut self.ref_links),
-            }
-            .total;
+            let r = match scored_before {
+                Some(r) => r,
+                None => self.score_now(),
+            };
             total += r;
             lowest = lowest.min(r);
         }
@@ -328,6 +316,67 @@ impl Env {
             terminated: lowest < self.config.termination_reward,
             truncated: self.steps >= self.config.episode_steps,
         })
+    }
+
+    /// The row of the reference table for the current time, if the episode started on the
+    /// grid and the table reaches that far.
+    fn row(&self) -> Option<usize> {
+        match (&self.table, self.start_step) {
+            (Some(table), Some(k)) if k + self.steps < table.len() => Some(k + self.steps),
+            _ => None,
+        }
+    }
+
+    /// The reward of the current state against the reference at the current time.
+    fn score_now(&mut self) -> f64 {
+        self.sim
+            .link_poses_of(self.reward.links_read(), &mut self.links);
+        let body = self.sim.body_state(&self.links);
+        match (self.row(), &self.table) {
+            (Some(i), Some(table)) => self.reward.step_from_table(&body, table, i).total,
+            _ => {
+                let t = self.time();
+                self.clip.pose_into(t, &mut self.ref_q);
+                self.clip.velocity_into(t, &mut self.ref_qd);
+                self.reward
+                    .score_with(&body, &self.ref_q, &self.ref_qd, &mut self.ref_links)
+                    .total
+            }
+        }
+    }
+
+    /// PD targets for the step from `t_start` to the current time: the held action on
+    /// ideal retargeting's targets (`config.base`).
+    fn targets(&mut self, t_start: f64) {
+        let t = self.time();
+        if self.config.base != RetargetConfig::default() {
+            let state = State {
+                time: t_start,
+                dt: self.sim.dt(),
+                positions: self.sim.positions(),
+                velocities: self.sim.velocities(),
+            };
+            // Retarget never fails.
+            let _ = self.retarget.command(&state, &self.clip, t, &mut self.base);
+            let (q, qd) = (&self.base.positions, &self.base.velocities);
+            physics_command(self.config.action_mode, &self.held, q, qd, &mut self.cmd);
+            return;
+        }
+        let (ref_q, ref_qd) = match (self.row(), &self.table) {
+            (Some(i), Some(table)) => (table.pose(i), table.velocity(i)),
+            _ => {
+                self.clip.pose_into(t, &mut self.ref_q);
+                self.clip.velocity_into(t, &mut self.ref_qd);
+                (&self.ref_q[..], &self.ref_qd[..])
+            }
+        };
+        physics_command(
+            self.config.action_mode,
+            &self.held,
+            ref_q,
+            ref_qd,
+            &mut self.cmd,
+        );
     }
 }
 
@@ -358,8 +407,9 @@ pub struct PolicyController<A> {
     obs: Vec<f32>,
     action: Vec<f32>,
     held: Vec<f64>,
-    ref_q: Vec<f64>,
-    ref_qd: Vec<f64>,
+    /// Ideal retargeting's targets, which a residual action is added to.
+    retarget: Retarget,
+    base: Command,
 }
 
 impl<A: Actor> PolicyController<A> {
@@ -385,8 +435,8 @@ impl<A: Actor> PolicyController<A> {
             obs: vec![0.0; obs_size(n)],
             action: vec![0.0; n],
             held: vec![0.0; n],
-            ref_q: vec![0.0; n],
-            ref_qd: vec![0.0; n],
+            retarget: Retarget::new(&config.base),
+            base: Command::zeros(n),
         })
     }
 
@@ -438,13 +488,13 @@ impl<A: Actor> Controller for PolicyController<A> {
             held_targets(&self.model, &self.config, &self.action, &mut self.held);
         }
         self.steps += 1;
-        reference.pose_into(t_next, &mut self.ref_q);
-        reference.velocity_into(t_next, &mut self.ref_qd);
+        self.retarget
+            .command(state, reference, t_next, &mut self.base)?;
         physics_command(
             self.config.action_mode,
             &self.held,
-            &self.ref_q,
-            &self.ref_qd,
+            &self.base.positions,
+            &self.base.velocities,
             out,
         );
         Ok(())
@@ -510,6 +560,17 @@ mod tests {
         };
         assert_eq!(reward_at(RewardTiming::BeforeStep), 1.0);
         assert!(reward_at(RewardTiming::AfterStep) < 1.0);
+        // A residual policy on the harness's targets, untrained, is exactly its retargeting.
+        let cfg = EnvConfig {
+            base: harness.clone(),
+            ..EnvConfig::default()
+        };
+        let zero = |_: &[f32], a: &mut [f32]| a.iter_mut().for_each(|x| *x = 0.0);
+        let mut c = PolicyController::new(zero, &cfg, &model, 240.0, clip.duration(), 0.0).unwrap();
+        let r = Reward::new(&model, &RewardConfig::default()).unwrap();
+        let by_policy = evaluate(&mut sim, &clip, &mut c, &r, 480).unwrap();
+        let by_retarget = evaluate(&mut sim, &clip, &mut Retarget::new(&harness), &r, 480).unwrap();
+        assert_eq!(by_policy.score, by_retarget.score);
         // Over a whole evaluation the harness tracks worse than signbot's targets.
         let r = Reward::new(&model, &RewardConfig::default()).unwrap();
         let ours = evaluate(&mut sim, &clip, &mut Retarget::default(), &r, 480).unwrap();

@@ -1,7 +1,7 @@
 //! The sign contract: `policy.yaml`, everything a node must know to run `policy.onnx` and
 //! check that it fits.
 
-use crate::config::{ActionMode, EnvConfig};
+use crate::config::{ActionMode, EnvConfig, RetargetConfig};
 use serde::{Deserialize, Serialize};
 
 /// File name of the contract in a sign's folder.
@@ -133,6 +133,13 @@ pub struct ActionSpec {
     pub clip: f64,
     /// Joint names in action order.
     pub joints: Vec<String>,
+    /// The targets a residual action is added to (absent: signbot's ideal retargeting).
+    #[serde(default, skip_serializing_if = "is_signbot_base")]
+    pub base: RetargetConfig,
+}
+
+fn is_signbot_base(base: &RetargetConfig) -> bool {
+    *base == RetargetConfig::default()
 }
 
 /// Rates.
@@ -219,6 +226,7 @@ impl Contract {
             policy_hz: self.rates.policy_hz,
             action_mode: self.action.mode,
             action_scale: self.action.scale,
+            base: self.action.base.clone(),
             ..EnvConfig::default()
         }
     }

@@ -206,6 +206,7 @@ pub fn export(agent: &Agent, model: &Model, facts: RunFacts) -> (Vec<u8>, Contra
             scale: facts.env.action_scale,
             clip: 1.0,
             joints: model.dofs().iter().map(|d| d.name.clone()).collect(),
+            base: facts.env.base.clone(),
         },
         rates: Rates {
             policy_hz: facts.env.policy_hz,

@@ -52,7 +52,7 @@ pub fn learn_sign(
     progress: impl FnMut(&CurvePoint),
 ) -> Result<SignPolicy, TrainError> {
     let trained = train(model, sim, reward, clip, cfg, progress)?;
-    let retarget_score = score(model, sim, reward, clip, &mut Retarget::default())?;
+    let retarget_score = score(model, sim, reward, clip, &mut Retarget::new(&cfg.env.base))?;
     let facts = RunFacts {
         sign: &sign.name,
         sign_text: &sign.text,
