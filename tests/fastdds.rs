@@ -127,18 +127,9 @@ fn peers() -> Option<&'static Path> {
 
 /// Runs the peer of `distro` with `args` on `domain`; its one JSON line.
 fn peer(dir: &Path, distro: &str, domain: u16, args: &[&str]) -> Value {
-    let out = Command::new(dir.join(format!("peer-{distro}")))
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "fastdds peer {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)))
+    let mut cmd = Command::new(dir.join(format!("peer-{distro}")));
+    cmd.args(args);
+    run_peer(cmd, domain, &format!("fastdds peer {args:?}"))
 }
 
 /// Asserts that a reply was matched to its request as rmw_fastrtps_cpp matches it: related

@@ -223,18 +223,10 @@ fn test_node(domain: u16, name: &str) -> ros2_client::Node {
 }
 
 fn cyclone(domain: u16, args: &[&str]) -> Value {
-    let out = Command::new("python3")
-        .arg(root().join("tests/fixtures/cyclone_peer.py"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "cyclone peer {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    let mut cmd = Command::new("python3");
+    cmd.arg(root().join("tests/fixtures/cyclone_peer.py"))
+        .args(args);
+    run_peer(cmd, domain, &format!("cyclone peer {args:?}"))
 }
 
 #[test]

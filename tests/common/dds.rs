@@ -106,3 +106,19 @@ impl Drop for Node {
         let _ = self.child.wait();
     }
 }
+
+/// Runs the peer process `cmd` on DDS `domain` and parses the one JSON line it prints;
+/// `what` names it in failures.
+pub fn run_peer(mut cmd: Command, domain: u16, what: &str) -> serde_json::Value {
+    let out = cmd
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{what}: {e}: {}", String::from_utf8_lossy(&out.stdout)))
+}
