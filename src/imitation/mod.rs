@@ -248,6 +248,16 @@ pub fn evaluate(
     let mut ref_q = vec![0.0; n];
     let mut ref_qd = vec![0.0; n];
     let (mut links, mut ref_links) = (Vec::new(), Vec::new());
+    // The reward of the body's current state against the reference at time `t`.
+    let mut score_at = |sim: &Sim, t: f64| {
+        clip.pose_into(t, &mut ref_q);
+        clip.velocity_into(t, &mut ref_qd);
+        sim.link_poses_of(reward.links_read(), &mut links);
+        reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links)
+    };
+    // Scored before the action (the authors' environment): the state at the step's start
+    // against the reference then; else the state after the step against the reference then.
+    let before = reward.config().timing == RewardTiming::BeforeStep;
     let (mut score, mut min_reward) = (0.0, f64::INFINITY);
     let mut terms = Terms::default();
     let mut errors = Terms::default();
@@ -259,29 +269,13 @@ pub fn evaluate(
                 controller: controller.name().into(),
                 source,
             })?;
-        // Scored before the action (the authors' environment): the state at the step's start
-        // against the reference then.
-        let before = reward.config().timing == RewardTiming::BeforeStep;
-        let mut scored = None;
-        if before {
-            let t = k as f64 * dt;
-            clip.pose_into(t, &mut ref_q);
-            clip.velocity_into(t, &mut ref_qd);
-            sim.link_poses_of(reward.links_read(), &mut links);
-            scored =
-                Some(reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links));
-        }
+        let scored_before = before.then(|| score_at(sim, k as f64 * dt));
         sim.set_targets(&cmd.positions)?;
         sim.set_target_velocities(&cmd.velocities)?;
         sim.step()?;
-        let r = match scored {
+        let r = match scored_before {
             Some(r) => r,
-            None => {
-                clip.pose_into(t_next, &mut ref_q);
-                clip.velocity_into(t_next, &mut ref_qd);
-                sim.link_poses_of(reward.links_read(), &mut links);
-                reward.score_with(&sim.body_state(&links), &ref_q, &ref_qd, &mut ref_links)
-            }
+            None => score_at(sim, t_next),
         };
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);

@@ -315,11 +315,11 @@ impl Reward {
 
     /// [`Self::step`] against row `i` of `table` (the reference at `i · dt`).
     pub fn step_from_table(&self, sim: &BodyState, table: &ReferenceTable, i: usize) -> StepReward {
-        let (n, nl, ng) = (table.ndofs, table.nlinks, table.ngroups);
+        let (nl, ng) = (table.nlinks, table.ngroups);
         let errors = self.errors_against(
             sim,
-            &table.q[i * n..(i + 1) * n],
-            &table.qd[i * n..(i + 1) * n],
+            table.pose(i),
+            table.velocity(i),
             |g| table.motions[i * ng + g],
             |k| table.links[i * nl + k],
         );
