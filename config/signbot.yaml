@@ -8,6 +8,8 @@ signbot:
       substeps: 1            # substeps per physics step
       gravity: 9.81          # m/s², along -Z
       joint_limits: true     # URDF position limits as hard stops (PD gains: the body description, urdf/signbot.body.yaml)
+      pd: implicit           # implicit (kp·dt² + kd·dt join each joint's inertia) or stable_pd (PyBullet's: kd·dt only; articulated engine)
+      root_offset: [0.0, 0.0, 0.0]   # m, world x y z: where the fixed root stands relative to the motion's root
     # The paper's multiplicative reward: r = Π exp(-k_x e_x); the authors' final scales.
     reward:
       k_pb: 2.0       # body pose
@@ -19,6 +21,8 @@ signbot:
       end_effectors: []    # links; empty: each hand's wrist, from the body description (signbot: right_hand_link, left_hand_link)
       end_effector_point: origin   # origin (of each end-effector link) or center_of_mass (PyBullet's link position, the authors')
       timing: after_step   # evaluations score after_step (the state after each step against the reference then) or before_step (the authors': before the action)
+      reference_velocity: motion   # motion (the reference's velocities) or zero (the authors' sleeping kinematic model)
+      seam: blend          # blend (a looping clip passes from its last frame to its first) or restart (DeepMimic's loop: jumps back)
     # Ideal retargeting, the baseline every policy is compared with (config/paper.yaml: the authors' harness).
     retarget:
       targets: interpolated        # interpolated (the reference at the step's end) or next_keyframe (the next keyframe's pose, held)

@@ -73,6 +73,7 @@ pub(crate) use choice;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{PdScheme, ReferenceVelocity, Seam};
     use crate::motion::holistic::{Hands, Placement};
     use crate::motion::LoopMode;
     use crate::record::Distro;
@@ -107,7 +108,10 @@ mod tests {
     fn names_round_trip_in_the_listed_order() {
         assert_eq!(round_trips::<Engine>(), ["articulated", "rapier"]);
         assert_eq!(round_trips::<Distro>(), ["jazzy", "humble"]);
-        assert_eq!(round_trips::<LoopMode>(), ["none", "wrap"]);
+        assert_eq!(round_trips::<LoopMode>(), ["none", "wrap", "restart"]);
+        assert_eq!(round_trips::<PdScheme>(), ["implicit", "stable_pd"]);
+        assert_eq!(round_trips::<Seam>(), ["blend", "restart"]);
+        assert_eq!(round_trips::<ReferenceVelocity>(), ["motion", "zero"]);
         assert_eq!(round_trips::<Hands>(), ["auto", "right", "left", "both"]);
         assert_eq!(round_trips::<Placement>(), ["recorded", "neutral"]);
         assert_eq!(round_trips::<Mapping>(), ["enhanced", "cyclone"]);
@@ -119,6 +123,9 @@ mod tests {
         serde_agrees::<Distro>();
         serde_agrees::<LoopMode>();
         serde_agrees::<Mapping>();
+        serde_agrees::<PdScheme>();
+        serde_agrees::<Seam>();
+        serde_agrees::<ReferenceVelocity>();
     }
 
     #[test]

@@ -151,6 +151,20 @@ fn cases(dir: &Path) -> Vec<Case> {
         args(&["--config", &p, "model"]),
         "sim.physics_hz",
     );
+    let p = cfg("pd.yaml", "    sim: {engine: rapier, pd: stable_pd}\n");
+    add(
+        "parameters",
+        "PyBullet's stable PD asked of rapier",
+        args(&["--config", &p, "model"]),
+        "sim.pd",
+    );
+    let p = cfg("offset.yaml", "    sim: {root_offset: [0.0, .nan, 0.0]}\n");
+    add(
+        "parameters",
+        "a root offset that is not a number",
+        args(&["--config", &p, "model"]),
+        "sim.root_offset",
+    );
     let p = cfg("syntax.yaml", "    sim: {physics_hz: [240\n");
     add(
         "parameters",

@@ -137,6 +137,50 @@ fn tuning_motion_scores_like_the_papers_retargeting() {
     assert!(score >= 1900.0, "{e}");
 }
 
+/// The paper profile reproduces the authors' environment on their clip: their own code
+/// (tfederico/MimicTest on PyBullet) scores it 1727.4; within 2% is the bar. The
+/// per-step trace adds up to the printed score, one row per step.
+#[test]
+fn paper_profile_scores_the_tuning_motion_like_the_authors_environment() {
+    let Some(path) = shared_data("tuning_motion_whole.json") else {
+        return;
+    };
+    let dir = scratch("paper-profile");
+    let trace = dir.join("trace.csv");
+    let profile = root().join("config/paper.yaml");
+    let out = signbot_ok(&[
+        "--config",
+        profile.to_str().unwrap(),
+        "evaluate",
+        "--motion",
+        path.to_str().unwrap(),
+        "--controller",
+        "retarget",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--json",
+    ]);
+    let e: Value = serde_json::from_str(&out).unwrap();
+    let score = e["score"].as_f64().unwrap();
+    assert!(
+        (score / 1727.4 - 1.0).abs() <= 0.02,
+        "paper profile {score:.1}, authors 1727.4"
+    );
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let total = header.iter().position(|h| *h == "total").unwrap();
+    let rows: Vec<f64> = lines
+        .map(|l| l.split(',').nth(total).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(rows.len(), 2000);
+    let sum: f64 = rows.iter().sum();
+    assert!(
+        (sum - score).abs() < 1e-6,
+        "trace sums to {sum}, score {score}"
+    );
+}
+
 /// dora-style golden check: the built-in wave under retargeting reproduces the recorded
 /// result. Set SIGNBOT_BLESS=1 to record a new one after an intended change.
 #[test]

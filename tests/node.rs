@@ -134,6 +134,7 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
     let names = list_parameters(node.domain);
     for p in [
         "sim.physics_hz",
+        "sim.root_offset",
         "body.pd.shoulder.kp",
         "perform.max_speed",
         "node.joint_state_rate",

@@ -133,7 +133,10 @@ impl Described for LoopMode {
     fn help(self) -> &'static str {
         match self {
             LoopMode::None => "Hold the last frame",
-            LoopMode::Wrap => "Play again from the first frame",
+            LoopMode::Wrap => "Play again from the first frame, passing from the last to it",
+            LoopMode::Restart => {
+                "Play again from the first frame, jumping there (DeepMimic's loop)"
+            }
         }
     }
 }

@@ -7,7 +7,10 @@ use super::{load_motion, sign_clip, Ctx};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use signbot::config::Config;
-use signbot::imitation::{evaluate, Controller, Evaluation, Retarget, Reward};
+use signbot::config::RewardTiming;
+use signbot::imitation::{
+    evaluate, evaluate_traced, Controller, Evaluation, Retarget, Reward, StepReward, Terms,
+};
 use signbot::model::Model;
 use signbot::motion::library::SignSource;
 use signbot::motion::Clip;
@@ -47,6 +50,10 @@ pub struct EvaluateArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also write every step's reward factors and errors to this CSV file (one row per
+    /// physics step), to compare with another simulator step by step.
+    #[arg(long, conflicts_with = "seeds")]
+    trace: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -87,8 +94,41 @@ impl EvaluateArgs {
         };
         let mut sim = Sim::new(model, &config.sim)?;
         let reward = Reward::new(model, &config.reward)?;
-        let eval = evaluate(&mut sim, &clip, ctl.as_mut(), &reward, self.steps)
-            .with_context(|| format!("evaluating `{}`", clip.name))?;
+        let mut rows = String::new();
+        let eval = match &self.trace {
+            None => evaluate(&mut sim, &clip, ctl.as_mut(), &reward, self.steps),
+            Some(_) => {
+                let names = Terms::default().named().map(|(n, _)| n);
+                rows = format!(
+                    "step,time_scored,total,{},{}\n",
+                    names.map(|n| format!("r_{n}")).join(","),
+                    names.map(|n| format!("e_{n}")).join(",")
+                );
+                let dt = sim.dt();
+                // The time whose state and reference the row compares.
+                let lag = match reward.config().timing {
+                    RewardTiming::BeforeStep => 0.0,
+                    RewardTiming::AfterStep => 1.0,
+                };
+                let mut write_row = |k: usize, r: &StepReward| {
+                    let values = |t: &Terms| t.named().map(|(_, v)| v.to_string()).join(",");
+                    let (f, e) = (values(&r.rewards), values(&r.errors));
+                    rows += &format!("{k},{},{},{f},{e}\n", (k as f64 + lag) * dt, r.total);
+                };
+                evaluate_traced(
+                    &mut sim,
+                    &clip,
+                    ctl.as_mut(),
+                    &reward,
+                    self.steps,
+                    &mut write_row,
+                )
+            }
+        }
+        .with_context(|| format!("evaluating `{}`", clip.name))?;
+        if let Some(path) = &self.trace {
+            std::fs::write(path, rows).with_context(|| format!("writing {}", path.display()))?;
+        }
         if self.json {
             println!("{}", serde_json::to_string(&eval)?);
         } else {

@@ -23,9 +23,9 @@ mod train;
 pub use node::{Mapping, NodeConfig};
 pub use perform::PerformConfig;
 pub use retarget::{RetargetConfig, TargetVelocity, Targets};
-pub use reward::{EndEffectorPoint, RewardConfig, RewardTiming};
+pub use reward::{EndEffectorPoint, ReferenceVelocity, RewardConfig, RewardTiming, Seam};
 pub use robot::{CommandOutput, RobotConfig};
-pub use sim::{Engine, SimConfig};
+pub use sim::{Engine, PdScheme, SimConfig};
 pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};
 
 use serde::{Deserialize, Serialize};

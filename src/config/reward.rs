@@ -35,6 +35,39 @@ crate::choice::choice!(EndEffectorPoint, "end-effector point", {
     EndEffectorPoint::CenterOfMass => "center_of_mass",
 });
 
+/// How a looping reference passes from its last frame to its first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Seam {
+    /// As the clip says: a wrapping clip interpolates its last frame into its first (signbot).
+    Blend,
+    /// A wrapping clip restarts instead: its period one frame interval shorter, the pose
+    /// jumping from the last frame to the first (DeepMimic's loop, the authors' environment).
+    Restart,
+}
+
+crate::choice::choice!(Seam, "loop seam", {
+    Seam::Blend => "blend",
+    Seam::Restart => "restart",
+});
+
+/// The reference velocities the velocity terms compare with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceVelocity {
+    /// The motion's velocity (signbot).
+    Motion,
+    /// Zero: the velocity terms penalise the body's own speed. In the authors' environment
+    /// PyBullet puts the kinematic reference model to sleep after the first step, so the
+    /// velocities their reward reads of it are 0 from then on.
+    Zero,
+}
+
+crate::choice::choice!(ReferenceVelocity, "reference velocity", {
+    ReferenceVelocity::Motion => "motion",
+    ReferenceVelocity::Zero => "zero",
+});
+
 /// Scales of the reward's factors; the defaults are the authors' final values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -58,6 +91,10 @@ pub struct RewardConfig {
     pub end_effector_point: EndEffectorPoint,
     /// When evaluations score each physics step.
     pub timing: RewardTiming,
+    /// The reference velocities of the velocity terms.
+    pub reference_velocity: ReferenceVelocity,
+    /// How a looping reference passes its seam (for scoring and for the targets made from it).
+    pub seam: Seam,
 }
 
 impl Default for RewardConfig {
@@ -72,6 +109,8 @@ impl Default for RewardConfig {
             end_effectors: Vec::new(),
             end_effector_point: EndEffectorPoint::Origin,
             timing: RewardTiming::AfterStep,
+            reference_velocity: ReferenceVelocity::Motion,
+            seam: Seam::Blend,
         }
     }
 }

@@ -18,6 +18,24 @@ crate::choice::choice!(Engine, "physics engine", {
     Engine::Rapier => "rapier",
 });
 
+/// How the PD servo is integrated: which of its terms are implicit in the next velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PdScheme {
+    /// Both terms implicit, `τ = kp(q* − q − dt·q̇⁺) + kd(q̇* − q̇⁺)` (rapier's motor): adds
+    /// `kp·dt² + kd·dt` to each joint's inertia.
+    Implicit,
+    /// Tan, Liu and Turk's stable PD as in DeepMimic and PyBullet's `STABLE_PD_CONTROL`,
+    /// `τ = kp(q* − q − dt·q̇) + kd(q̇* − q̇⁺)`: only `kd·dt` joins the inertia, so a light link
+    /// answers a target jump with a larger, oscillating velocity.
+    StablePd,
+}
+
+crate::choice::choice!(PdScheme, "PD scheme", {
+    PdScheme::Implicit => "implicit",
+    PdScheme::StablePd => "stable_pd",
+});
+
 /// Physics settings. The PD gains belong to the body (its description, [`crate::model::body`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -32,6 +50,13 @@ pub struct SimConfig {
     pub gravity: f64,
     /// Enforce the URDF position limits as hard stops (PD targets are always clamped).
     pub joint_limits: bool,
+    /// How the PD servo is integrated (`stable_pd` needs the articulated engine).
+    pub pd: PdScheme,
+    /// Where the fixed root stands relative to the motion's root (m, world x y z): a body
+    /// mounted off its reference (the authors' free root settles about 2 cm away) scores that
+    /// offset in every world position the reward reads. Gravity is uniform, so the dynamics
+    /// are the same.
+    pub root_offset: [f64; 3],
 }
 
 impl Default for SimConfig {
@@ -42,6 +67,8 @@ impl Default for SimConfig {
             substeps: 1,
             gravity: 9.81,
             joint_limits: true,
+            pd: PdScheme::Implicit,
+            root_offset: [0.0; 3],
         }
     }
 }
@@ -67,6 +94,17 @@ impl SimConfig {
             self.gravity.is_finite() && self.gravity >= 0.0,
             "sim.gravity",
             || format!("must be >= 0, got {}", self.gravity),
+        )?;
+        let o = self.root_offset;
+        require(
+            o.iter().all(|x| x.is_finite() && x.abs() <= 10.0),
+            "sim.root_offset",
+            || format!("must be three numbers within ±10 m, got {o:?}"),
+        )?;
+        require(
+            self.pd == PdScheme::Implicit || self.engine == Engine::Articulated,
+            "sim.pd",
+            || "stable_pd needs sim.engine articulated (rapier's motor is implicit)".into(),
         )
     }
 }

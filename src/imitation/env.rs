@@ -185,6 +185,7 @@ impl Env {
             return Err(EnvError::ClipMismatch { clip: clip.name });
         }
         let repeat = config.repeat(sim.config().physics_hz)?;
+        let clip = reward.reference_clip(&clip).into_owned();
         let retarget = Retarget::new(&config.base);
         let model = sim.model().clone();
         let n = model.ndofs();

@@ -230,10 +230,23 @@ pub fn evaluate(
     reward: &Reward,
     steps: usize,
 ) -> Result<Evaluation, ImitationError> {
+    evaluate_traced(sim, clip, controller, reward, steps, &mut |_, _| {})
+}
+
+/// [`evaluate`], handing each step's index and reward to `on_step` as it is scored.
+pub fn evaluate_traced(
+    sim: &mut Sim,
+    clip: &Clip,
+    controller: &mut dyn Controller,
+    reward: &Reward,
+    steps: usize,
+    on_step: &mut dyn FnMut(usize, &StepReward),
+) -> Result<Evaluation, ImitationError> {
     let model = std::sync::Arc::clone(sim.model());
     if steps == 0 {
         return Err(ImitationError::NoSteps);
     }
+    let clip = &*reward.reference_clip(clip);
     if !clip.matches(&model) {
         return Err(ImitationError::ClipMismatch {
             clip: clip.name.clone(),
@@ -277,6 +290,7 @@ pub fn evaluate(
             Some(r) => r,
             None => score_at(sim, t_next),
         };
+        on_step(k, &r);
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
         score += r.total;

@@ -14,8 +14,9 @@
 //! - `e_root = |Δp|² + 0.1·Δθ² + 0.01·|Δv|² + 0.001·|Δω|²`; the root is fixed in signbot,
 //!   so its velocities are zero and only pose differences can count.
 
-use crate::config::{EndEffectorPoint, RewardConfig};
+use crate::config::{EndEffectorPoint, ReferenceVelocity, RewardConfig, Seam};
 use crate::model::{geodesic_angle, Model, ModelError, Region};
+use crate::motion::{Clip, LoopMode};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -204,6 +205,17 @@ impl Reward {
         &self.config
     }
 
+    /// `clip` as this reward reads it: under `seam: restart` a wrapping clip restarts.
+    pub fn reference_clip<'c>(&self, clip: &'c Clip) -> std::borrow::Cow<'c, Clip> {
+        if self.config.seam == Seam::Restart && clip.loop_mode == LoopMode::Wrap {
+            let mut c = clip.clone();
+            c.loop_mode = LoopMode::Restart;
+            std::borrow::Cow::Owned(c)
+        } else {
+            std::borrow::Cow::Borrowed(clip)
+        }
+    }
+
     /// Errors of `sim` against `reference`.
     pub fn errors(&self, sim: &BodyState, reference: &BodyState) -> Terms {
         let kins = self.model.group_kinematics();
@@ -228,6 +240,11 @@ impl Reward {
         link: impl Fn(usize) -> Isometry3<f64>,
     ) -> Terms {
         let mut e = Terms::default();
+        // Against a sleeping reference (`zero`) the velocities compare with 0.
+        let ref_vel = match self.config.reference_velocity {
+            ReferenceVelocity::Motion => 1.0,
+            ReferenceVelocity::Zero => 0.0,
+        };
         for (i, (g, kin)) in self
             .model
             .groups()
@@ -237,12 +254,15 @@ impl Reward {
         {
             let (pose, vel) = if g.dofs.len() == 1 {
                 let d = g.dofs[0];
-                ((sim.q[d] - q[d]).powi(2), (sim.qd[d] - qd[d]).powi(2))
+                (
+                    (sim.q[d] - q[d]).powi(2),
+                    (sim.qd[d] - ref_vel * qd[d]).powi(2),
+                )
             } else {
                 let (rs, ws) = kin.motion(sim.q, sim.qd);
                 let (rr, wr) = motion(i);
                 let angle = geodesic_angle(&rs, &rr);
-                (angle * angle, (ws - wr).norm_squared())
+                (angle * angle, (ws - wr * ref_vel).norm_squared())
             };
             match g.region {
                 Region::Body => {
@@ -413,6 +433,61 @@ mod tests {
         for (name, e) in out.errors.named() {
             assert!(e < 1e-20, "{name} error {e}");
         }
+    }
+
+    #[test]
+    fn against_a_sleeping_reference_the_velocity_terms_are_the_bodys_own_speed() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let q = vec![0.1; m.ndofs()];
+        let (q, qd, l) = state(&m, q, vec![0.7; m.ndofs()]);
+        let s = BodyState {
+            q: &q,
+            qd: &qd,
+            links: &l,
+        };
+        let zero = RewardConfig {
+            reference_velocity: ReferenceVelocity::Zero,
+            ..RewardConfig::default()
+        };
+        // The body matches the reference exactly, velocity included.
+        let moving = Reward::new(&m, &RewardConfig::default())
+            .unwrap()
+            .errors(&s, &s);
+        assert!(moving.vel_body < 1e-20 && moving.vel_hand < 1e-20);
+        let asleep = Reward::new(&m, &zero).unwrap();
+        let e = asleep.errors(&s, &s);
+        // Against zero: the same as a reference standing still in the same pose.
+        let still = vec![0.0; m.ndofs()];
+        let r = BodyState {
+            q: &q,
+            qd: &still,
+            links: &l,
+        };
+        let want = Reward::new(&m, &RewardConfig::default())
+            .unwrap()
+            .errors(&s, &r);
+        assert!(e.vel_body > 0.1 && e.vel_hand > 0.1, "{e:?}");
+        assert!((e.vel_body - want.vel_body).abs() < 1e-12);
+        assert!((e.vel_hand - want.vel_hand).abs() < 1e-12);
+        assert_eq!(e.pose_body, moving.pose_body);
+    }
+
+    #[test]
+    fn under_a_restarting_seam_a_wrapping_clip_restarts_and_others_stay() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let restart = RewardConfig {
+            seam: Seam::Restart,
+            ..RewardConfig::default()
+        };
+        let r = Reward::new(&m, &restart).unwrap();
+        let wave = crate::motion::demo::wave(&m);
+        assert_eq!(wave.loop_mode, LoopMode::Wrap);
+        assert_eq!(r.reference_clip(&wave).loop_mode, LoopMode::Restart);
+        let mut once = wave.clone();
+        once.loop_mode = LoopMode::None;
+        assert_eq!(r.reference_clip(&once).loop_mode, LoopMode::None);
+        let default = Reward::new(&m, &RewardConfig::default()).unwrap();
+        assert_eq!(default.reference_clip(&wave).loop_mode, LoopMode::Wrap);
     }
 
     #[test]

@@ -55,11 +55,16 @@ pub enum LoopMode {
     Wrap,
     /// Hold the last frame.
     None,
+    /// Play again from the first frame without passing between the two (DeepMimic's loop,
+    /// the authors' environment): a period of n − 1 frame intervals, the last frame's pose
+    /// jumps to the first's.
+    Restart,
 }
 
 crate::choice::choice!(LoopMode, "loop mode", {
     LoopMode::None => "none",
     LoopMode::Wrap => "wrap",
+    LoopMode::Restart => "restart",
 });
 
 /// A reference motion in the model's joint space.
@@ -218,7 +223,7 @@ impl Clip {
     pub fn duration(&self) -> f64 {
         match self.loop_mode {
             LoopMode::Wrap => self.frames.len() as f64 / self.fps,
-            LoopMode::None => (self.frames.len() - 1) as f64 / self.fps,
+            LoopMode::None | LoopMode::Restart => (self.frames.len() - 1) as f64 / self.fps,
         }
     }
 
@@ -239,6 +244,11 @@ impl Clip {
                 let i = (x.floor() as usize).min(n - 2);
                 (i, i + 1, x - i as f64)
             }
+            LoopMode::Restart => {
+                let x = (t * self.fps).rem_euclid((n - 1) as f64);
+                let i = (x.floor() as usize).min(n - 2);
+                (i, i + 1, x - i as f64)
+            }
         }
     }
 
@@ -251,7 +261,8 @@ impl Clip {
     }
 
     /// The first keyframe after time `t`, written into `out`: frame ⌊t · fps⌋ + 1 (past the
-    /// last frame: the first for a looping clip, else the last). A time within 1e-9 frames
+    /// last frame: the first for a wrapping clip, the second for a restarting one, else the
+    /// last). A time within 1e-9 frames
     /// of a keyframe counts as on it, so step times on a grid of the frame rate land where
     /// they are meant to.
     pub fn next_keyframe_into(&self, t: f64, out: &mut [f64]) {
@@ -260,6 +271,8 @@ impl Clip {
         let next = match self.loop_mode {
             LoopMode::Wrap => ((i + 1.0).rem_euclid(n as f64) as usize).min(n - 1),
             LoopMode::None => (i + 1.0).clamp(0.0, (n - 1) as f64) as usize,
+            LoopMode::Restart if n == 1 => 0,
+            LoopMode::Restart => (i.rem_euclid((n - 1) as f64) as usize).min(n - 2) + 1,
         };
         out.copy_from_slice(&self.frames[next]);
     }
@@ -414,10 +427,31 @@ mod tests {
         ] {
             assert_eq!(next(&wrap, t), want, "wrap at {t}");
         }
-        let once = clip(LoopMode::None, frames);
+        let once = clip(LoopMode::None, frames.clone());
         for (t, want) in [(-1.0, 0.0), (0.0, 1.0), (0.1, 3.0), (0.2, 3.0), (9.0, 3.0)] {
             assert_eq!(next(&once, t), want, "no loop at {t}");
         }
+        // Restarting: the period is two intervals; from the last frame the next is frame 1.
+        let restart = clip(LoopMode::Restart, frames);
+        for (t, want) in [(0.0, 1.0), (0.1, 3.0), (0.19, 3.0), (0.2, 1.0), (0.3, 3.0)] {
+            assert_eq!(next(&restart, t), want, "restart at {t}");
+        }
+    }
+
+    #[test]
+    fn a_restarting_clip_jumps_from_its_last_frame_to_its_first() {
+        let c = clip(LoopMode::Restart, vec![vec![0.0], vec![1.0], vec![3.0]]);
+        assert!((c.duration() - 0.2).abs() < 1e-12, "n − 1 intervals");
+        assert!((c.pose(0.15)[0] - 2.0).abs() < 1e-9);
+        assert!((c.velocity(0.15)[0] - 20.0).abs() < 1e-9);
+        // Just before the period's end the pose nears the last frame; at it, the first.
+        assert!((c.pose(0.2 - 1e-9)[0] - 3.0).abs() < 1e-6);
+        assert!(c.pose(0.2)[0].abs() < 1e-9);
+        assert!((c.pose(0.25)[0] - 0.5).abs() < 1e-9);
+        assert!(
+            (c.velocity(0.25)[0] - 10.0).abs() < 1e-9,
+            "no seam velocity"
+        );
     }
 
     #[test]

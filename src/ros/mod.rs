@@ -280,6 +280,10 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, Parameter
                     .collect(),
             ),
         )),
+        J::Array(a) if !a.is_empty() && a.iter().all(|x| x.is_number()) => out.push((
+            prefix.into(),
+            ParameterValue::DoubleArray(a.iter().filter_map(|x| x.as_f64()).collect()),
+        )),
         _ => {}
     }
 }

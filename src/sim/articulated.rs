@@ -9,6 +9,8 @@
 //! - the implicit PD of rapier's force-based motor, `τ = kp(q* − q − dt·q̇⁺) + kd(q̇* − q̇⁺)`,
 //!   which adds `kp·dt² + kd·dt` to each joint's own inertia: `(M + D) q̈ = τ_ff − C`, solved
 //!   by the articulated-body algorithm (D enters where a joint's armature would);
+//!   (or, as [`PdScheme::StablePd`], the stable PD `τ = kp(q* − q − dt·q̇) + kd(q̇* − q̇⁺)`,
+//!   which adds only `kd·dt`);
 //! - torque limits by an active set: a joint whose PD torque would exceed its limit gets the
 //!   limit as an explicit torque and the accelerations are solved again;
 //! - position limits by a second active set: a joint that would pass its limit gets the
@@ -17,6 +19,7 @@
 //! - semi-implicit Euler.
 
 use super::Servo;
+use crate::config::PdScheme;
 use crate::model::trig::sin_cos;
 use nalgebra::{Isometry3, Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::ops::{Add, AddAssign, Sub};
@@ -241,6 +244,8 @@ impl AddAssign for Inertia {
 #[derive(Clone, Debug)]
 pub(super) struct Articulated {
     bodies: Vec<Body>,
+    /// Whether the stiffness term is implicit too (`kp dt²` joins the inertia).
+    implicit_stiffness: bool,
     /// Spatial acceleration of the root: gravity as an upward acceleration of the world.
     root_acc: Spatial,
     /// Positions `q` of the last forward kinematics (a step that starts where the last one
@@ -267,7 +272,7 @@ pub(super) struct Articulated {
     acc: Vec<Spatial>,
     // Indexed by internal DoF (body − 1).
     tau_ff: Vec<f64>,
-    /// `kp dt² + kd dt`: the implicit PD's addition to each joint's inertia this step.
+    /// `kp dt² + kd dt` (stable PD: `kd dt`): the implicit PD's addition to each joint's inertia this step.
     damping: Vec<f64>,
     /// The limit a stopped joint is held on (meaningful where `stopped` is set).
     stop_limit: Vec<f64>,
@@ -280,6 +285,13 @@ pub(super) struct Articulated {
 }
 
 impl Articulated {
+    /// The same engine integrating the PD servo as `scheme` says (the default is
+    /// [`PdScheme::Implicit`]).
+    pub fn with_pd(mut self, scheme: PdScheme) -> Self {
+        self.implicit_stiffness = scheme == PdScheme::Implicit;
+        self
+    }
+
     /// `bodies[0]` is the root (its fields other than mass are ignored); the rest must come
     /// parents first. Gravity in m/s² along −Z.
     pub fn new(bodies: Vec<Body>, gravity: f64) -> Self {
@@ -289,6 +301,7 @@ impl Articulated {
         let (nb, n) = (bodies.len(), bodies.len() - 1);
         Articulated {
             bodies,
+            implicit_stiffness: true,
             root_acc: Spatial {
                 ang: Vector3::zeros(),
                 lin: Vector3::new(0.0, 0.0, gravity),
@@ -449,7 +462,11 @@ impl Articulated {
             let d = self.bodies[k + 1].dof;
             self.tau_ff[k] = servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
                 + servo.kd[d] * (servo.target_velocity[d] - qd[d]);
-            self.damping[k] = servo.kp[d] * dt * dt + servo.kd[d] * dt;
+            self.damping[k] = if self.implicit_stiffness {
+                servo.kp[d] * dt * dt + servo.kd[d] * dt
+            } else {
+                servo.kd[d] * dt
+            };
             // A joint that ended the last step on a limit, and is still exactly there, starts
             // stopped on it.
             self.stopped[k] = match self.held[k] {
@@ -718,10 +735,22 @@ mod tests {
         }
     }
 
-    /// The residual of each joint's equation after a step from (q, qd):
-    /// `(M q̈ + C)ₖ + Dₖ q̈ₖ − τ_ffₖ`.
+    /// The residual of each joint's equation after a step from (q, qd) under the implicit
+    /// PD: `(M q̈ + C)ₖ + Dₖ q̈ₖ − τ_ffₖ`.
     fn residuals(bodies: Vec<Body>, q: &[f64], qd: &[f64], servo: &Servo, dt: f64) -> Vec<f64> {
-        let mut a = Articulated::new(bodies, 9.81);
+        residuals_under(PdScheme::Implicit, bodies, q, qd, servo, dt)
+    }
+
+    /// The same under `scheme`, whose `Dₖ` is `kp dt² + kd dt` or (stable PD) `kd dt`.
+    fn residuals_under(
+        scheme: PdScheme,
+        bodies: Vec<Body>,
+        q: &[f64],
+        qd: &[f64],
+        servo: &Servo,
+        dt: f64,
+    ) -> Vec<f64> {
+        let mut a = Articulated::new(bodies, 9.81).with_pd(scheme);
         let (mut q1, mut qd1) = (q.to_vec(), qd.to_vec());
         assert!(a.step(&mut q1, &mut qd1, servo, dt));
         let qdd = a.qdd.clone();
@@ -729,7 +758,10 @@ mod tests {
         let id = inverse_dynamics(&a, qd, &qdd, 9.81);
         (0..q.len())
             .map(|k| {
-                let d = servo.kp[k] * dt * dt + servo.kd[k] * dt;
+                let d = match scheme {
+                    PdScheme::Implicit => servo.kp[k] * dt * dt + servo.kd[k] * dt,
+                    PdScheme::StablePd => servo.kd[k] * dt,
+                };
                 let tau_ff = servo.kp[k] * (servo.target[k] - q[k] - dt * qd[k])
                     + servo.kd[k] * (servo.target_velocity[k] - qd[k]);
                 id[k] + d * qdd[k] - tau_ff
@@ -750,6 +782,36 @@ mod tests {
         {
             assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
         }
+    }
+
+    #[test]
+    fn stable_pd_solves_its_own_system_and_differs_from_the_implicit_one() {
+        let n = 6;
+        let q: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.7).collect();
+        let qd: Vec<f64> = (0..n).map(|i| 1.5 - 0.6 * i as f64).collect();
+        let mut store = Default::default();
+        let servo = servo_for(n, &mut store, 1e6, &[3.0; 6]);
+        let dt = 1.0 / 240.0;
+        let stable = residuals_under(PdScheme::StablePd, chain(n), &q, &qd, &servo, dt);
+        for (k, r) in stable.iter().enumerate() {
+            assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
+        }
+        // Read against the other scheme's equations, the same step leaves residuals.
+        let mut a = Articulated::new(chain(n), 9.81).with_pd(PdScheme::StablePd);
+        let (mut q1, mut qd1) = (q.clone(), qd.clone());
+        assert!(a.step(&mut q1, &mut qd1, &servo, dt));
+        let mut b = Articulated::new(chain(n), 9.81);
+        let (mut q2, mut qd2) = (q.clone(), qd.clone());
+        assert!(b.step(&mut q2, &mut qd2, &servo, dt));
+        let gap = qd1
+            .iter()
+            .zip(&qd2)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            gap > 1e-3,
+            "the schemes gave the same velocities (gap {gap})"
+        );
     }
 
     #[test]

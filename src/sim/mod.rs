@@ -163,7 +163,7 @@ impl Sim {
                         }
                     })
                     .collect();
-                Box::new(Articulated::new(bodies, config.gravity))
+                Box::new(Articulated::new(bodies, config.gravity).with_pd(config.pd))
             }
             Engine::Rapier => {
                 let limits: Vec<(f64, f64)> =
@@ -392,10 +392,12 @@ impl Sim {
         }
     }
 
-    /// World pose of one model link.
+    /// World pose of one model link (the fixed root mounted at `sim.root_offset`).
     pub fn link_pose(&self, link: usize) -> Isometry3<f64> {
         let p = self.placements[link];
-        self.physics.body_pose(p.body) * p.offset
+        let mut pose = self.physics.body_pose(p.body) * p.offset;
+        pose.translation.vector += Vector3::from(self.config.root_offset);
+        pose
     }
 
     /// Number of physics bodies (fixed links merged).
@@ -453,6 +455,50 @@ mod tests {
             sim.set_target_velocities(&clip.velocity(t)).unwrap();
             sim.step().unwrap();
         }
+    }
+
+    #[test]
+    fn a_root_offset_moves_every_link_and_changes_no_joint() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let mut plain = Sim::new(&m, &SimConfig::default()).unwrap();
+        let offset = [0.01, -0.02, -0.0185];
+        let shifted_config = SimConfig {
+            root_offset: offset,
+            ..SimConfig::default()
+        };
+        let mut shifted = Sim::new(&m, &shifted_config).unwrap();
+        run(&mut plain, 60);
+        run(&mut shifted, 60);
+        assert_eq!(plain.positions(), shifted.positions());
+        assert_eq!(plain.velocities(), shifted.velocities());
+        for (a, b) in plain.link_poses().iter().zip(shifted.link_poses()) {
+            let d = b.translation.vector - a.translation.vector - Vector3::from(offset);
+            assert!(d.norm() < 1e-12 && a.rotation.angle_to(&b.rotation) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn stable_pd_needs_the_articulated_engine() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let c = SimConfig {
+            engine: Engine::Rapier,
+            pd: crate::config::PdScheme::StablePd,
+            ..SimConfig::default()
+        };
+        let err = Sim::new(&m, &c).err().expect("refused").to_string();
+        assert!(err.contains("sim.pd"), "{err}");
+        // On the articulated engine it runs, and moves the body differently.
+        let stable = SimConfig {
+            pd: crate::config::PdScheme::StablePd,
+            ..SimConfig::default()
+        };
+        let (mut a, mut b) = (
+            Sim::new(&m, &stable).unwrap(),
+            Sim::new(&m, &SimConfig::default()).unwrap(),
+        );
+        run(&mut a, 60);
+        run(&mut b, 60);
+        assert_ne!(a.positions(), b.positions());
     }
 
     #[test]
