@@ -38,11 +38,13 @@ ROOT = os.path.dirname(HERE)
 HZ = 240.0
 
 
-def build(urdf, body_path, names):
+def build(urdf, body_path, names, joint_limits=True, force_limits=True):
     spec = mujoco.MjSpec.from_file(urdf)
     spec.option.timestep = 1.0 / HZ
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    if not joint_limits:
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_LIMIT
     gains = load_gains(body_path, names)
     for n in names:
         g = gains[n]
@@ -51,8 +53,9 @@ def build(urdf, body_path, names):
         act.target = n
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
         act.set_to_position(kp=g["kp"], kv=g["kd"])
-        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.forcerange = [-g["max_torque"], g["max_torque"]]
+        if force_limits:
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-g["max_torque"], g["max_torque"]]
         act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     model = spec.compile()
     return model, gains
@@ -66,13 +69,18 @@ def main():
     ap.add_argument("--cpu", type=int, default=0, help="CPU to pin to (-1: no pinning)")
     ap.add_argument("--body", default=os.path.join(ROOT, "urdf/signbot.body.yaml"))
     ap.add_argument("--urdf", default=os.path.join(ROOT, "urdf/signbot.urdf"))
+    ap.add_argument("--no-joint-limits", action="store_true",
+                    help="disable MuJoCo's joint limits (mjDSBL_LIMIT), to see what they cost")
+    ap.add_argument("--no-force-limits", action="store_true",
+                    help="actuators without force ranges, to see what they cost")
     args = ap.parse_args()
     if args.cpu >= 0:
         os.sched_setaffinity(0, {args.cpu})
 
     clip = json.load(open(args.clip))
     names = clip["joints"]
-    model, gains = build(args.urdf, args.body, names)
+    model, gains = build(args.urdf, args.body, names,
+                         not args.no_joint_limits, not args.no_force_limits)
     hinges = [model.joint(n) for n in names]
     assert all(j.type[0] == mujoco.mjtJoint.mjJNT_HINGE for j in hinges)
     qadr = np.array([j.qposadr[0] for j in hinges])
@@ -100,11 +108,17 @@ def main():
         data.qpos[qadr] = np.clip(sample(0.0)[0], lower, upper)
         mujoco.mj_forward(model, data)
 
-    def run_steps(lo, hi):
+    # Active constraints (joint limits) per step, counted in the untimed warm-ups only.
+    constraints = [0, 0]
+
+    def run_steps(lo, hi, count=False):
         err, samples = 0.0, 0
         for s in range(lo, hi):
             data.ctrl[:] = ctrl[s]
             mujoco.mj_step(model, data)
+            if count:
+                constraints[0] += data.nefc
+                constraints[1] += 1
             q, qd = data.qpos[qadr], data.qvel[vadr]
             if s % 50 == 0:
                 err += float(np.abs(q - targets[s]).mean())
@@ -115,7 +129,7 @@ def main():
     step_rates, err = [], 0.0
     for _ in range(args.repeats):
         reset()
-        run_steps(0, warm)
+        run_steps(0, warm, count=True)
         start = time.perf_counter()
         err, samples = run_steps(warm, total)
         step_rates.append(args.steps / (time.perf_counter() - start))
@@ -148,6 +162,7 @@ def main():
         "real_time_factor": rate / HZ,
         "clip": clip["name"],
         "mean_tracking_error_rad": err,
+        "mean_active_constraints_warmup": constraints[0] / max(constraints[1], 1),
         "nv": model.nv,
         "nbody": model.nbody,
     }))

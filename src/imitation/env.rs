@@ -179,13 +179,18 @@ pub struct Env {
 
 impl Env {
     /// A new environment; `clip` must be in the model's joint order.
-    pub fn new(sim: Sim, clip: Clip, reward: Reward, config: EnvConfig) -> Result<Self, EnvError> {
+    pub fn new(
+        sim: Sim,
+        mut clip: Clip,
+        reward: Reward,
+        config: EnvConfig,
+    ) -> Result<Self, EnvError> {
         config.validate()?;
         if !clip.matches(sim.model()) {
             return Err(EnvError::ClipMismatch { clip: clip.name });
         }
         let repeat = config.repeat(sim.config().physics_hz)?;
-        let clip = reward.reference_clip(&clip).into_owned();
+        clip.loop_mode = reward.loop_mode(clip.loop_mode);
         let retarget = Retarget::new(&config.base);
         let model = sim.model().clone();
         let n = model.ndofs();

@@ -205,14 +205,25 @@ impl Reward {
         &self.config
     }
 
-    /// `clip` as this reward reads it: under `seam: restart` a wrapping clip restarts.
+    /// How this reward reads a clip that loops as `mode`: under `seam: restart` a wrapping
+    /// clip restarts.
+    pub fn loop_mode(&self, mode: LoopMode) -> LoopMode {
+        match (self.config.seam, mode) {
+            (Seam::Restart, LoopMode::Wrap) => LoopMode::Restart,
+            (_, mode) => mode,
+        }
+    }
+
+    /// `clip` as this reward reads it (see [`loop_mode`](Self::loop_mode)); copied only when
+    /// that differs.
     pub fn reference_clip<'c>(&self, clip: &'c Clip) -> std::borrow::Cow<'c, Clip> {
-        if self.config.seam == Seam::Restart && clip.loop_mode == LoopMode::Wrap {
-            let mut c = clip.clone();
-            c.loop_mode = LoopMode::Restart;
-            std::borrow::Cow::Owned(c)
-        } else {
+        let mode = self.loop_mode(clip.loop_mode);
+        if mode == clip.loop_mode {
             std::borrow::Cow::Borrowed(clip)
+        } else {
+            let mut c = clip.clone();
+            c.loop_mode = mode;
+            std::borrow::Cow::Owned(c)
         }
     }
 

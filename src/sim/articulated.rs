@@ -796,7 +796,7 @@ mod tests {
         for (k, r) in stable.iter().enumerate() {
             assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
         }
-        // Read against the other scheme's equations, the same step leaves residuals.
+        // The same step under the implicit scheme ends at other velocities.
         let mut a = Articulated::new(chain(n), 9.81).with_pd(PdScheme::StablePd);
         let (mut q1, mut qd1) = (q.clone(), qd.clone());
         assert!(a.step(&mut q1, &mut qd1, &servo, dt));
