@@ -69,17 +69,9 @@ fn performs_signs_lists_them_and_refuses_bad_requests() {
         assert!(!r.success && r.message.contains(expect), "{expect}: {r:?}");
     }
     // The command-line client spells too.
-    let out = Command::new(env!("CARGO_BIN_EXE_signbot"))
-        .args(["call", "perform", "fs-HI", "--json"])
-        .env("ROS_DOMAIN_ID", node.domain.to_string())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut call = Command::new(env!("CARGO_BIN_EXE_signbot"));
+    call.args(["call", "perform", "fs-HI", "--json"]);
+    let r = run_peer(call, node.domain, "signbot call");
     let names: Vec<&str> = r["scores"]
         .as_array()
         .unwrap()
