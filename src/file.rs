@@ -72,9 +72,15 @@ pub fn parse_yaml<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, Fi
     serde_yaml::from_str(text).map_err(|e| parse_error(origin, e))
 }
 
-/// Parses JSON text; `origin` names its file in errors.
+/// Parses JSON text; `origin` names its file in errors. Text that is not JSON at all is
+/// said to be so (serde's own words, "expected ident", do not say it).
 pub fn parse_json<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, FileError> {
-    serde_json::from_str(text).map_err(|e| parse_error(origin, e))
+    serde_json::from_str(text).map_err(|e| match e.classify() {
+        serde_json::error::Category::Syntax | serde_json::error::Category::Eof => {
+            parse_error(origin, format_args!("not valid JSON: {e}"))
+        }
+        _ => parse_error(origin, e),
+    })
 }
 
 /// Parses TOML text; `origin` names its file in errors.

@@ -7,17 +7,85 @@ mod common;
 use common::*;
 use std::path::{Path, PathBuf};
 
-/// One bad input: where it comes from, what it is, how to make it, the command, and a part of
-/// the message the user must see.
+/// One bad input: where it comes from, what it is, how to make it, the command, and the parts
+/// of the message the user must see.
 struct Case {
     kind: &'static str,
     what: &'static str,
     args: Vec<String>,
-    expect: &'static str,
-    /// A file the command must not have created (its output), if any.
-    not_written: Option<PathBuf>,
-    /// A file that must still be there, unchanged, afterwards.
-    kept: Option<(PathBuf, Vec<u8>)>,
+    /// Parts of the message, each of which must be in it: what is wrong (the field, line or
+    /// value) and, where the message names one, the file.
+    expect: Vec<String>,
+    /// The command's output (the path after an output flag, see [`OUTPUT_FLAGS`]), if any:
+    /// after the failure it must be exactly as it was before: still absent, or an existing
+    /// folder with the same files, byte for byte, and nothing added.
+    output: Option<PathBuf>,
+}
+
+/// The flags after which a signbot command names a file or folder it writes.
+const OUTPUT_FLAGS: [&str; 6] = [
+    "-o",
+    "--output",
+    "--out",
+    "--out-dir",
+    "--trace",
+    "--record",
+];
+
+/// The path `a` writes to, if it names one.
+fn output_of(a: &[String]) -> Option<PathBuf> {
+    let at = a.iter().position(|x| OUTPUT_FLAGS.contains(&x.as_str()))?;
+    Some(PathBuf::from(
+        a.get(at + 1).expect("an output flag without its path"),
+    ))
+}
+
+/// What is at a path: nothing, a file's bytes, or a folder's files (relative path and bytes,
+/// sorted; sub-folders are listed with no bytes).
+#[derive(PartialEq)]
+enum Found {
+    Nothing,
+    File(Vec<u8>),
+    Folder(Vec<(PathBuf, Option<Vec<u8>>)>),
+}
+
+fn found(p: &Path) -> Found {
+    fn walk(root: &Path, d: &Path, out: &mut Vec<(PathBuf, Option<Vec<u8>>)>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(root).unwrap().to_owned();
+            if p.is_dir() {
+                out.push((rel, None));
+                walk(root, &p, out);
+            } else {
+                out.push((rel, Some(std::fs::read(&p).unwrap())));
+            }
+        }
+    }
+    if p.is_dir() {
+        let mut files = Vec::new();
+        walk(p, p, &mut files);
+        files.sort();
+        Found::Folder(files)
+    } else if p.exists() {
+        Found::File(std::fs::read(p).unwrap())
+    } else {
+        Found::Nothing
+    }
+}
+
+impl std::fmt::Display for Found {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Found::Nothing => write!(f, "nothing"),
+            Found::File(b) => write!(f, "a file of {} bytes", b.len()),
+            Found::Folder(files) => {
+                let names: Vec<String> =
+                    files.iter().map(|(p, _)| p.display().to_string()).collect();
+                write!(f, "a folder holding [{}]", names.join(", "))
+            }
+        }
+    }
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -33,14 +101,13 @@ fn args(a: &[&str]) -> Vec<String> {
 /// The cases, with their files made under `dir`.
 fn cases(dir: &Path) -> Vec<Case> {
     let mut out = Vec::new();
-    let mut add = |kind, what, a: Vec<String>, expect| {
+    let mut add = |kind, what, a: Vec<String>, expect: &[&str]| {
         out.push(Case {
             kind,
             what,
+            output: output_of(&a),
             args: a,
-            expect,
-            not_written: None,
-            kept: None,
+            expect: expect.iter().map(|e| e.to_string()).collect(),
         })
     };
     // The command line.
@@ -48,31 +115,31 @@ fn cases(dir: &Path) -> Vec<Case> {
         "command line",
         "an unknown body",
         args(&["--body", "asimo", "model"]),
-        "no body `asimo`",
+        &["no body `asimo`: the built-in bodies are"],
     );
     add(
         "command line",
         "a sign name that is a path",
         args(&["perform", "../etc/passwd"]),
-        "not a sign name",
+        &["`../etc/passwd` is not a sign name"],
     );
     add(
         "command line",
         "an unknown sign",
         args(&["perform", "nosuchsign"]),
-        "no sign `nosuchsign`",
+        &["no sign `nosuchsign`"],
     );
     add(
         "command line",
         "speed 0",
         args(&["perform", "yes", "--speed", "0"]),
-        "speed 0 is not in (0, 3]",
+        &["speed 0 is not in (0, 3]"],
     );
     add(
         "command line",
         "speed NaN",
         args(&["perform", "yes", "--speed", "nan"]),
-        "speed NaN is not in",
+        &["speed NaN is not in (0, 3]"],
     );
     let many: Vec<String> = std::iter::once("perform".to_string())
         .chain(std::iter::repeat_n("yes".to_string(), 70))
@@ -81,37 +148,37 @@ fn cases(dir: &Path) -> Vec<Case> {
         "command line",
         "70 signs in one request",
         many,
-        "70 signs requested; at most 64",
+        &["70 signs requested; at most 64"],
     );
     add(
         "command line",
         "a spelled word with an empty letter",
         args(&["perform", "J--N"]),
-        "empty letter at position 2",
+        &["sign 1 (`J--N`): empty letter at position 2"],
     );
     add(
         "command line",
         "nothing after fs-",
         args(&["perform", "fs-"]),
-        "nothing to spell",
+        &["nothing to spell after `fs-`"],
     );
     add(
         "command line",
         "a digit in a spelled word",
         args(&["perform", "fs-J0HN"]),
-        "`0` cannot be fingerspelled",
+        &["`0` cannot be fingerspelled"],
     );
     add(
         "command line",
         "an unknown engine",
         args(&["--engine", "bullet", "model"]),
-        "invalid value 'bullet'",
+        &["invalid value 'bullet' for '--engine <ENGINE>'"],
     );
     add(
         "command line",
         "an evaluation of 0 steps",
         args(&["evaluate", "--sign", "yes", "--steps", "0"]),
-        "at least one physics step",
+        &["--steps: an evaluation needs at least one physics step, got 0"],
     );
     add(
         "command line",
@@ -125,13 +192,13 @@ fn cases(dir: &Path) -> Vec<Case> {
             "--out",
             &format!("{}/t0", dir.display()),
         ]),
-        "train.total_timesteps",
+        &["train.total_timesteps must be at least 8192", "got 0"],
     );
     add(
         "command line",
         "a sign check of a sign that does not exist",
         args(&["sign", "check", "nosuchsign"]),
-        "no sign `nosuchsign`",
+        &["no sign `nosuchsign`"],
     );
 
     // Parameter files.
@@ -142,42 +209,57 @@ fn cases(dir: &Path) -> Vec<Case> {
         "parameters",
         "an unknown key",
         args(&["--config", &p, "model"]),
-        "unknown field `warp`",
+        &[&p, "sim: unknown field `warp`, expected one of"],
     );
     let p = cfg("rate.yaml", "    sim: {physics_hz: -1.0}\n");
     add(
         "parameters",
         "a negative physics rate",
         args(&["--config", &p, "model"]),
-        "sim.physics_hz",
+        &[&format!(
+            "{p}: sim.physics_hz must be a positive number (at most 100000), got -1"
+        )],
     );
     let p = cfg("pd.yaml", "    sim: {engine: rapier, pd: stable_pd}\n");
     add(
         "parameters",
         "PyBullet's stable PD asked of rapier",
         args(&["--config", &p, "model"]),
-        "sim.pd",
+        &[&format!(
+            "{p}: sim.pd stable_pd needs sim.engine articulated"
+        )],
     );
     let p = cfg("offset.yaml", "    sim: {root_offset: [0.0, .nan, 0.0]}\n");
     add(
         "parameters",
         "a root offset that is not a number",
         args(&["--config", &p, "model"]),
-        "sim.root_offset",
+        &[&format!(
+            "{p}: sim.root_offset must be three numbers within ±10 m, got [0.0, NaN, 0.0]"
+        )],
     );
-    let p = cfg("syntax.yaml", "    sim: {physics_hz: [240\n");
+    let p = cfg("syntax.yaml", "    sim: {physics_hz: 240\n");
     add(
         "parameters",
-        "broken YAML",
+        "broken YAML (a mapping never closed)",
         args(&["--config", &p, "model"]),
-        "line",
+        &[&format!("{p}: did not find expected ',' or '}}' at line 4 column 1, while parsing a flow mapping at line 3 column 10")],
+    );
+    let p = cfg("type.yaml", "    sim: {physics_hz: [240]}\n");
+    add(
+        "parameters",
+        "a number given as a list",
+        args(&["--config", &p, "model"]),
+        &[&format!("{p}: signbot.ros__parameters.sim.physics_hz: invalid type: sequence, expected f64 at line 3 column 23")],
     );
     let p = cfg("timeout.yaml", "    robot: {state_timeout: 0.0}\n");
     add(
         "parameters",
         "a robot watchdog of 0 s",
         args(&["--config", &p, "model"]),
-        "robot.state_timeout must be in (0, 10]",
+        &[&format!(
+            "{p}: robot.state_timeout must be in (0, 10], got 0"
+        )],
     );
     let p = cfg(
         "topic.yaml",
@@ -187,7 +269,10 @@ fn cases(dir: &Path) -> Vec<Case> {
         "parameters",
         "a robot topic that is not a full name",
         args(&["--config", &p, "model"]),
-        "robot.joint_states_topic must be a full topic name",
+        &[
+            &format!("{p}: robot.joint_states_topic must be a full topic name"),
+            "got `joint_states`",
+        ],
     );
 
     // URDFs and body descriptions (copies of the built-in bodies, edited).
@@ -204,7 +289,10 @@ fn cases(dir: &Path) -> Vec<Case> {
         "URDF",
         "cut in half",
         args(&["--body", &body("cut", cut, &g1_body), "model"]),
-        "g1.urdf",
+        &[&format!(
+            "{}: not a valid URDF: No elements found",
+            dir.join("cut/g1.urdf").display()
+        )],
     );
     // The x of the first origin after `from` made NaN.
     let nan_after = |from: &str| {
@@ -218,21 +306,36 @@ fn cases(dir: &Path) -> Vec<Case> {
         "URDF",
         "a NaN in a link's inertial origin",
         args(&["--body", &body("nan", &nan, &g1_body), "model"]),
-        "link `pelvis`: inertial origin",
+        &[
+            &format!(
+                "{}: link `pelvis`: inertial origin xyz [NaN, ",
+                dir.join("nan/g1.urdf").display()
+            ),
+            "is not a finite pose",
+        ],
     );
     let nan = nan_after("<joint name=\"left_hip_pitch_joint\"");
     add(
         "URDF",
         "a NaN in a joint origin",
         args(&["--body", &body("nan-joint", &nan, &g1_body), "model"]),
-        "joint `left_hip_pitch_joint`: origin",
+        &[
+            &format!(
+                "{}: joint `left_hip_pitch_joint`: origin xyz [NaN, ",
+                dir.join("nan-joint/g1.urdf").display()
+            ),
+            "is not a finite pose",
+        ],
     );
     let floating = g1_urdf.replacen("<link name=\"pelvis\"", "<link name=\"world\"/><joint name=\"float\" type=\"floating\"><parent link=\"world\"/><child link=\"pelvis\"/></joint><link name=\"pelvis\"", 1);
     add(
         "URDF",
         "a floating root joint",
         args(&["--body", &body("float", &floating, &g1_body), "model"]),
-        "is floating",
+        &[&format!(
+            "{}: joint `float`: is floating: signbot drives a body whose root is fixed",
+            dir.join("float/g1.urdf").display()
+        )],
     );
     let g1 = |from: &str, to: &str| g1_body.replacen(from, to, 1);
     add(
@@ -247,7 +350,10 @@ fn cases(dir: &Path) -> Vec<Case> {
             ),
             "model",
         ]),
-        "`tail_joint` matches no revolute joint",
+        &[&format!(
+            "{}: classes.chest.joints[1]: `tail_joint` matches no revolute joint of the URDF",
+            dir.join("b1/g1.body.yaml").display()
+        )],
     );
     add(
         "body description",
@@ -261,9 +367,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             ),
             "model",
         ]),
-        "hands.right.fingers.index[1]",
+        &[&format!("{}: hands.right.fingers.index[1]: `right_hand_index_2_joint` is not a revolute joint of the URDF", dir.join("b2/g1.body.yaml").display())],
     );
-    add("body description", "a coupling of ratio 0", args(&["--body", &body("b3", &g1_urdf, &g1("      middle: [right_hand_middle_0_joint, right_hand_middle_1_joint]", "      middle: [right_hand_middle_0_joint, right_hand_middle_1_joint]\n    couplings:\n      right_hand_middle_1_joint: {joint: right_hand_middle_0_joint, ratio: 0.0}")), "model"]), "couplings.right_hand_middle_1_joint.ratio: must be a non-zero number");
+    add("body description", "a coupling of ratio 0", args(&["--body", &body("b3", &g1_urdf, &g1("      middle: [right_hand_middle_0_joint, right_hand_middle_1_joint]", "      middle: [right_hand_middle_0_joint, right_hand_middle_1_joint]\n    couplings:\n      right_hand_middle_1_joint: {joint: right_hand_middle_0_joint, ratio: 0.0}")), "model"]), &[&format!("{}: hands.right.couplings.right_hand_middle_1_joint.ratio: must be a non-zero number, got 0", dir.join("b3/g1.body.yaml").display())]);
     add(
         "body description",
         "hand axes that are not unit vectors",
@@ -279,7 +385,7 @@ fn cases(dir: &Path) -> Vec<Case> {
             ),
             "model",
         ]),
-        "hands.right.axes.fingers: must be a unit vector",
+        &[&format!("{}: hands.right.axes.fingers: must be a unit vector, got [[2.0, 0.0, 0.0]] (length 2.0000)", dir.join("b4/g1.body.yaml").display())],
     );
     add(
         "body description",
@@ -293,7 +399,10 @@ fn cases(dir: &Path) -> Vec<Case> {
             ),
             "model",
         ]),
-        "locations.forehead.link: `face_link` is not a link",
+        &[&format!(
+            "{}: locations.forehead.link: `face_link` is not a link of the URDF",
+            dir.join("b5/g1.body.yaml").display()
+        )],
     );
 
     // Clips and DeepMimic files.
@@ -306,7 +415,7 @@ fn cases(dir: &Path) -> Vec<Case> {
         "clip",
         "no frames",
         args(&["evaluate", "--motion", &p]),
-        "empty.json",
+        &[&format!("{p}: frames: the clip has no frames")],
     );
     let p = clip(
         "format.json",
@@ -316,7 +425,9 @@ fn cases(dir: &Path) -> Vec<Case> {
         "clip",
         "another format",
         args(&["evaluate", "--motion", &p]),
-        "format.json",
+        &[&format!(
+            "{p}: format: expected \"signbot-clip\", found \"other\""
+        )],
     );
     let p = clip(
         "joint.json",
@@ -326,7 +437,9 @@ fn cases(dir: &Path) -> Vec<Case> {
         "clip",
         "a joint the body lacks",
         args(&["evaluate", "--motion", &p]),
-        "`tail_joint` is not a joint of model `signbot`",
+        &[&format!(
+            "{p}: joints: `tail_joint` is not a joint of model `signbot`"
+        )],
     );
     let p = clip(
         "width.json",
@@ -342,7 +455,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/dm.json", dir.display()),
         ]),
-        "20 values",
+        &[&format!(
+            "{p}: frame 0: has 20 values; expected 44 (DeepMimic humanoid) or 76"
+        )],
     );
     let p = clip("dm-empty.json", r#"{"Loop":"wrap","Frames":[]}"#);
     add(
@@ -355,7 +470,7 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/dm.json", dir.display()),
         ]),
-        "dm-empty.json",
+        &[&format!("{p}: Frames: the file has no frames")],
     );
     let p = clip("dm-text.json", "this is not JSON");
     add(
@@ -368,7 +483,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/dm.json", dir.display()),
         ]),
-        "line 1",
+        &[&format!(
+            "{p}: not valid JSON: expected ident at line 1 column 2"
+        )],
     );
 
     // Sign files.
@@ -390,7 +507,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/s.json", dir.display()),
         ]),
-        "unknown handshape `Q7`",
+        &[&format!(
+            "{p}: key 1, right.handshape: unknown handshape `Q7`"
+        )],
     );
     let p = sign("far.toml", "location = \"chest\", offset = [1.5, 0.0, 0.0]");
     add(
@@ -403,7 +522,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/s.json", dir.display()),
         ]),
-        "cannot reach chest + offset",
+        &[&format!(
+            "{p}: key 1, right.location: the palm cannot reach chest + offset: it stays"
+        )],
     );
     let p = sign("where.toml", "location = \"elbow\"");
     add(
@@ -416,7 +537,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/s.json", dir.display()),
         ]),
-        "unknown location `elbow`",
+        &[&format!(
+            "{p}: key 1, right.location: unknown location `elbow`"
+        )],
     );
     let p = write(dir, "toml.toml", "gloss = \"T\"\n[[key]\n");
     add(
@@ -429,7 +552,7 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/s.json", dir.display()),
         ]),
-        "toml.toml",
+        &[&format!("{p}: TOML parse error at line 2, column 7")],
     );
     let p = sign(
         "joints.toml",
@@ -447,7 +570,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/s.json", dir.display()),
         ]),
-        "no joint `right_wrist_flexion_joint`",
+        &[&format!(
+            "{p}: key 1, right.joints: no joint `right_wrist_flexion_joint`"
+        )],
     );
 
     // `.pose` files and FrankMocap pickles.
@@ -462,7 +587,9 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/p.json", dir.display()),
         ]),
-        "cut.pose",
+        &[&format!(
+            "{p}: file: byte 0: truncated in header.version: need 4 bytes, 3 left"
+        )],
     );
     let fm = dir.join("frankmocap");
     std::fs::create_dir_all(&fm).unwrap();
@@ -476,7 +603,10 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/f.json", dir.display()),
         ]),
-        "frankmocap",
+        &[&format!(
+            "{}: folder: no NNNNN_prediction_result.pkl files",
+            fm.display()
+        )],
     );
     let fm2 = dir.join("frankmocap-bad");
     std::fs::create_dir_all(&fm2).unwrap();
@@ -491,7 +621,10 @@ fn cases(dir: &Path) -> Vec<Case> {
             "-o",
             &format!("{}/f.json", dir.display()),
         ]),
-        "00001_prediction_result.pkl",
+        &[&format!(
+            "{}: pickle: byte 2: pickle opcode 0xff is not supported",
+            fm2.join("00001_prediction_result.pkl").display()
+        )],
     );
 
     // Policies.
@@ -528,7 +661,13 @@ fn cases(dir: &Path) -> Vec<Case> {
             "--controller",
             "policy",
         ]),
-        "onnx.sha256",
+        &[
+            &format!(
+                "{}: `onnx.sha256` is ",
+                broken.join("policy.yaml").display()
+            ),
+            "but the file policy.onnx hashes to",
+        ],
     );
     let robot = father.join("gr1t2");
     std::fs::create_dir_all(&robot).unwrap();
@@ -549,7 +688,13 @@ fn cases(dir: &Path) -> Vec<Case> {
             "--controller",
             "policy",
         ]),
-        "a policy trained on `signbot`",
+        &[
+            &format!(
+                "{}: `body` is a policy trained on `signbot`",
+                robot.join("policy.yaml").display()
+            ),
+            "but the body is `gr1t2`",
+        ],
     );
     let edited = signs.join("edited");
     std::fs::create_dir_all(&edited).unwrap();
@@ -570,37 +715,44 @@ fn cases(dir: &Path) -> Vec<Case> {
             "--controller",
             "policy",
         ]),
-        "reference.sign_sha256",
+        &[
+            &format!(
+                "{}: `reference.sign_sha256` is ",
+                edited.join("policy.yaml").display()
+            ),
+            "but the sign file now hashes to",
+        ],
     );
 
     // Recording: an existing bag is never overwritten.
     let bag = dir.join("bag");
     std::fs::create_dir_all(&bag).unwrap();
     std::fs::write(bag.join("metadata.yaml"), "precious").unwrap();
-    out.push(Case {
-        kind: "recording",
-        what: "a bag folder that exists",
-        args: args(&["perform", "yes", "--record", s(&bag)]),
-        expect: "exists",
-        not_written: None,
-        kept: Some((bag.join("metadata.yaml"), b"precious".to_vec())),
-    });
+    add(
+        "recording",
+        "a bag folder that exists",
+        args(&["perform", "yes", "--record", s(&bag)]),
+        &[&format!(
+            "{}: already exists and is not empty; choose a new folder",
+            bag.display()
+        )],
+    );
     // An import's output is written only when the import succeeds.
-    let target = dir.join("never.json");
-    out.push(Case {
-        kind: "DeepMimic",
-        what: "a failed import leaves no output file",
-        args: args(&[
+    let p = write(dir, "bad-dm.json", "{\"Frames\": [[1, 2]]}");
+    add(
+        "DeepMimic",
+        "a failed import leaves no output file",
+        args(&[
             "import",
             "deepmimic",
-            &write(dir, "bad-dm.json", "{\"Frames\": [[1, 2]]}"),
+            &p,
             "-o",
-            s(&target),
+            &format!("{}/never.json", dir.display()),
         ]),
-        expect: "values",
-        not_written: Some(target),
-        kept: None,
-    });
+        &[&format!(
+            "{p}: frame 0: has 2 values; expected 44 (DeepMimic humanoid) or 76"
+        )],
+    );
     out
 }
 
@@ -619,6 +771,7 @@ fn every_bad_input_gets_a_clear_error_and_loses_nothing() {
     );
     for c in &cases {
         let a: Vec<&str> = c.args.iter().map(|s| s.as_str()).collect();
+        let before = c.output.as_deref().map(found);
         let out = signbot(&a);
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
         // 2 is clap's status for a command line it cannot parse; every other refusal is 1.
@@ -629,22 +782,25 @@ fn every_bad_input_gets_a_clear_error_and_loses_nothing() {
             c.what
         );
         assert!(!err.contains("panicked"), "{}: {err}", c.what);
-        assert!(
-            err.contains(c.expect),
-            "{}: expected `{}` in: {err}",
-            c.what,
-            c.expect
-        );
-        if let Some(p) = &c.not_written {
-            assert!(!p.exists(), "{}: {} was written", c.what, p.display());
+        for e in &c.expect {
+            assert!(
+                err.contains(e.as_str()),
+                "{}: expected `{e}` in: {err}",
+                c.what
+            );
         }
-        if let Some((p, bytes)) = &c.kept {
-            assert_eq!(
-                &std::fs::read(p).unwrap(),
-                bytes,
-                "{}: {} changed",
+        if let (Some(p), Some(before)) = (&c.output, &before) {
+            let after = found(p);
+            assert!(
+                after == *before,
+                "{}: {} was written: it was {before}, it is {after}{}",
                 c.what,
-                p.display()
+                p.display(),
+                if after.to_string() == before.to_string() {
+                    " (a file's bytes changed)"
+                } else {
+                    ""
+                }
             );
         }
         let line = err

@@ -133,8 +133,50 @@ fn tuning_motion_scores_like_the_papers_retargeting() {
     };
     let e = retarget_motion(&path);
     let score = e["score"].as_f64().unwrap();
-    eprintln!("tuning motion retargeting score: {score:.1}");
-    assert!(score >= 1900.0, "{e}");
+    // The paper's retargeting scores its sign clips 1954–1976; README gives this clip's
+    // 1974.0 under signbot's defaults. Pinned to 0.5 so that a change shows here.
+    assert!(
+        (score - 1974.0).abs() <= 0.5,
+        "tuning clip {score:.2}, README 1974.0: {e}"
+    );
+}
+
+/// Every row of README's ablation table is what `scripts/paper-ablation` prints today: the
+/// paper profile, each difference from the authors' environment switched back in turn, and
+/// signbot's defaults, on the tuning clip and the five signs (60 evaluations).
+#[test]
+fn readme_ablation_table_is_what_the_ablation_script_prints() {
+    let Some(motion) = shared_data("tuning_motion_whole.json") else {
+        return;
+    };
+    if !have_python_modules("python3", "yaml", "PyPI pyyaml") {
+        return;
+    }
+    let table = String::from_utf8(python(&[
+        root().join("scripts/paper-ablation").as_os_str(),
+        "--signbot".as_ref(),
+        env!("CARGO_BIN_EXE_signbot").as_ref(),
+        "--motion".as_ref(),
+        motion.as_os_str(),
+    ]))
+    .unwrap();
+    let rows: Vec<&str> = table.lines().skip(2).collect();
+    assert_eq!(rows.len(), 10, "{table}");
+    assert!(
+        rows[0].starts_with("| paper profile (`config/paper.yaml`) | 1752.8 |"),
+        "{table}"
+    );
+    assert!(
+        rows[9].starts_with("| wrists as end effectors = signbot's defaults | 1974.0 |"),
+        "{table}"
+    );
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    for row in rows {
+        assert!(
+            readme.lines().any(|l| l == row),
+            "README's ablation table lacks this row as the script prints it:\n{row}"
+        );
+    }
 }
 
 /// The paper profile reproduces the authors' environment on their clip: their own code
@@ -166,6 +208,11 @@ fn paper_profile_scores_the_tuning_motion_like_the_authors_environment() {
         (score / 1727.4 - 1.0).abs() <= 0.02,
         "paper profile {score:.1}, authors 1727.4"
     );
+    // And README's figure for it, pinned, so a drift inside the 2% shows.
+    assert!(
+        (score - 1752.8).abs() <= 0.5,
+        "paper profile {score:.2}, README 1752.8"
+    );
     let text = std::fs::read_to_string(&trace).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -193,18 +240,37 @@ fn builtin_wave_matches_golden_output() {
     }
     let want: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(got["steps"], want["steps"]);
+    // The golden is a pin at full precision: the engine is deterministic (its AVX2 path
+    // gives the same numbers), so any change to physics or reward shows here. (Checked at
+    // 1e-6 on the score and 1e-9 on the terms only, it had drifted unseen since it was
+    // recorded: errors by up to 4e-8 relative, the score by 5e-9.)
+    let close = |g: f64, w: f64| (g - w).abs() <= 1e-12 * w.abs().max(1e-3);
     let (g, w) = (
         got["score"].as_f64().unwrap(),
         want["score"].as_f64().unwrap(),
     );
-    assert!(
-        (g - w).abs() < 1e-6 * w,
-        "score {g} differs from the golden {w}"
-    );
-    for (k, v) in want["terms"].as_object().unwrap() {
-        let gv = got["terms"][k].as_f64().unwrap();
-        assert!((gv - v.as_f64().unwrap()).abs() < 1e-9, "{k}: {gv} vs {v}");
+    assert!(close(g, w), "score {g} differs from the golden {w}");
+    for field in ["terms", "errors"] {
+        let want = want[field].as_object().unwrap();
+        assert_eq!(
+            got[field].as_object().unwrap().len(),
+            want.len(),
+            "{field}: {got}"
+        );
+        for (k, v) in want {
+            let gv = got[field][k].as_f64().unwrap();
+            let wv = v.as_f64().unwrap();
+            assert!(close(gv, wv), "{field}.{k}: {gv} vs the golden {wv}");
+        }
     }
+    for field in ["min_reward", "physics_hz"] {
+        let (g, w) = (got[field].as_f64().unwrap(), want[field].as_f64().unwrap());
+        assert!(close(g, w), "{field}: {g} vs the golden {w}");
+    }
+    assert_eq!(
+        (&got["clip"], &got["controller"]),
+        (&want["clip"], &want["controller"])
+    );
 }
 
 #[test]
@@ -276,16 +342,6 @@ fn bench_reports_the_physics_rate() {
     let l = &b["closed_loop"];
     assert_eq!(l["signs"].as_array().unwrap().len(), 5);
     assert!(l["real_time_factor"].as_f64().unwrap() > 0.0, "{b}");
-    // Every shipped policy plays its sign.
-    let shipped = ["above", "snow", "father", "mother", "yes"]
-        .iter()
-        .filter(|n| {
-            root()
-                .join("policies")
-                .join(n)
-                .join("policy.yaml")
-                .is_file()
-        })
-        .count();
-    assert_eq!(l["by_policy"].as_u64().unwrap() as usize, shipped, "{b}");
+    // Every one of the five signs has a shipped policy, and it plays the sign.
+    assert_eq!(l["by_policy"], 5, "{b}");
 }

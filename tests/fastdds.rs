@@ -95,10 +95,7 @@ fn peers() -> Option<&'static Path> {
                     "python3-rosidl and python3-empy",
                 )
             {
-                if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-                    panic!("libfastrtps-dev is required; the README test command installs it");
-                }
-                eprintln!("skipping: libfastrtps-dev not installed");
+                skip("libfastrtps-dev is not installed (the README test command installs it)");
                 return None;
             }
             let out = root().join("target/fastdds-peer");
@@ -330,13 +327,8 @@ fn a_fast_dds_peer_reads_every_topic_and_calls_the_services_humble() {
         return;
     }
     let Some(bin) = std::env::var_os("SIGNBOT_HUMBLE_BIN") else {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!(
-                "SIGNBOT_HUMBLE_BIN must name a `--features humble` build (scripts/test makes one)"
-            );
-        }
-        eprintln!(
-            "skipping: SIGNBOT_HUMBLE_BIN is not set (scripts/test builds signbot for Humble)"
+        skip(
+            "SIGNBOT_HUMBLE_BIN does not name a `--features humble` build (scripts/test makes one)",
         );
         return;
     };

@@ -21,10 +21,7 @@ fn fixture(dir: &Path, protocol: u32) -> Option<Value> {
         .status()
         .unwrap();
     if !numpy.success() {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("numpy is required (pip install numpy); the README test command installs it");
-        }
-        eprintln!("skipping: numpy not installed");
+        skip("numpy is not installed (pip install numpy; the README test command installs it)");
         return None;
     }
     let protocol = protocol.to_string();

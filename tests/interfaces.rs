@@ -150,10 +150,7 @@ fn rust_types_serialise_as_the_interface_files_define() {
     if !out.status.success()
         && String::from_utf8_lossy(&out.stderr).contains("No module named 'rosbags'")
     {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("pip package rosbags is required");
-        }
-        eprintln!("skipping: rosbags not installed");
+        skip("pip package rosbags is not installed (the README test command installs it)");
         return;
     }
     assert!(

@@ -34,9 +34,7 @@ fn performs_signs_lists_them_and_refuses_bad_requests() {
     assert!(r.score > 590.0 && r.scores[0].steps > 500, "{r:?}");
     assert!(r.duration > 2.5, "{r:?}");
     // The node loaded the shipped policy at start and plays the sign with it.
-    let shipped = root().join("policies/father/policy.yaml").is_file();
-    let expected = if shipped { "policy" } else { "retarget" };
-    assert_eq!(r.scores[0].controller, expected, "{r:?}");
+    assert_eq!(r.scores[0].controller, "policy", "{r:?}");
     let many: Vec<&str> = std::iter::repeat_n("yes", 10_000).collect();
     for (signs, speed, expect) in [
         (vec!["nosuchsign"], 1.0, "no sign `nosuchsign`"),
@@ -87,13 +85,26 @@ fn one_request_at_a_time() {
         return;
     }
     let node = Node::start(12, &[], None);
-    let opts = node.client();
-    let first =
-        std::thread::spawn(move || ros::call_perform(&opts, &["snow".to_string()], 1.0).unwrap());
-    // Whichever arrives second is refused as busy; the other is performed.
-    let second = node.perform(&["yes"], 1.0);
-    let first = first.join().unwrap();
-    let results = [first, second];
+    // Both clients discover the node first, then ask at the same moment: whichever request
+    // arrives second is refused as busy, the other is performed.
+    let clients: Vec<ros::NodeClient> = ["first", "second"]
+        .iter()
+        .map(|n| ros::NodeClient::connect(&node.client(), n).unwrap())
+        .collect();
+    let barrier = std::sync::Arc::new(std::sync::Barrier::new(2));
+    let callers: Vec<_> = clients
+        .into_iter()
+        .zip(["snow", "yes"])
+        .map(|(c, sign)| {
+            let barrier = barrier.clone();
+            std::thread::spawn(move || {
+                barrier.wait();
+                c.perform(&[sign.to_string()], 1.0).unwrap()
+            })
+        })
+        .collect();
+    let results: Vec<PerformSignResponse> =
+        callers.into_iter().map(|c| c.join().unwrap()).collect();
     assert_eq!(
         results.iter().filter(|r| r.success).count(),
         1,
@@ -150,9 +161,13 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
         .set_parameter("fast", ros2_client::ParameterValue::Boolean(false))
         .unwrap();
     let real = span(&opts);
+    eprintln!("ticks in 2 s: fast {fast}, real time {real}");
+    // Both spans cover the same two seconds of wall time, so their ratio is the speed-up
+    // (unpaced, the loop ran 134× real time here: 32,160 ticks against 240); 4× leaves a wide margin for a loaded
+    // machine, where a fixed tick count would flake. Real time spans at least one report.
     assert!(
-        fast > 2400 && real < 1200,
-        "fast {fast} ticks, real time {real}"
+        real >= 240 && fast >= 4 * real,
+        "fast {fast} ticks, real time {real}: unpaced is not several times real time"
     );
     for (name, value, expect) in [
         (
@@ -254,7 +269,26 @@ fn a_cyclone_dds_peer_reads_topics_and_calls_the_service() {
     // Malformed requests off the network are dropped (they carry no answerable request);
     // oversized ones are refused with the reason; the node goes on serving.
     let g = cyclone(node.domain, &["garbage"]);
-    assert!(g["malformed"].as_u64().unwrap() >= 60, "{g}");
+    // The fixture sends 4 hand-made and 60 random undecodable requests; the node counts
+    // each one it drops in /diagnostics (they arrive on another writer than the answered
+    // ones, so the count may still be catching up when the answers are in).
+    assert_eq!(g["malformed"], 64, "{g}");
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    loop {
+        let seen = ros::watch_loop(&node.client(), Duration::from_secs(1)).unwrap();
+        let dropped = seen.last().unwrap().dropped_requests;
+        assert!(
+            dropped <= 64,
+            "{dropped} requests dropped, 64 were undecodable"
+        );
+        if dropped == 64 {
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the node reports {dropped} dropped requests, 64 were sent"
+        );
+    }
     let answers = g["answers"].as_array().unwrap();
     for (i, expect) in ["1000000 bytes is too long", "100000 signs requested"]
         .iter()
@@ -464,9 +498,15 @@ struct MockRobot {
 }
 
 impl MockRobot {
+    /// A mock GR1T2.
     fn start(domain: u16, args: &[&str]) -> MockRobot {
+        MockRobot::start_body("gr1t2", domain, args)
+    }
+
+    /// A mock of `body`.
+    fn start_body(body: &str, domain: u16, args: &[&str]) -> MockRobot {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_signbot"));
-        cmd.args(["--body", "gr1t2", "mock-robot"])
+        cmd.args(["--body", body, "mock-robot"])
             .args(args)
             .stderr(Stdio::piped());
         let (child, stdout) = start_ready(cmd, domain, "mock robot");
@@ -684,11 +724,55 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
     );
 }
 
+/// With `robot.use_policies: true` the node plays the policies shipped for a robot's body
+/// (`policies/{father,yes}/{gr1t2,g1}`) on that robot; signs without one are retargeted.
+#[test]
+fn robots_play_their_shipped_policies_when_use_policies_is_on() {
+    if !isolated() {
+        return;
+    }
+    let dir = scratch("robot_policies");
+    let config = dir.join("use_policies.yaml");
+    std::fs::write(
+        &config,
+        "signbot:\n  ros__parameters:\n    robot:\n      use_policies: true\n",
+    )
+    .unwrap();
+    for (body, domain) in [("gr1t2", 27), ("g1", 28)] {
+        let _robot = MockRobot::start_body(body, domain, &["--lag", "0.02"]);
+        let node = Node::start(domain, &["--plant", "ros", "--body", body], Some(&config));
+        let r = perform_when_ready(&node, &["father", "yes", "snow"]);
+        assert!(r.success, "{body}: {r:?}");
+        let played: Vec<(&str, &str)> = r
+            .scores
+            .iter()
+            .map(|s| (s.sign.as_str(), s.controller.as_str()))
+            .collect();
+        assert_eq!(
+            played,
+            [
+                ("father", "policy"),
+                ("yes", "policy"),
+                ("snow", "retarget")
+            ],
+            "{body}: {r:?}"
+        );
+        for s in &r.scores {
+            assert!(
+                s.steps > 300 && s.mean_reward.is_finite() && s.mean_reward > 0.0,
+                "{body}: {s:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn a_short_soak_answers_every_request_and_records_every_tick() {
     if !isolated() {
         return;
     }
+    // Resident-memory growth allowed over the soak (%).
+    const GROWTH: f64 = 2.0;
     let _heavy = HEAVY.lock().unwrap_or_else(|e| e.into_inner());
     // The shortened CI version of `signbot soak` (README, Reliability, has the 1,000 run).
     let dir = scratch("soak").join("bag");
@@ -719,8 +803,15 @@ fn a_short_soak_answers_every_request_and_records_every_tick() {
         let performed = f["performed"].as_u64().unwrap();
         assert!(performed >= 1, "{when}: {c}");
         assert_eq!(f["busy"].as_u64().unwrap() + performed, 2000, "{when}: {c}");
-        let ticks = c["ticks"].as_u64().unwrap();
-        assert!(ticks > 0 && ticks < 1200, "{when}: {c}");
+        // /diagnostics reports every 240th tick (1 Hz at 240 Hz), so the reports span exactly
+        // 240 ticks per interval: a lost report or a loop off its rate shows here.
+        let (ticks, reports) = (c["ticks"].as_u64().unwrap(), c["reports"].as_u64().unwrap());
+        assert!(reports >= 2, "{when}: {c}");
+        assert_eq!(ticks, (reports - 1) * 240, "{when}: {c}");
+        // Real time, not fast mode (tens of thousands of ticks a second): the loop's own
+        // measured rate, median of its one-second windows, within 2% of 240 Hz.
+        let median = c["rate_hz"][0].as_f64().unwrap();
+        assert!((median / 240.0 - 1.0).abs() <= 0.02, "{when}: {c}");
     }
     assert_eq!(v["failed"].as_array().unwrap().len(), 0, "{v}");
     // Every tenth request gets a stop a few ms in (one that lands after a short request
@@ -741,7 +832,21 @@ fn a_short_soak_answers_every_request_and_records_every_tick() {
         };
         assert_eq!(n, want, "{topic}");
     }
-    assert!(v["rss_kib_at_end"].as_u64().unwrap() > 0);
+    // Memory stays flat: from the 2nd to the 20th performance the node's resident set grows
+    // by at most GROWTH% (README's 1,000-performance soaks: at most +0.17%).
+    let (tenth, end) = (
+        v["rss_kib_at_tenth"].as_u64().unwrap(),
+        v["rss_kib_at_end"].as_u64().unwrap(),
+    );
+    eprintln!(
+        "soak: RSS {tenth} -> {end} KiB, loops {} / {}",
+        v["loop_before"], v["loop_after"]
+    );
+    assert!(tenth > 10_000, "{v}");
+    assert!(
+        end as f64 <= tenth as f64 * (1.0 + GROWTH / 100.0),
+        "RSS {tenth} KiB after 2 performances, {end} KiB after 20: {v}"
+    );
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
@@ -851,7 +956,11 @@ fn an_action_client_that_vanishes_mid_goal_leaves_the_node_serving() {
 fn a_full_disk_stops_the_recording_not_the_node() {
     use ros2_client::MessageTypeName;
     use signbot::interfaces::DiagnosticArray;
-    if !isolated() || !Path::new("/dev/full").exists() {
+    if !isolated() {
+        return;
+    }
+    if !Path::new("/dev/full").exists() {
+        skip("/dev/full is absent");
         return;
     }
     let dir = scratch("disk_full").join("bag");

@@ -613,3 +613,74 @@ fn a_policy_that_emits_nan_mid_sign_makes_the_body_hold_and_the_next_request_wor
     let next = p.take_finished().pop().unwrap();
     assert!(next.success, "{next:?}");
 }
+
+/// Training improves on where it starts when there is room to: under the paper profile,
+/// whose retargeting leaves YES at 1804.9 (README's ablation table), a short run beats its
+/// untrained policy, which is exactly that retargeting (residual actions start at zero on
+/// the profile's own targets, `train.env.base`). The profile is honoured inside training:
+/// the contract's scores are the profile's, and `evaluate` under it reproduces them.
+#[test]
+fn training_under_the_paper_profile_beats_its_starting_policy() {
+    // Environment samples (40 s here), and the gain over the start they must earn: seed 0
+    // earns +9.4 (1804.9 -> 1814.3; 40,960 samples earned +1.0, 2M earn +26.7).
+    const SAMPLES: u64 = 204_800;
+    const GAIN: f64 = 5.0;
+    let dir = scratch("paper-train");
+    let signs = dir.join("signs");
+    std::fs::create_dir_all(&signs).unwrap();
+    let text = std::fs::read_to_string(root().join("config/paper.yaml")).unwrap();
+    let mut profile: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+    let params = &mut profile["signbot"]["ros__parameters"];
+    params["train"]["total_timesteps"] = SAMPLES.into();
+    params["perform"] = serde_yaml::from_str(&format!("{{signs_dir: {}}}", s(&signs))).unwrap();
+    let config = dir.join("paper-short.yaml");
+    std::fs::write(&config, serde_yaml::to_string(&profile).unwrap()).unwrap();
+    signbot_ok(&[
+        "--config",
+        s(&config),
+        "train",
+        "--sign",
+        "yes",
+        "--signs",
+        s(&signs),
+        "--quiet",
+    ]);
+    let contract: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(signs.join("yes/policy.yaml")).unwrap())
+            .unwrap();
+    let r = &contract["results"];
+    let (score, initial, retarget) = (
+        r["score"].as_f64().unwrap(),
+        r["initial_score"].as_f64().unwrap(),
+        r["retarget_score"].as_f64().unwrap(),
+    );
+    assert!(
+        (retarget - 1804.9).abs() <= 0.05,
+        "retargeting under the profile {retarget}, README 1804.9"
+    );
+    assert!(
+        (initial - retarget).abs() < 1e-9,
+        "untrained {initial} vs retargeting {retarget}"
+    );
+    assert!(
+        score >= initial + GAIN,
+        "{SAMPLES} samples: {initial:.2} -> {score:.2}, less than +{GAIN}"
+    );
+    let e = signbot_json(&[
+        "--config",
+        s(&config),
+        "evaluate",
+        "--sign",
+        "yes",
+        "--signs",
+        s(&signs),
+        "--controller",
+        "policy",
+        "--json",
+    ]);
+    let evaluated = e["score"].as_f64().unwrap();
+    assert!(
+        (evaluated - score).abs() < 1e-6 * score,
+        "evaluate under the profile {evaluated}, the contract {score}"
+    );
+}

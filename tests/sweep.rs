@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{have_tool, root, s, scratch, signbot, signbot_json, signbot_ok};
+use common::{have_tool, root, s, scratch, signbot, signbot_json, signbot_ok, skip};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -209,7 +209,7 @@ fn a_sweep_runs_on_a_real_slurm_cluster_and_a_failed_task_is_resubmitted_alone()
         return;
     }
     if !real_root() {
-        eprintln!("skipping: the test cluster's daemons need root (CI runs as root)");
+        skip("the test cluster's daemons need real root, not a user namespace's (CI runs as root)");
         return;
     }
     let work = scratch("sweep-slurm");

@@ -72,6 +72,9 @@ impl EvaluateArgs {
         if self.sign.len() > 1 {
             bail!("evaluate one sign at a time (several only with --seeds)");
         }
+        if self.steps == 0 {
+            bail!("--steps: an evaluation needs at least one physics step, got 0");
+        }
         let (model, config, signs) = (&ctx.model, &ctx.config, &self.signs.signs);
         let sign = self.sign.first();
         let clip = match sign {

@@ -170,6 +170,7 @@ impl TickMessages {
                         kv("tick", record.tick.to_string()),
                         kv("loop_rate_hz", format!("{:.2}", stats.rate_hz)),
                         kv("tick_overruns", stats.overruns.to_string()),
+                        kv("dropped_requests", stats.dropped_requests.to_string()),
                         kv(
                             "inference_latency_ms",
                             format!("{:.3}", record.inference_latency * 1e3),

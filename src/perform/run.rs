@@ -18,6 +18,9 @@ pub struct LoopStats {
     pub rate_hz: f64,
     /// Ticks that finished more than a period late, so far.
     pub overruns: u64,
+    /// Requests the inbox could not decode and dropped, so far (see
+    /// [`Inbox::dropped_requests`]).
+    pub dropped_requests: u64,
 }
 
 /// A failure of a sink or an inbox: which one, and its own error.
@@ -83,6 +86,11 @@ pub trait Inbox {
     }
     /// The loop has ended: answer whoever still waits.
     fn finish(&mut self) {}
+    /// Requests that arrived but could not be decoded, so far: they carry no id to answer,
+    /// so this count (in `/diagnostics`) is how a caller learns they were dropped.
+    fn dropped_requests(&self) -> u64 {
+        0
+    }
 }
 
 /// How the loop runs.
@@ -109,9 +117,12 @@ pub fn run(
     let start = clock.now_ns();
     let mut stats = LoopStats {
         rate_hz: rate,
-        overruns: 0,
+        ..LoopStats::default()
     };
-    let mut window = (start, performer.ticks());
+    // The rate window: (time, tick) at a tick's end. It opens at the first tick's end, not
+    // at `start`: the first tick runs at `start`, so counting from there would count one
+    // tick more than the intervals that passed (241 Hz for the first second).
+    let mut window: Option<(u64, u64)> = None;
     let mut paced = options.paced;
     // Pacing counts from here: (monotonic time, tick) at which real time last (re)started.
     let mut origin = (start, performer.ticks());
@@ -121,6 +132,7 @@ pub fn run(
                 break;
             }
             inbox.before_tick(performer, epoch + tick_ns(performer.ticks(), rate))?;
+            stats.dropped_requests = inbox.dropped_requests();
             let record = performer.tick()?;
             let stamp = epoch + tick_ns(record.tick, rate);
             for sink in sinks.iter_mut() {
@@ -129,9 +141,13 @@ pub fn run(
             inbox.after_tick(&record, &performer.take_finished())?;
             // The measured rate, then pacing.
             let now = clock.now_ns();
-            if now.saturating_sub(window.0) >= 1_000_000_000 {
-                stats.rate_hz = (record.tick - window.1) as f64 / ((now - window.0) as f64 * 1e-9);
-                window = (now, record.tick);
+            match window {
+                None => window = Some((now, record.tick)),
+                Some((t0, k0)) if now.saturating_sub(t0) >= 1_000_000_000 => {
+                    stats.rate_hz = (record.tick - k0) as f64 / ((now - t0) as f64 * 1e-9);
+                    window = Some((now, record.tick));
+                }
+                Some(_) => {}
             }
             let want = inbox.paced().unwrap_or(paced);
             if want != paced {
@@ -139,7 +155,7 @@ pub fn run(
                 // Real time resumes from this tick; the rate window restarts so that it
                 // measures one mode only.
                 origin = (now, record.tick);
-                window = (now, record.tick);
+                window = Some((now, record.tick));
                 stats.rate_hz = rate;
                 tracing::info!(
                     "tick {}: {}",
@@ -231,5 +247,158 @@ impl Inbox for Script {
     fn done(&self) -> bool {
         self.ended_at
             .is_some_and(|end| self.ticks >= end + self.tail)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::PerformConfig;
+    use crate::imitation::RewardConfig;
+    use crate::model::Model;
+    use crate::perform::clock::MockClock;
+    use crate::sim::SimConfig;
+
+    /// A mock clock whose `stall_at`-th wait wakes `late_ns` after its deadline, as a thread
+    /// descheduled for that long would.
+    struct StallClock {
+        inner: MockClock,
+        waits: u64,
+        stall_at: u64,
+        late_ns: u64,
+    }
+
+    impl Clock for StallClock {
+        fn now_ns(&self) -> u64 {
+            self.inner.now_ns()
+        }
+        fn epoch_ns(&self) -> u64 {
+            self.inner.epoch_ns()
+        }
+        fn sleep_until(&mut self, deadline_ns: u64) {
+            self.waits += 1;
+            let late = if self.waits == self.stall_at {
+                self.late_ns
+            } else {
+                0
+            };
+            self.inner.sleep_until(deadline_ns + late);
+        }
+    }
+
+    /// The statistics each tick's sinks were handed.
+    struct Stats(Vec<LoopStats>);
+
+    impl TickSink for Stats {
+        fn on_tick(&mut self, _: &TickRecord, _: u64, stats: &LoopStats) -> Result<(), PartError> {
+            self.0.push(*stats);
+            Ok(())
+        }
+    }
+
+    /// No requests; drops one undecodable request every 100 ticks.
+    struct Junk(u64);
+
+    impl Inbox for Junk {
+        fn before_tick(&mut self, p: &mut Performer, _: u64) -> Result<(), PartError> {
+            if p.ticks() % 100 == 99 {
+                self.0 += 1;
+            }
+            Ok(())
+        }
+        fn after_tick(&mut self, _: &TickRecord, _: &[Outcome]) -> Result<(), PartError> {
+            Ok(())
+        }
+        fn dropped_requests(&self) -> u64 {
+            self.0
+        }
+    }
+
+    /// `ticks` at 240 Hz on a clock whose `stall_at`-th wait (the one after the tick of that
+    /// number, due at `stall_at` / 240 s) wakes `late_ms` late.
+    fn stalled_run(ticks: u64, stall_at: u64, late_ms: u64) -> Vec<LoopStats> {
+        let m = std::sync::Arc::new(Model::signbot());
+        let mut p = Performer::new(
+            &m,
+            &SimConfig::default(),
+            &RewardConfig::default(),
+            &PerformConfig::default(),
+        )
+        .unwrap();
+        let mut clock = StallClock {
+            inner: MockClock::new(0),
+            waits: 0,
+            stall_at,
+            late_ns: late_ms * 1_000_000,
+        };
+        let mut stats = Stats(Vec::new());
+        let options = LoopOptions {
+            paced: true,
+            max_ticks: Some(ticks),
+        };
+        let ran = run(
+            &mut p,
+            &mut Junk(0),
+            &mut [&mut stats],
+            &mut clock,
+            options,
+            &|| false,
+        )
+        .unwrap();
+        assert_eq!(ran, ticks);
+        stats.0
+    }
+
+    #[test]
+    fn a_stall_makes_exactly_the_ticks_it_delays_late() {
+        let s = stalled_run(720, 360, 30);
+        assert_eq!(s.len(), 720);
+        // A tick is late when it ends more than one period (4.17 ms) after it was due. The
+        // wait after tick 360 ends 30 ms (7.2 periods) late; the loop then runs the ticks
+        // due meanwhile back to back, and ticks 361..=366 end over a period late (367 ends
+        // 0.8 periods late). Each tick's sinks see the count as of the tick before.
+        let late: Vec<usize> = (1..s.len())
+            .filter(|&i| s[i].overruns > s[i - 1].overruns)
+            .collect();
+        assert_eq!(s[719].overruns, 6, "{late:?}");
+        assert_eq!(late, (361..=366).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_rate_is_each_seconds_ticks_over_its_length() {
+        // The wait after tick 479 (due 1.9958 s) ends 30 ms late, straddling the second
+        // window's end at 2 s.
+        let s = stalled_run(960, 479, 30);
+        let mut changes: Vec<(usize, f64)> = vec![(0, s[0].rate_hz)];
+        for (i, x) in s.iter().enumerate() {
+            if x.rate_hz != changes.last().unwrap().1 {
+                changes.push((i, x.rate_hz));
+            }
+        }
+        // Stats at index i are those handed to tick i + 1, so a window closed by tick k
+        // shows from index k. Window 1: ticks 1..241 end at 0 s .. 1 s, 240 intervals in
+        // 1 s: the nominal rate again (it read 241 before the window opened at the first
+        // tick's end). Window 2 closes at tick 480, the first to end after the stall, at
+        // 479/240 s + 30 ms: 239 ticks in 1.025833 s. Window 3 is the catch-up: ticks 480
+        // to 728, which ends at 727/240 s, 248 ticks in 1.003333 s.
+        let want = [
+            (0, 240.0),
+            (480, 239.0 / (479.0 / 240.0 + 0.03 - 1.0)),
+            (728, 248.0 / (727.0 / 240.0 - 479.0 / 240.0 - 0.03)),
+        ];
+        assert_eq!(changes.len(), want.len(), "{changes:?}");
+        for ((i, got), (j, want)) in changes.iter().zip(want) {
+            // Tick times are whole nanoseconds: within 1e-6 Hz.
+            assert!(*i == j && (got - want).abs() < 1e-6, "{changes:?}");
+        }
+    }
+
+    #[test]
+    fn the_inbox_s_dropped_requests_reach_the_sinks() {
+        let s = stalled_run(720, 360, 30);
+        // One dropped every 100 ticks, counted before the tick that hands it to the sinks.
+        for (i, x) in s.iter().enumerate() {
+            assert_eq!(x.dropped_requests, (i as u64 + 1) / 100, "tick {i}");
+        }
     }
 }

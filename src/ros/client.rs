@@ -442,6 +442,8 @@ pub struct LoopSample {
     pub rate_hz: f64,
     /// Late ticks since the node started.
     pub overruns: u64,
+    /// Undecodable requests the node has dropped since it started.
+    pub dropped_requests: u64,
 }
 
 /// Collects the control loop's `/diagnostics` reports for `duration`, and past it (for at
@@ -484,11 +486,12 @@ pub fn watch_loop(opts: &ClientOptions, duration: Duration) -> Result<Vec<LoopSa
                     tick: value("tick")?.parse().ok()?,
                     rate_hz: value("loop_rate_hz")?.parse().ok()?,
                     overruns: value("tick_overruns")?.parse().ok()?,
+                    dropped_requests: value("dropped_requests")?.parse().ok()?,
                 })
             })();
             out.push(parsed.ok_or_else(|| {
                 RosError::Ros(format!(
-                    "a control-loop status without tick, loop_rate_hz or tick_overruns: {s:?}"
+                    "a control-loop status without tick, loop_rate_hz, tick_overruns or dropped_requests: {s:?}"
                 ))
             })?);
         }

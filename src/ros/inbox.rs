@@ -20,8 +20,13 @@ use std::collections::HashMap;
 const MAX_PER_TICK: usize = 64;
 
 /// The requests waiting at `server`, at most [`MAX_PER_TICK`] (the rest wait a tick).
-/// An undecodable one has no request id to answer: it is logged and dropped.
-fn take_requests<Q, A>(server: &Server<Q, A>, what: &str) -> Vec<(RmwRequestId, Q)>
+/// An undecodable one has no request id to answer: it is logged, counted in `dropped` and
+/// dropped.
+fn take_requests<Q, A>(
+    server: &Server<Q, A>,
+    what: &str,
+    dropped: &mut u64,
+) -> Vec<(RmwRequestId, Q)>
 where
     Q: ros2_client::Message + 'static,
     A: ros2_client::Message + 'static,
@@ -31,7 +36,10 @@ where
         match server.receive_request() {
             Ok(Some(r)) => out.push(r),
             Ok(None) => break,
-            Err(e) => tracing::warn!("dropped a malformed {what} request: {e:?}"),
+            Err(e) => {
+                *dropped += 1;
+                tracing::warn!("dropped a malformed {what} request: {e:?}");
+            }
         }
     }
     out
@@ -81,6 +89,8 @@ pub struct RosInbox {
     goals: Vec<GoalRecord>,
     feedback_every: u64,
     fast: super::FastSwitch,
+    /// Undecodable requests dropped so far.
+    dropped: u64,
 }
 
 impl RosInbox {
@@ -93,11 +103,12 @@ impl RosInbox {
             goals: Vec::new(),
             feedback_every: feedback_every.max(1),
             fast,
+            dropped: 0,
         }
     }
 
     fn services(&mut self, performer: &mut Performer) {
-        for (id, req) in take_requests(&self.servers.perform, "perform_sign") {
+        for (id, req) in take_requests(&self.servers.perform, "perform_sign", &mut self.dropped) {
             let request = Request {
                 signs: req.signs.clone(),
                 speed: req.speed,
@@ -120,14 +131,14 @@ impl RosInbox {
                 }
             }
         }
-        for (id, _) in take_requests(&self.servers.list, "list_signs") {
+        for (id, _) in take_requests(&self.servers.list, "list_signs", &mut self.dropped) {
             let (names, sources) = performer.list_signs().into_iter().unzip();
             let _ = self
                 .servers
                 .list
                 .send_response(id, ListSignsResponse { names, sources });
         }
-        for (id, _) in take_requests(&self.servers.stop, "stop") {
+        for (id, _) in take_requests(&self.servers.stop, "stop", &mut self.dropped) {
             let stopped = performer.stop();
             let message = if stopped {
                 "stopping: returning to idle"
@@ -327,6 +338,10 @@ impl RosInbox {
 }
 
 impl Inbox for RosInbox {
+    fn dropped_requests(&self) -> u64 {
+        self.dropped
+    }
+
     fn paced(&self) -> Option<bool> {
         Some(!self.fast.fast())
     }

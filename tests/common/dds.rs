@@ -20,10 +20,9 @@ pub fn isolated() -> bool {
         .unwrap_or_default();
     let ok = ifaces == ["lo"];
     if !ok {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("DDS tests must run in a private network namespace (interfaces: {ifaces:?})");
-        }
-        eprintln!("skipping: DDS tests run only in a private network namespace (./scripts/test makes one)");
+        super::skip(&format!(
+            "DDS tests run only in a private network namespace (./scripts/test makes one; interfaces here: {ifaces:?})"
+        ));
     }
     ok
 }

@@ -11,19 +11,47 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `../shared/data/NAME` if the shared data set is present, else `None` (tests skip, saying so).
+/// Skips the calling test, saying `why`. Where a skip would hide a missing part, it fails
+/// instead: under SIGNBOT_REQUIRE_TOOLS (the project's test script sets it unless told
+/// SIGNBOT_ALLOW_SKIPS) this panics. Otherwise the skip is printed and, when
+/// SIGNBOT_SKIP_LOG names a file, appended to it with the test's name, so the test script
+/// can count what a plain "ok" would hide.
+pub fn skip(why: &str) {
+    if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
+        panic!("{why}: nothing may be skipped under SIGNBOT_REQUIRE_TOOLS (set SIGNBOT_ALLOW_SKIPS=1 for ./scripts/test to skip and count)");
+    }
+    eprintln!("skipping: {why}");
+    if let Some(log) = std::env::var_os("SIGNBOT_SKIP_LOG") {
+        use std::io::Write;
+        let test = std::thread::current()
+            .name()
+            .unwrap_or("(unnamed)")
+            .to_owned();
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log)
+            .unwrap_or_else(|e| panic!("SIGNBOT_SKIP_LOG {}: {e}", Path::new(&log).display()));
+        // One line per skip, written whole, so parallel tests do not interleave.
+        f.write_all(format!("{} {test}: {why}\n", env!("CARGO_CRATE_NAME")).as_bytes())
+            .unwrap();
+    }
+}
+
+/// `../shared/data/NAME` if the shared data set is present, else `None` (the test skips
+/// through [`skip`]: a failure under SIGNBOT_REQUIRE_TOOLS).
 pub fn shared_data(name: &str) -> Option<PathBuf> {
     let p = root().join("../shared/data").join(name);
     if p.exists() {
         Some(p)
     } else {
-        eprintln!("skipping: {} is absent", p.display());
+        skip(&format!("{} is absent", p.display()));
         None
     }
 }
 
-/// True if `tool` is on PATH. When it is not, the test is skipped with a message, unless
-/// SIGNBOT_REQUIRE_TOOLS is set (the project's test script sets it), which makes it a failure.
+/// True if `tool` is on PATH. When it is not, the test skips through [`skip`] (a failure
+/// under SIGNBOT_REQUIRE_TOOLS).
 pub fn have_tool(tool: &str, package: &str) -> bool {
     let found = Command::new("sh")
         .arg("-c")
@@ -32,10 +60,9 @@ pub fn have_tool(tool: &str, package: &str) -> bool {
         .map(|o| o.status.success())
         .unwrap_or(false);
     if !found {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("{tool} is required (Debian/PyPI package {package}); the README test command installs it");
-        }
-        eprintln!("skipping: {tool} not installed (package {package})");
+        skip(&format!(
+            "{tool} is not installed (Debian/PyPI package {package}; the README test command installs it)"
+        ));
     }
     found
 }
@@ -49,10 +76,9 @@ pub fn have_python_modules(python: &str, modules: &str, package: &str) -> bool {
         .map(|s| s.success())
         .unwrap_or(false);
     if !ok {
-        if std::env::var_os("SIGNBOT_REQUIRE_TOOLS").is_some() {
-            panic!("{package} is required; the README test command installs it");
-        }
-        eprintln!("skipping: {package} not installed");
+        skip(&format!(
+            "{package} is not installed (the README test command installs it)"
+        ));
     }
     ok
 }
