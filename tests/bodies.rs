@@ -38,10 +38,28 @@ fn every_built_in_body_loads_and_classifies_every_joint() {
         let want = revolutes(b.urdf.0);
         assert!(want.len() >= 40, "{}: {} joints", b.name, want.len());
         assert_eq!(model.dof_names(), want, "{}", b.name);
-        // Every joint within its limits at zero or with limits around zero; efforts positive.
+        // Every joint within its limits at zero (zero at one end, as a finger's or an elbow's
+        // [0, x]) or with limits around zero, so the zero pose is all zeros; effort and
+        // velocity limits positive.
         for d in model.dofs() {
-            assert!(d.effort > 0.0 && d.velocity > 0.0, "{}: {}", b.name, d.name);
+            assert!(
+                d.lower <= 0.0 && 0.0 <= d.upper && d.lower < d.upper,
+                "{}: {}: limits [{}, {}]",
+                b.name,
+                d.name,
+                d.lower,
+                d.upper
+            );
+            assert!(
+                d.effort > 0.0 && d.velocity > 0.0,
+                "{}: {}: effort {}, velocity {}",
+                b.name,
+                d.name,
+                d.effort,
+                d.velocity
+            );
         }
+        assert!(model.zero_pose().iter().all(|q| *q == 0.0), "{}", b.name);
         // Both hands with a thumb and index and middle fingertips; the right hand is on the
         // right (the robot faces +x, so right is -y).
         let q = model.zero_pose();
@@ -241,7 +259,9 @@ fn urdfs_with_a_floating_root_or_a_loop_are_refused() {
         .unwrap()
         .to_string();
     assert!(
-        err.contains("floating_base_joint") && err.contains("is floating"),
+        err.starts_with("g1.urdf: ")
+            && err.contains("floating_base_joint")
+            && err.contains("is floating"),
         "{err}"
     );
     // A loop: the left hand also hangs from the right wrist.
@@ -255,7 +275,9 @@ fn urdfs_with_a_floating_root_or_a_loop_are_refused() {
         .unwrap()
         .to_string();
     assert!(
-        err.contains("left_hand_palm_link") && err.contains("two parent joints"),
+        err.starts_with("g1.urdf: ")
+            && err.contains("left_hand_palm_link")
+            && err.contains("two parent joints"),
         "{err}"
     );
 }
@@ -276,6 +298,8 @@ fn output_closed_early_ends_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
     assert_ne!(out.status.code(), Some(101), "{err}");
+    // Quietly: nothing on stderr either.
+    assert!(err.is_empty(), "{err}");
 }
 
 #[test]
@@ -341,8 +365,30 @@ fn sign_check_places_the_hand_on_each_robot_and_says_what_it_cannot_form() {
         }
     }
     // A letter recorded on signbot's body is carried over, and checked frame by frame.
+    // The check covers the whole clip, both wrists placed relative to their shoulders: measured
+    // worst 0.02 mm (right) and 9.5 mm (left), palms within 0.1°.
     let v = signbot_json(&["sign", "check", "fs-b", "--body", "gr1t2", "--json"]);
-    assert_eq!(v["hands"][0]["key"], "clip");
+    let clip = signbot::motion::Clip::load(&root().join("policies/fs-b/clip.json")).unwrap();
+    let duration = v["duration"].as_f64().unwrap();
+    assert!(
+        (duration - clip.frames.len() as f64 / clip.fps).abs() < 1e-9,
+        "{duration} s checked of {} frames at {} fps",
+        clip.frames.len(),
+        clip.fps
+    );
+    let hands = v["hands"].as_array().unwrap();
+    let sides: Vec<&str> = hands.iter().map(|h| h["side"].as_str().unwrap()).collect();
+    assert_eq!(sides, ["right", "left"], "{v}");
+    for h in hands {
+        assert_eq!(h["key"], "clip", "{h}");
+        assert_eq!(h["site"], "wrist", "{h}");
+        assert_eq!(
+            h["location"],
+            format!("{}_shoulder", h["side"].as_str().unwrap())
+        );
+        assert!(h["location_error"].as_f64().unwrap() < 0.02, "{h}");
+        assert!(h["palm_error_deg"].as_f64().unwrap() < 10.0, "{h}");
+    }
     // A key that sets signbot's own joints is refused on a robot, naming the joint.
     let dir = scratch("sign-joints");
     let path = dir.join("nod.toml");

@@ -151,8 +151,10 @@ fn every_real_file_imports_within_the_joint_limits() {
     let results = import_all(&model, &root, &files, &Options::default());
     let took = start.elapsed().as_secs_f64();
     let (mut frames, mut dropped) = (0, 0);
+    let mut with_outliers: Vec<&str> = Vec::new();
     let mut worst_wrist = (0.0, String::new());
     let mut worst_turn = (0.0, String::new());
+    let (mut wrists, mut turns) = (Vec::new(), Vec::new());
     for (name, r) in &results {
         let (clip, report) = r.as_ref().unwrap_or_else(|e| panic!("{name}: {e}"));
         check_limits(&model, name, clip);
@@ -182,6 +184,11 @@ fn every_real_file_imports_within_the_joint_limits() {
                 h.detected
             );
             dropped += outliers;
+            if outliers > 0 {
+                with_outliers.push(name);
+            }
+            wrists.push(h.wrist_error_m);
+            turns.push(h.orientation_error_deg);
             if h.wrist_error_m > worst_wrist.0 {
                 worst_wrist = (h.wrist_error_m, format!("{name} {}", h.side));
             }
@@ -191,20 +198,60 @@ fn every_real_file_imports_within_the_joint_limits() {
         }
     }
     assert!(dropped > 0, "the gss outliers were not seen");
+    assert!(
+        with_outliers.len() == 2 && with_outliers.iter().all(|n| n.starts_with("gss/")),
+        "hands far outside the picture in {with_outliers:?}"
+    );
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (median_wrist, median_turn) = (median(&mut wrists), median(&mut turns));
     eprintln!(
-        "imported {} files ({frames} frames) in {took:.1} s on 2 threads, {dropped} hand frames far outside the picture left out; worst wrist miss {:.1} mm ({}), worst hand orientation miss {:.1}° ({})",
+        "imported {} files ({frames} frames) in {took:.1} s on 2 threads, {dropped} hand frames far outside the picture left out; worst wrist miss {:.1} mm ({}), worst hand orientation miss {:.1}° ({}); over the {} hands, median misses {:.1} mm and {:.1}°",
         results.len(),
         worst_wrist.0 * 1e3,
         worst_wrist.1,
         worst_turn.0,
+        worst_turn.1,
+        wrists.len(),
+        median_wrist * 1e3,
+        median_turn
+    );
+    // Where the signer's hand is placed as recorded, signbot's arm cannot always reach it
+    // or turn its hand as the signer's, and the keypoints themselves are estimates. Measured
+    // over the 676 hands: worst wrist miss 554.5 mm (gss/fs-stsac418fb13dce8b253c46824b350b6927
+    // right, the file whose hand is far outside the picture in 144 of its 258 frames: the
+    // frames kept are poor estimates too; the next worst is 302.5 mm), worst orientation miss
+    // 138.2° (cse/fs-stsd917535fbdcfc791d4f67c5d99cb1f8a left; next 131.0°); medians 32.2 mm
+    // and 10.4°. Bounds: the worsts about 10% above what was measured (600 mm, 150°), so a
+    // solver that diverges on some file fails; the medians 25% above (40 mm, 13°), so a
+    // regression on most files fails even where no single file gets worse than the worst.
+    assert!(
+        worst_wrist.0 < 0.6,
+        "worst wrist miss {:.1} mm ({})",
+        worst_wrist.0 * 1e3,
+        worst_wrist.1
+    );
+    assert!(
+        worst_turn.0 < 150.0,
+        "worst hand orientation miss {:.1}° ({})",
+        worst_turn.0,
         worst_turn.1
+    );
+    assert!(
+        median_wrist < 0.04 && median_turn < 13.0,
+        "median misses {:.1} mm and {median_turn:.1}°",
+        median_wrist * 1e3
     );
 }
 
 #[test]
 fn the_asl_letters_import_trimmed_and_in_the_neutral_place() {
     let Some(root) = lexicon() else { return };
-    let files: Vec<String> = asl_letters(&root).into_iter().map(|(_, f)| f).collect();
+    let letters = asl_letters(&root);
+    let z = letters.iter().find(|(c, _)| *c == 'z').unwrap().1.clone();
+    let files: Vec<String> = letters.into_iter().map(|(_, f)| f).collect();
     let model = std::sync::Arc::new(Model::signbot());
     let opts = Options {
         trim: true,
@@ -214,6 +261,7 @@ fn the_asl_letters_import_trimmed_and_in_the_neutral_place() {
     let start = Instant::now();
     let results = import_all(&model, &root, &files, &opts);
     let (mut cut, mut worst) = (0, (0.0f64, 0.0f64));
+    let (mut untrimmed, mut others) = (Vec::new(), (0.0f64, 0.0f64));
     for (name, r) in &results {
         let (clip, report) = r.as_ref().unwrap_or_else(|e| panic!("{name}: {e}"));
         check_limits(&model, name, clip);
@@ -223,22 +271,36 @@ fn the_asl_letters_import_trimmed_and_in_the_neutral_place() {
             total,
             "{name}"
         );
-        // At least 0.4 s of each letter stays (measured: K keeps the fewest, 16 frames, 0.6 s).
+        // At least 0.4 s of each letter stays (measured: C, N and O keep the fewest, 18
+        // frames, 0.68 s).
         assert!(clip.duration() >= 0.4, "{name}: {report:?}");
         cut += report.trimmed.0 + report.trimmed.1;
+        if report.trimmed.0 == 0 || report.trimmed.1 == 0 {
+            untrimmed.push(name.as_str());
+        }
         let h = &report.hands[0];
         worst = (
             worst.0.max(h.wrist_error_m),
             worst.1.max(h.orientation_error_deg),
         );
+        if *name != z {
+            others = (
+                others.0.max(h.wrist_error_m),
+                others.1.max(h.orientation_error_deg),
+            );
+        }
     }
     // The recordings start with the hand rising into view and end with it dropping: trim
-    // cuts 165 frames (every letter but H loses frames at both ends).
-    assert!(cut >= 100, "trim cut only {cut} frames");
+    // cuts 172 frames, and every letter but Z loses frames at both ends (measured: H loses
+    // 3 and 1; Z none).
+    assert!(cut >= 150, "trim cut only {cut} frames");
+    assert_eq!(untrimmed, [z.as_str()], "letters not trimmed at both ends");
     // In the neutral place the arm reaches every letter's hand but Z's end: measured worst
     // 61.5 mm and 21.0° (Z, whose last stroke turns the hand to the forearm roll's and the
-    // wrist deviation's limits); every other letter within 5 mm and 2°.
+    // wrist deviation's limits); every other letter within 5 mm and 2° (measured: X, 4.6 mm
+    // and 1.5°).
     assert!(worst.0 < 0.075 && worst.1 < 25.0, "{worst:?}");
+    assert!(others.0 < 0.005 && others.1 < 2.0, "{others:?}");
     eprintln!(
         "26 ASL letters trimmed and placed in {:.1} s; trim cut {cut} frames; worst wrist miss {:.1} mm, hand orientation miss {:.1}°",
         start.elapsed().as_secs_f64(),
@@ -418,6 +480,11 @@ fn letters_named_after_handshapes_take_those_handshapes() {
         );
         assert!(mean(&got, want) <= 0.045, "{name}");
         assert!(distances.iter().all(|&d| d <= 0.075), "{name}");
+        assert!(
+            distances[1..].iter().all(|&d| d < distances[0]),
+            "{name}: the thumb ({:?}) is not the worst tip: {distances:?}",
+            FINGER_NAMES[0]
+        );
         assert_eq!(nearest.0, name, "{name}: nearest authored handshape");
     }
 }
@@ -466,7 +533,7 @@ fn j_and_z_carry_their_movement() {
         d * 100.0,
         z * 100.0
     );
-    // Measured: J 22.3 and Z 26.9 cm against I 3.9 and D 3.8 cm (a held letter still sways).
+    // Measured: J 22.3 and Z 48.3 cm against I 1.8 and D 3.8 cm (a held letter still sways).
     // Bounds: J and Z over 12 cm, I and D under 7 cm, and at least 3 times their twin.
     assert!(j > 0.12 && z > 0.12, "J {j} m, Z {z} m");
     assert!(i < 0.07 && d < 0.07, "I {i} m, D {d} m");

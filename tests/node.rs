@@ -330,8 +330,9 @@ fn serving_with_record_writes_one_message_per_tick() {
         .map(|l| l.split(':').nth(1).unwrap().trim().parse().unwrap())
         .take(5)
         .collect();
-    // Four tick topics with 720 messages each, and the description once.
-    assert_eq!(per_topic, [720, 720, 720, 720, 1], "{meta}");
+    // Three tick topics with 720 messages each, /diagnostics at its rate (1 Hz: ticks 240,
+    // 480, 720), and the description once.
+    assert_eq!(per_topic, [720, 720, 720, 3, 1], "{meta}");
 }
 
 /// A client of the node's `~/perform` action on `me`, with the node's QoS.
@@ -825,10 +826,10 @@ fn a_short_soak_answers_every_request_and_records_every_tick() {
     assert!(ticks > 1000, "{v}");
     for t in v["bag_messages"].as_array().unwrap() {
         let (topic, n) = (t[0].as_str().unwrap(), t[1].as_u64().unwrap());
-        let want = if topic == "/robot_description" {
-            1
-        } else {
-            ticks
+        let want = match topic {
+            "/robot_description" => 1,
+            "/diagnostics" => ticks / 240,
+            _ => ticks,
         };
         assert_eq!(n, want, "{topic}");
     }
@@ -1005,7 +1006,7 @@ fn a_full_disk_stops_the_recording_not_the_node() {
     assert!(meta.contains("bag_0.mcap"), "{meta}");
     let bytes = std::fs::read(dir.join("bag_0.mcap")).unwrap();
     let n = mcap::MessageStream::new(&bytes).unwrap().count();
-    assert!(n > 4 * 200, "only {n} messages in the finished file");
+    assert!(n > 3 * 200, "only {n} messages in the finished file");
 }
 
 #[test]

@@ -12,11 +12,11 @@ fn read(dir: &std::path::Path, distro: &str) -> Value {
     fixture_json("read_bag.py", &[s(dir), distro])
 }
 
-const TICK_TOPICS: [&str; 4] = [
+/// Recorded every tick; `/diagnostics` at its published rate (1 Hz: every 240th tick).
+const TICK_TOPICS: [&str; 3] = [
     "/joint_states",
     "/signbot/commands",
     "/signbot/joint_trajectory",
-    "/diagnostics",
 ];
 
 #[test]
@@ -65,7 +65,18 @@ fn a_recorded_performance_has_one_message_per_tick_on_every_topic() {
             assert_eq!(bag["rosbags"][topic], ticks, "{distro} {topic} (rosbags)");
             assert_eq!(bag["mcap"][topic], ticks, "{distro} {topic} (mcap)");
         }
+        assert_eq!(bag["rosbags"]["/diagnostics"], ticks / 240, "{distro}");
+        assert_eq!(bag["mcap"]["/diagnostics"], ticks / 240, "{distro}");
         assert_eq!(bag["rosbags"]["/robot_description"], 1);
+        // Every chunk zstd-compressed; Jazzy's metadata says so.
+        let chunks = bag["chunk_compression"].as_array().unwrap();
+        assert!(
+            !chunks.is_empty() && chunks.iter().all(|c| c == "zstd"),
+            "{bag}"
+        );
+        if distro == "jazzy" {
+            assert_eq!(bag["custom_data"]["mcap_chunk_compression"], "zstd");
+        }
         assert_eq!(
             bag["names"].as_array().unwrap().len(),
             signbot::model::Model::signbot().ndofs()
@@ -222,7 +233,7 @@ fn the_same_performance_records_the_same_messages() {
     };
     let (a, b) = (run("same-a"), run("same-b"));
     assert_eq!(a.len(), b.len());
-    assert!(a.len() > 4 * 1000, "only {} messages", a.len());
+    assert!(a.len() > 3 * 1000, "only {} messages", a.len());
     let mut diagnostics = 0;
     for (x, y) in a.iter().zip(&b) {
         assert_eq!((&x.0, x.1, x.2), (&y.0, y.1, y.2), "topic and times");
@@ -233,7 +244,7 @@ fn the_same_performance_records_the_same_messages() {
             assert!(x.3 == y.3, "{} at {} differs", x.0, x.1);
         }
     }
-    assert!(diagnostics > 1000);
+    assert!(diagnostics > 4, "{diagnostics} diagnostics");
 }
 
 #[test]

@@ -97,6 +97,7 @@ fn perform_offline(
             model.urdf(),
             epoch,
             (split / dt).round().max(1.0) as u64,
+            signbot::config::NodeConfig::ticks_per_message(config.node.diagnostics_rate, dt),
         )?),
         None => None,
     };

@@ -51,6 +51,12 @@ impl Default for NodeConfig {
 }
 
 impl NodeConfig {
+    /// Every how many ticks of `dt` seconds a topic published at `rate_hz` goes out (at
+    /// least every tick): the publishers and the recorder decimate alike.
+    pub fn ticks_per_message(rate_hz: f64, dt: f64) -> u64 {
+        ((1.0 / (rate_hz * dt)).round() as u64).max(1)
+    }
+
     /// Checks the values; the error names the field.
     pub fn validate(&self) -> Result<(), Invalid> {
         for (name, v) in [

@@ -464,11 +464,10 @@ impl Performer {
     /// busy.
     pub fn request(&mut self, req: &Request) -> Result<u64, Rejection> {
         if let Some(p) = &self.program {
-            let sign = self
-                .current_sign(p)
-                .map(|(_, n)| n)
-                .unwrap_or_else(|| "returning to idle".into());
-            return Err(Rejection::Busy { id: p.id, sign });
+            return Err(Rejection::Busy {
+                id: p.id,
+                sign: self.activity(p),
+            });
         }
         if req.signs.is_empty() {
             return Err(Rejection::Empty);
@@ -709,13 +708,21 @@ impl Performer {
         p.segments.iter().find(|s| t < s.start + s.duration)
     }
 
-    fn current_sign(&self, p: &Program) -> Option<(usize, String)> {
-        match Self::segment_at(p, self.time()) {
-            Some(Timed {
-                segment: Segment::Sign { index, name, .. },
-                ..
-            }) => Some((*index, name.clone())),
-            _ => None,
+    /// What `p` is doing now, in words: its sign, the sign it is blending into, or
+    /// "returning to idle" (a blend with no sign after it).
+    fn activity(&self, p: &Program) -> String {
+        let t = self.time();
+        let now = p.segments.iter().position(|s| t < s.start + s.duration);
+        let next_sign = now.and_then(|i| {
+            p.segments[i..].iter().find_map(|s| match &s.segment {
+                Segment::Sign { name, .. } => Some(name),
+                Segment::Blend { .. } => None,
+            })
+        });
+        match (now.map(|i| &p.segments[i].segment), next_sign) {
+            (Some(Segment::Sign { name, .. }), _) => name.clone(),
+            (Some(Segment::Blend { .. }), Some(name)) => format!("blending into {name}"),
+            _ => "returning to idle".into(),
         }
     }
 
@@ -725,7 +732,7 @@ impl Performer {
         let dt = self.plant.dt();
         let t_next = self.time() + dt;
         let (mut ref_q, mut ref_qd) = (vec![0.0; n], vec![0.0; n]);
-        self.watch_plant();
+        let plant_fault = self.watch_plant();
         let mut cmd = std::mem::replace(&mut self.cmd, Command::zeros(0));
         let (playing, by_policy, fault) = self.control(t_next, &mut ref_q, &mut ref_qd, &mut cmd);
         if let Some(f) = &fault {
@@ -773,7 +780,7 @@ impl Performer {
             sign,
             progress,
             reward,
-            fault,
+            fault: plant_fault.or(fault),
         };
         self.cmd = cmd;
         Ok(record)
@@ -854,7 +861,9 @@ impl Performer {
     /// Holds the current pose and ends the request in progress with the fault.
     /// A robot plant: takes its first measured pose as the hold, and turns the plant's own
     /// faults (its watchdog) into the performer's, holding the last command.
-    fn watch_plant(&mut self) {
+    /// Syncs to a robot that holds until asked, and enters a fault the plant reports (its
+    /// watchdog); returns that fault, which the tick's record carries as a controller's does.
+    fn watch_plant(&mut self) -> Option<String> {
         if self.plant.holds_until_asked() && !self.synced && self.plant.not_ready().is_none() {
             let measured = self.plant.state().positions.to_vec();
             self.last_command.copy_from_slice(&measured);
@@ -866,8 +875,10 @@ impl Performer {
             if let Some(f) = self.plant.fault() {
                 let last = self.last_command.clone();
                 self.enter_fault(&f, last, "the last command");
+                return Some(f);
             }
         }
+        None
     }
 
     /// Ends the request with `fault` and holds `hold` (`what` it is, for the log).

@@ -374,7 +374,7 @@ impl Plant for RobotPlant {
 mod tests {
     use super::*;
     use crate::config::{PerformConfig, RewardConfig};
-    use crate::perform::{Lexicon, Performer, Request};
+    use crate::perform::{Lexicon, Performer, Phase, Request};
     use std::sync::Mutex;
 
     /// An in-memory robot: follows forward commands at once, reports its joints and one it
@@ -537,23 +537,54 @@ mod tests {
         let (mut p, robot) = robot();
         robot.lock().unwrap().reporting = true;
         p.tick().unwrap();
-        ask(&mut p, &["father"]).unwrap();
+        let id = ask(&mut p, &["father"]).unwrap();
         for _ in 0..120 {
             p.tick().unwrap();
         }
+        assert!(
+            p.busy(),
+            "FATHER ended within 0.5 s: nothing left for the watchdog to end"
+        );
         robot.lock().unwrap().reporting = false;
         let sent = robot.lock().unwrap().forward.len();
-        let mut ticks = 0;
-        while p.take_finished().is_empty() {
+        let (mut ticks, mut phases) = (0, Vec::new());
+        let done = loop {
+            let done = p.take_finished();
+            if !done.is_empty() {
+                break done;
+            }
             // Only the stale states can end it, and within the timeout (24 ticks) and one.
             assert!(ticks <= 26, "no fault after {ticks} ticks");
             let r = p.tick().unwrap();
+            phases.push((r.phase, r.fault));
             ticks += 1;
-            if let Some(f) = &r.fault {
-                assert!(f.contains("watchdog"), "{f}");
-            }
-        }
+        };
         assert!(ticks >= 24, "faulted after {ticks} ticks");
+        // The request in progress ended, unsuccessfully, and the message names the watchdog.
+        assert_eq!(done.len(), 1, "{done:?}");
+        let o = &done[0];
+        assert!(o.id == id && !o.success, "{o:?}");
+        assert!(
+            o.message
+                .starts_with("fault: watchdog: no joint state from the robot for ")
+                && o.message.ends_with(" s (timeout 0.1 s)"),
+            "{o:?}"
+        );
+        // The tick that ended it is the first to report the hold, and its record carries the
+        // watchdog's words (for /diagnostics and the status topic; it once carried none).
+        let (last, before) = phases.split_last().unwrap();
+        assert_eq!(last.0, Phase::Fault, "{phases:?}");
+        assert_eq!(
+            last.1.as_deref().map(|f| format!("fault: {f}")).as_deref(),
+            Some(o.message.as_str()),
+            "{phases:?}"
+        );
+        assert!(
+            before
+                .iter()
+                .all(|(ph, f)| *ph != Phase::Fault && f.is_none()),
+            "{phases:?}"
+        );
         for _ in 0..60 {
             p.tick().unwrap();
         }

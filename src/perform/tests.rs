@@ -72,10 +72,17 @@ fn performs_a_sign_blending_in_and_out() {
 #[test]
 fn commands_never_jump() {
     let mut p = performer();
-    p.request(&request(&["father", "snow"], 1.0)).unwrap();
+    // FATHER and SNOW start and end at rest, so the blends around them barely move; the B
+    // between them (a held handshape, hand up) makes two blends that do.
+    p.request(&request(&["father", "fs-b", "snow"], 1.0))
+        .unwrap();
     let mut prev = rest_pose(p.model());
     let records = p.run_to_idle(20_000).unwrap();
     let dt = p.dt();
+    let half = PerformConfig::default().blend_speed_fraction;
+    assert_eq!(half, 0.5, "the default blend speed is half the limit");
+    // The fastest commanded velocity as a share of its joint's limit, in blends and in signs.
+    let (mut blends, mut signs) = ((0.0f64, String::new()), (0.0f64, String::new()));
     for r in &records {
         for (i, d) in p.model().dofs().iter().enumerate() {
             let step = (r.command[i] - prev[i]).abs();
@@ -85,14 +92,42 @@ fn commands_never_jump() {
                 d.name,
                 r.tick
             );
-            // Blends keep to half the velocity limit; the signs themselves are slower still.
-            assert!(r.command_velocity[i].abs() <= d.velocity + 1e-9);
+            let share = r.command_velocity[i].abs() / d.velocity;
+            let fastest = match r.phase {
+                Phase::Blending | Phase::Returning => {
+                    // A blend's position steps keep to its velocity too.
+                    assert!(
+                        step <= half * d.velocity * dt + 1e-9,
+                        "{} steps {step} in a blend at tick {}",
+                        d.name,
+                        r.tick
+                    );
+                    &mut blends
+                }
+                Phase::Signing => &mut signs,
+                Phase::Idle | Phase::Fault => continue,
+            };
+            if share > fastest.0 {
+                *fastest = (share, format!("{} at tick {}", d.name, r.tick));
+            }
         }
         prev.clone_from(&r.command);
     }
+    // Blends keep to half the velocity limit; the signs themselves are slower still.
+    // Measured: blends peak at 0.49999 of the limit (right elbow, into and out of B), the
+    // signs at 0.486 (FATHER's right elbow). The blends' bound is their design (the blend is
+    // long enough); the signs' is what these clips do at speed 1, nothing enforces it.
+    assert!(
+        blends.0 > 0.45 && blends.0 <= half + 1e-9,
+        "blends peak at {blends:?} of the limit"
+    );
+    assert!(
+        signs.0 < half,
+        "a sign at {signs:?} of the limit, blends at {blends:?}"
+    );
     let o = &p.take_finished()[0];
     let names: Vec<&str> = o.signs.iter().map(|s| s.sign.as_str()).collect();
-    assert_eq!(names, ["father", "snow"]);
+    assert_eq!(names, ["father", "fs-b", "snow"]);
 }
 
 #[test]
@@ -207,6 +242,10 @@ fn a_bad_controller_output_holds_the_pose_and_fails_the_request() {
     assert!(p.stop());
     let last = p.run_to_idle(5_000).unwrap().pop().unwrap();
     assert_eq!(last.phase, Phase::Idle);
+    assert!(last.fault.is_none());
+    for (a, b) in last.command.iter().zip(&rest_pose(p.model())) {
+        assert!((a - b).abs() < 1e-9, "home is the idle targets: {a} vs {b}");
+    }
 }
 
 #[test]
@@ -242,9 +281,11 @@ fn a_performance_replays_exactly() {
 fn a_spelled_word_plays_its_letters_in_order_at_the_spelling_rate() {
     let mut p = performer();
     let rate = PerformConfig::default().fingerspelling_rate;
+    let idle = rest_pose(p.model());
     let id = p.request(&request(&["J-O-H-N", "fs-AB"], 1.0)).unwrap();
     let mut letters_seen: Vec<String> = Vec::new();
-    let mut phases = Vec::new();
+    // Each tick's phase, and how far (rad, the farthest joint) its reference is from idle.
+    let mut ticks: Vec<(Phase, f64)> = Vec::new();
     while p.busy() {
         let r = p.tick().unwrap();
         if let Some((_, name)) = &r.sign {
@@ -252,7 +293,13 @@ fn a_spelled_word_plays_its_letters_in_order_at_the_spelling_rate() {
                 letters_seen.push(name.clone());
             }
         }
-        phases.push(r.phase);
+        let away = r
+            .reference
+            .iter()
+            .zip(&idle)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        ticks.push((r.phase, away));
     }
     assert_eq!(
         letters_seen,
@@ -263,28 +310,72 @@ fn a_spelled_word_plays_its_letters_in_order_at_the_spelling_rate() {
     let names: Vec<&str> = o.signs.iter().map(|s| s.sign.as_str()).collect();
     assert_eq!(names, ["fs-j", "fs-o", "fs-h", "fs-n", "fs-a", "fs-b"]);
     assert!(o.signs.iter().all(|s| s.controller == "retarget"));
-    // Static letters take their share of a letter's time: (1 - transition) / rate.
+    // Static letters take their share of a letter's time: (1 - transition) / rate, here
+    // 0.26 s = 62.4 ticks (measured: 62 ticks, N 63), within two ticks.
     let transition = PerformConfig::default().fingerspelling_transition;
     let share = (1.0 - transition) / rate;
     for s in &o.signs[1..] {
         let t = s.steps as f64 * p.dt();
         assert!(
-            t >= share - 2.0 * p.dt() && t < 2.0 * share,
+            (t - share).abs() <= 2.0 * p.dt(),
             "{}: {t} s, share {share} s",
             s.sign
         );
     }
     // J moves too fast for the spelling rate: it is slowed to its joints' limits, not cut.
+    // Played in full at the speed that takes its fastest joint to its limit, it lasts its
+    // recorded 0.76 s times its fastest joint's speed over that joint's limit: 0.935 s
+    // (measured: 224 ticks, 0.933 s).
+    let (clip, _) =
+        crate::motion::library::clip(std::path::Path::new("policies"), "fs-j", p.model()).unwrap();
+    let mut over = 0.0f64;
+    for w in clip.frames.windows(2) {
+        for ((a, b), d) in w[0].iter().zip(&w[1]).zip(p.model().dofs()) {
+            over = over.max((b - a).abs() * clip.fps / d.velocity);
+        }
+    }
+    let at_limit = clip.duration() * over;
     let j = o.signs[0].steps as f64 * p.dt();
-    assert!(j > 1.5 * share, "J took {j} s");
-    // Between letters of a word the body does not return to idle; between words it blends.
-    let (first, last) = (
-        phases.iter().position(|ph| *ph == Phase::Signing).unwrap(),
-        phases.iter().rposition(|ph| *ph == Phase::Signing).unwrap(),
+    assert!(
+        at_limit > 2.0 * share,
+        "J fits the spelling rate: {at_limit} s"
     );
-    assert!(phases[first..last]
-        .iter()
-        .all(|ph| *ph != Phase::Idle && *ph != Phase::Returning));
+    assert!(
+        (j - at_limit).abs() <= 2.0 * p.dt(),
+        "J took {j} s, {at_limit} s at its joints' limits"
+    );
+    // Between letters of a word the body does not return to idle; between words it blends.
+    // From the first letter to the last, phases are signs and blends, and the hand stays up:
+    // some joint at least 1 rad from idle (measured: at least 1.49 rad, J into O).
+    let (first, last) = (
+        ticks.iter().position(|t| t.0 == Phase::Signing).unwrap(),
+        ticks.iter().rposition(|t| t.0 == Phase::Signing).unwrap(),
+    );
+    for (k, (phase, away)) in ticks[first..=last].iter().enumerate() {
+        assert!(
+            matches!(phase, Phase::Signing | Phase::Blending),
+            "tick {}: {phase:?}",
+            first + k
+        );
+        assert!(*away > 1.0, "tick {}: {away} rad from idle", first + k);
+    }
+    // Six letters in two words: five moves between them, the one between the words a blend
+    // of at least the blend time (measured: 96 ticks, 0.4 s).
+    let mut moves: Vec<usize> = Vec::new();
+    for w in ticks[first..=last].windows(2) {
+        match (&w[0].0, &w[1].0) {
+            (Phase::Signing, Phase::Blending) => moves.push(1),
+            (Phase::Blending, Phase::Blending) => *moves.last_mut().unwrap() += 1,
+            _ => {}
+        }
+    }
+    assert_eq!(moves.len(), 5, "{moves:?}");
+    let blend_time = PerformConfig::default().blend_time;
+    assert!(
+        moves[3] as f64 * p.dt() >= blend_time - 1e-9,
+        "N to A: {} ticks",
+        moves[3]
+    );
     // Every letter tracks its reference closely.
     for s in &o.signs {
         assert!(s.mean_reward > 0.95, "{s:?}");

@@ -17,6 +17,11 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+/// How each MCAP chunk is compressed: zstd, as `ros2 bag record -s mcap` with the storage
+/// presets `zstd_fast` or `zstd_small` does (readers decompress chunks themselves; rosbag2's
+/// own `compression_format` stays empty, since the files are not compressed whole).
+const CHUNK_COMPRESSION: mcap::Compression = mcap::Compression::Zstd;
+
 /// Which rosbag2 flavour to write.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -198,7 +203,7 @@ impl Bag {
         let f = File::create(&path).map_err(|e| FileError::io(&path, "create", e))?;
         let writer = mcap::WriteOptions::new()
             .profile("ros2")
-            .compression(None)
+            .compression(Some(CHUNK_COMPRESSION))
             .library(format!("signbot {}", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(f))
             .map_err(|e| RecordError::Mcap {
@@ -429,7 +434,8 @@ impl Bag {
             }
         }
         if self.distro == Distro::Jazzy {
-            y += "  custom_data: {}\n  ros_distro: jazzy\n";
+            // Humble's metadata (version 5) has no place for it; the chunks name it anyway.
+            y += "  custom_data:\n    mcap_chunk_compression: zstd\n  ros_distro: jazzy\n";
         }
         y
     }
@@ -455,12 +461,15 @@ pub struct Recorder {
     dir: PathBuf,
     ids: Vec<(Role, TopicId)>,
     flush_every: u64,
+    /// `/diagnostics` is recorded every this many ticks, as it is published.
+    diagnostics_every: u64,
     ticks: u64,
 }
 
 impl Recorder {
     /// A new bag in `dir` for the node `node`, with the robot description `urdf` written once
-    /// at `start_ns`; a new MCAP file starts every `flush_every` ticks.
+    /// at `start_ns`; a new MCAP file starts every `flush_every` ticks. The tick topics are
+    /// recorded every tick, `/diagnostics` every `diagnostics_every` ticks (its published rate).
     pub fn create(
         dir: &Path,
         distro: Distro,
@@ -468,6 +477,7 @@ impl Recorder {
         urdf: &str,
         start_ns: u64,
         flush_every: u64,
+        diagnostics_every: u64,
     ) -> Result<Self, RecordError> {
         let mut bag = Bag::create(dir, distro)?;
         let mut ids = Vec::new();
@@ -493,12 +503,13 @@ impl Recorder {
             dir: dir.to_owned(),
             ids,
             flush_every: flush_every.max(1),
+            diagnostics_every: diagnostics_every.max(1),
             ticks: 0,
         })
     }
 
-    /// Records the messages of one tick.
-    pub fn record(&mut self, m: &Messages, stamp_ns: u64) -> Result<(), RecordError> {
+    /// Records the messages of tick `tick`.
+    pub fn record(&mut self, tick: u64, m: &Messages, stamp_ns: u64) -> Result<(), RecordError> {
         let Some(bag) = self.bag.as_mut() else {
             return Ok(());
         };
@@ -507,7 +518,9 @@ impl Recorder {
                 Role::JointStates => bag.write(*id, stamp_ns, &m.joint_state)?,
                 Role::Commands => bag.write(*id, stamp_ns, &m.commands)?,
                 Role::JointTrajectory => bag.write(*id, stamp_ns, &m.trajectory)?,
-                Role::Diagnostics => bag.write(*id, stamp_ns, &m.diagnostics)?,
+                Role::Diagnostics if tick.is_multiple_of(self.diagnostics_every) => {
+                    bag.write(*id, stamp_ns, &m.diagnostics)?
+                }
                 _ => {}
             }
         }
@@ -540,11 +553,11 @@ impl Recorder {
 impl MessageSink for Recorder {
     fn on_messages(
         &mut self,
-        _record: &TickRecord,
+        record: &TickRecord,
         messages: &Messages,
         stamp_ns: u64,
     ) -> Result<(), PartError> {
-        self.record(messages, stamp_ns)
+        self.record(record.tick, messages, stamp_ns)
             .map_err(|e| PartError::new("recorder", e))
     }
 

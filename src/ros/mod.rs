@@ -370,6 +370,7 @@ pub fn serve(
             model.urdf(),
             clock.epoch_ns(),
             (split / dt).round().max(1.0) as u64,
+            NodeConfig::ticks_per_message(config.node.diagnostics_rate, dt),
         )?),
         None => None,
     };

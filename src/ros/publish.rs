@@ -88,7 +88,7 @@ impl Publishers {
         dt: f64,
         joint_states: bool,
     ) -> Result<Self, RosError> {
-        let every = |hz: f64| ((1.0 / (hz * dt)).round() as u64).max(1);
+        let every = |hz: f64| NodeConfig::ticks_per_message(hz, dt);
         let description: Publisher<StringMsg> = publisher(node, node_name, Role::RobotDescription)?;
         description
             .publish(StringMsg {

@@ -1,0 +1,443 @@
+//! Real ROS 2 against `signbot serve`: rclpy on rmw_fastrtps_cpp from PyPI's ROS 2 wheels, Jazzy
+//! and Kilted, with `signbot_msgs` built from `msgs/` by rosidl (`scripts/ros2-env`, which
+//! `./scripts/test` runs and names in SIGNBOT_ROS2_JAZZY and SIGNBOT_ROS2_KILTED). The peer,
+//! `tests/fixtures/rclpy_peer.py`, asks what `ros2 node info`, `ros2 topic`, `ros2 service
+//! call`, `ros2 action send_goal` and `ros2 param` would; these tests check its answers.
+//! Not covered: rclcpp and the `ros2` CLI itself (neither is on PyPI).
+
+mod common;
+
+use common::dds::*;
+use common::*;
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+/// The venv `scripts/ros2-env` made for `distro`, from SIGNBOT_ROS2_<DISTRO>; `None` (a skip,
+/// or a failure under SIGNBOT_REQUIRE_TOOLS) where there is none.
+fn ros2_env(distro: &str) -> Option<PathBuf> {
+    let var = format!("SIGNBOT_ROS2_{}", distro.to_uppercase());
+    match std::env::var_os(&var).map(PathBuf::from) {
+        Some(dir) if dir.join("bin/python").is_file() => Some(dir),
+        _ => {
+            skip(&format!(
+                "{var} does not name a venv made by `scripts/ros2-env DIR --distro {distro}` (./scripts/test makes one)"
+            ));
+            None
+        }
+    }
+}
+
+/// The peer's command in mode `args` with `env`'s Python, on `domain`. The wheels' Python
+/// restarts itself with its library path unless told it has; nothing of another venv leaks in.
+fn peer(env: &std::path::Path, domain: u16, args: &[&str]) -> Command {
+    let mut cmd = Command::new(env.join("bin/python"));
+    cmd.arg(root().join("tests/fixtures/rclpy_peer.py"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+        .env_remove("LD_LIBRARY_PATH")
+        .env_remove("PYTHONPATH")
+        .env_remove("RMW_IMPLEMENTATION");
+    cmd
+}
+
+fn run(env: &std::path::Path, domain: u16, mode: &str) -> Value {
+    let v = run_peer(
+        peer(env, domain, &[mode]),
+        domain,
+        &format!("rclpy peer {mode}"),
+    );
+    assert_eq!(v["rmw"], "rmw_fastrtps_cpp", "{mode}: {v}");
+    v
+}
+
+/// `[name, [type]]` pairs as the peer lists them.
+fn endpoints(pairs: &[(&str, &str)]) -> Vec<Value> {
+    pairs.iter().map(|(n, t)| json!([n, [t]])).collect()
+}
+
+/// Everything of the node a ROS 2 user reaches from rclpy, against one `signbot serve`.
+fn the_node_from_rclpy(distro: &str, domain: u16) {
+    if !isolated() {
+        return;
+    }
+    let Some(env) = ros2_env(distro) else {
+        return;
+    };
+    let node = Node::start(domain, &[], None);
+
+    // ros2 node info /signbot: every publisher, service and action server with its type.
+    let g = run(&env, domain, "graph");
+    assert!(
+        g["nodes"].as_array().unwrap().contains(&json!("/signbot")),
+        "{g}"
+    );
+    let publishers = endpoints(&[
+        ("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"),
+        ("/joint_states", "sensor_msgs/msg/JointState"),
+        ("/parameter_events", "rcl_interfaces/msg/ParameterEvent"),
+        ("/robot_description", "std_msgs/msg/String"),
+        ("/rosout", "rcl_interfaces/msg/Log"),
+        ("/signbot/commands", "std_msgs/msg/Float64MultiArray"),
+        (
+            "/signbot/joint_trajectory",
+            "trajectory_msgs/msg/JointTrajectory",
+        ),
+        (
+            "/signbot/perform/_action/feedback",
+            "signbot_msgs/action/Perform_FeedbackMessage",
+        ),
+        (
+            "/signbot/perform/_action/status",
+            "action_msgs/msg/GoalStatusArray",
+        ),
+        ("/signbot/status", "signbot_msgs/msg/Status"),
+    ]);
+    assert_eq!(g["publishers"].as_array().unwrap(), &publishers, "{g}");
+    assert_eq!(g["subscribers"], json!([]), "{g}");
+    let mut services = endpoints(&[
+        ("/signbot/list_signs", "signbot_msgs/srv/ListSigns"),
+        (
+            "/signbot/perform/_action/cancel_goal",
+            "action_msgs/srv/CancelGoal",
+        ),
+        (
+            "/signbot/perform/_action/get_result",
+            "signbot_msgs/action/Perform_GetResult",
+        ),
+        (
+            "/signbot/perform/_action/send_goal",
+            "signbot_msgs/action/Perform_SendGoal",
+        ),
+        ("/signbot/perform_sign", "signbot_msgs/srv/PerformSign"),
+        ("/signbot/stop", "std_srvs/srv/Trigger"),
+    ]);
+    for p in [
+        "DescribeParameters",
+        "GetParameterTypes",
+        "GetParameters",
+        "ListParameters",
+        "SetParameters",
+        "SetParametersAtomically",
+    ] {
+        let snake: String = p
+            .chars()
+            .enumerate()
+            .flat_map(|(i, c)| {
+                let lead = (i > 0 && c.is_uppercase()).then_some('_');
+                lead.into_iter().chain(c.to_lowercase())
+            })
+            .collect();
+        services.push(json!([
+            format!("/signbot/{snake}"),
+            [format!("rcl_interfaces/srv/{p}")]
+        ]));
+    }
+    services.sort_by_key(|v| v[0].as_str().unwrap().to_owned());
+    assert_eq!(g["services"].as_array().unwrap(), &services, "{g}");
+    assert_eq!(
+        g["action_servers"],
+        json!([["/signbot/perform", ["signbot_msgs/action/Perform"]]]),
+        "{g}"
+    );
+
+    // ros2 topic echo / hz: /joint_states with rclpy's default QoS, the description latched.
+    let t = run(&env, domain, "topics");
+    let dofs = signbot::model::Model::signbot().ndofs();
+    assert_eq!(
+        (t["names"].as_u64(), t["positions"].as_u64()),
+        (Some(dofs as u64), Some(dofs as u64)),
+        "{t}"
+    );
+    assert_eq!(t["stamps_increasing"], true, "{t}");
+    // node.joint_state_rate is 60 Hz. By the stamps (the node's clock: every 4th tick of
+    // 240 Hz) within 2%; by arrival on this machine, which may be loaded, within 10%.
+    let stamp_rate = t["stamp_rate_hz"].as_f64().unwrap();
+    assert!((stamp_rate / 60.0 - 1.0).abs() <= 0.02, "{t}");
+    let arrival = t["arrival_rate_hz"].as_f64().unwrap();
+    assert!((arrival / 60.0 - 1.0).abs() <= 0.10, "{t}");
+    assert!(
+        t["joint_states"].as_u64().unwrap() >= 150,
+        "3 s at 60 Hz: {t}"
+    );
+    assert!(t["status_messages"].as_u64().unwrap() > 0, "{t}");
+    assert_eq!(
+        t["description_length"].as_u64().unwrap() as usize,
+        signbot::model::SIGNBOT_URDF.len(),
+        "{t}"
+    );
+    assert_eq!(t["description_robot"], true, "{t}");
+
+    // ros2 service call with the generated signbot_msgs types.
+    let s = run(&env, domain, "services");
+    let names: Vec<&str> = s["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    for sign in ["above", "snow", "father", "mother", "yes", "fs-a", "fs-z"] {
+        assert!(names.contains(&sign), "{sign}: {s}");
+    }
+    assert_eq!(s["sources"].as_u64().unwrap() as usize, names.len(), "{s}");
+    let yes = &s["yes"];
+    assert_eq!(yes["success"], true, "{s}");
+    assert_eq!(
+        yes["scores"],
+        json!([{"sign": "yes", "controller": "policy", "steps": yes["scores"][0]["steps"]}]),
+        "{s}"
+    );
+    assert!(yes["scores"][0]["steps"].as_u64().unwrap() > 400, "{s}");
+    assert!(yes["score"].as_f64().unwrap() > 400.0, "{s}");
+    assert!(
+        s["unknown"]["success"] == false
+            && s["unknown"]["message"]
+                .as_str()
+                .unwrap()
+                .contains("no sign `nosuchsign`"),
+        "{s}"
+    );
+    let second = &s["second_while_busy"];
+    // Refused with what the node is doing: FATHER, or blending into it (it once said
+    // "returning to idle" while blending in).
+    let busy = second["message"].as_str().unwrap();
+    assert!(
+        second["success"] == false
+            && busy.starts_with("busy performing request")
+            && (busy.contains("(`father`)") || busy.contains("(`blending into father`)")),
+        "{s}"
+    );
+    // Refused at once, not queued behind the performance.
+    assert_eq!(second["first_done"], false, "{s}");
+    assert_eq!(s["father"]["success"], true, "{s}");
+    assert_eq!(
+        s["stop_idle"],
+        json!({"success": false, "message": "nothing to stop"}),
+        "{s}"
+    );
+
+    // ros2 action send_goal --feedback, a cancel, a goal while busy.
+    let a = run(&env, domain, "action");
+    assert_eq!(a["accepted"], true, "{a}");
+    // action_msgs/GoalStatus: 4 succeeded, 5 canceled.
+    assert_eq!(
+        a["result"],
+        json!({"status": 4, "success": true, "signs": ["yes"]}),
+        "{a}"
+    );
+    // node.feedback_rate is 10 Hz over YES's ~3 s.
+    assert!(a["feedback"].as_u64().unwrap() >= 10, "{a}");
+    assert_eq!(a["feedback_progress_ok"], true, "{a}");
+    assert!(
+        a["feedback_signs"]
+            .as_array()
+            .unwrap()
+            .contains(&json!("yes")),
+        "{a}"
+    );
+    assert_eq!(a["sentence_accepted"], true, "{a}");
+    assert_eq!(a["while_busy_accepted"], false, "{a}");
+    assert_eq!(a["cancel_return_code"], 0, "{a}");
+    assert_eq!(a["canceling"], 1, "{a}");
+    assert_eq!(a["canceled"]["status"], 5, "{a}");
+    assert_eq!(a["canceled"]["success"], false, "{a}");
+    assert!(
+        a["canceled"]["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("stopped after 1 of 2 sign(s)"),
+        "{a}"
+    );
+    assert_eq!(
+        a["after"],
+        json!({"accepted": true, "status": 4, "success": true}),
+        "{a}"
+    );
+
+    // ros2 param list / get / set.
+    let p = run(&env, domain, "params");
+    let listed: Vec<&str> = p["names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    for name in [
+        "fast",
+        "sim.physics_hz",
+        "node.joint_state_rate",
+        "joints",
+        "body.name",
+        "body.pd.shoulder.kp",
+        "robot.use_policies",
+        "use_sim_time",
+    ] {
+        assert!(listed.contains(&name), "{name}: {p}");
+    }
+    let v = &p["values"];
+    // rcl_interfaces/ParameterType: 1 bool, 3 double, 4 string, 9 string array.
+    assert_eq!(
+        (&v["fast"]["type"], &v["fast"]["bool"]),
+        (&json!(1), &json!(false)),
+        "{p}"
+    );
+    assert_eq!(
+        (&v["sim.physics_hz"]["type"], &v["sim.physics_hz"]["double"]),
+        (&json!(3), &json!(240.0)),
+        "{p}"
+    );
+    assert_eq!(v["node.joint_state_rate"]["double"], 60.0, "{p}");
+    assert_eq!(
+        (&v["joints"]["type"], &v["joints"]["strings"]),
+        (&json!(9), &json!(dofs)),
+        "{p}"
+    );
+    assert_eq!(
+        (&v["body.name"]["type"], &v["body.name"]["string"]),
+        (&json!(4), &json!("signbot")),
+        "{p}"
+    );
+    for name in ["fast", "sim.physics_hz", "joints", "body.name"] {
+        assert_eq!(
+            p["describe"][name]["type"], v[name]["type"],
+            "{name} described with another type: {p}"
+        );
+    }
+    let sets = &p["sets"];
+    assert_eq!(sets["fast_true"]["successful"], true, "{p}");
+    assert_eq!(sets["fast_false"]["successful"], true, "{p}");
+    assert_eq!(sets["fast_integer"]["successful"], false, "{p}");
+    assert!(
+        sets["fast_integer"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("Cannot change type of parameter 'fast'"),
+        "{p}"
+    );
+    assert_eq!(sets["physics_hz"]["successful"], false, "{p}");
+    assert!(
+        sets["physics_hz"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("read when the node starts"),
+        "{p}"
+    );
+    assert_eq!(
+        p["after"],
+        json!({"fast": false, "sim.physics_hz": 240.0}),
+        "{p}"
+    );
+    // README's rclpy example, as written there.
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let example = readme
+        .split("```python\n# DIR/bin/python call.py\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("README's rclpy example");
+    let script = scratch(&format!("rclpy-readme-{distro}")).join("call.py");
+    std::fs::write(&script, example).unwrap();
+    let mut cmd = Command::new(env.join("bin/python"));
+    cmd.arg(&script)
+        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+        .env_remove("LD_LIBRARY_PATH");
+    let out = cmd
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .unwrap();
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && printed.starts_with("performed father fs-j fs-o fs-h fs-n [('father', 'policy'), ('fs-j', 'retarget'), ('fs-o', 'retarget')"),
+        "README's example printed {printed}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // And the node still serves a Rust client after all of it.
+    let r = node.perform(&["yes"], 2.0);
+    assert!(r.success, "{r:?}");
+}
+
+#[test]
+fn rclpy_jazzy_sees_and_drives_the_node() {
+    the_node_from_rclpy("jazzy", 30);
+}
+
+#[test]
+fn rclpy_kilted_sees_and_drives_the_node() {
+    the_node_from_rclpy("kilted", 31);
+}
+
+/// `signbot --body gr1t2 serve --plant ros` over an rclpy robot under ros2_control's topics:
+/// the robot publishes /joint_states and follows the forward controller's commands; the node
+/// performs a sentence on it, scored on the robot's measured joints.
+fn a_robot_in_rclpy(distro: &str, domain: u16) {
+    if !isolated() {
+        return;
+    }
+    let Some(env) = ros2_env(distro) else {
+        return;
+    };
+    let dir = scratch(&format!("rclpy-robot-{distro}"));
+    let model = signbot::model::Model::body("gr1t2").unwrap();
+    let joints = dir.join("joints.json");
+    std::fs::write(&joints, serde_json::to_string(&model.dof_names()).unwrap()).unwrap();
+    let mut robot = peer(&env, domain, &["robot", s(&joints)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut out = BufReader::new(robot.stdout.take().unwrap());
+    let mut line = String::new();
+    out.read_line(&mut line).unwrap();
+    assert_eq!(line.trim(), "ready", "the rclpy robot did not start");
+    let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    let r = loop {
+        let r = node.perform(&["father", "fs-HI"], 1.0);
+        if !r.message.contains("not ready") {
+            break r;
+        }
+        assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
+    };
+    assert!(r.success, "{r:?}");
+    let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
+    assert_eq!(names, ["father", "fs-h", "fs-i"], "{r:?}");
+    // Scored on the robot's measured joints, which are the last command it got, one state
+    // period (4 ms) and the DDS hops behind: close tracking (0.89 and more seen here), as
+    // the mock robot with its 20 ms lag (> 0.8).
+    for sc in &r.scores {
+        assert!(
+            sc.controller == "retarget" && sc.mean_reward > 0.8,
+            "{sc:?}"
+        );
+    }
+    drop(node);
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(robot.id() as i32, libc::SIGUSR1);
+    }
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    let status = robot.wait().unwrap();
+    let mut err = String::new();
+    if let Some(mut e) = robot.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+    }
+    assert!(status.success(), "the rclpy robot: {err}");
+    let seen: Value = serde_json::from_str(rest.trim()).unwrap_or_else(|e| panic!("{e}: {rest}"));
+    assert_eq!(seen["bad_length"], 0, "{seen}");
+    // Every tick's command reached it (at 240 Hz over the 4+ s performed), and none of the
+    // trajectory controller's (robot.command is forward by default).
+    assert!(seen["commands"].as_u64().unwrap() > 240 * 4, "{seen}");
+    assert_eq!(seen["trajectories"], 0, "{seen}");
+}
+
+#[test]
+fn a_robot_in_rclpy_jazzy_performs_under_the_node() {
+    a_robot_in_rclpy("jazzy", 32);
+}
+
+#[test]
+fn a_robot_in_rclpy_kilted_performs_under_the_node() {
+    a_robot_in_rclpy("kilted", 33);
+}
