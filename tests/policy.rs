@@ -37,19 +37,24 @@ fn trained() -> &'static (PathBuf, PathBuf) {
         let dir = scratch("policy-train");
         let config = quick_config(&dir);
         let signs = dir.join("signs");
-        let out = signbot_ok(&[
-            "--config",
-            s(&config),
-            "train",
-            "--sign",
-            "yes",
-            "--signs",
-            s(&signs),
-            "--quiet",
-        ]);
+        let out = train_yes(&config, &signs);
         assert!(out.contains("yes: policy"), "{out}");
         (config, signs)
     })
+}
+
+/// `signbot --config CONFIG train --sign yes --signs SIGNS --quiet`; returns its output.
+fn train_yes(config: &Path, signs: &Path) -> String {
+    signbot_ok(&[
+        "--config",
+        s(config),
+        "train",
+        "--sign",
+        "yes",
+        "--signs",
+        s(signs),
+        "--quiet",
+    ])
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -635,16 +640,7 @@ fn training_under_the_paper_profile_beats_its_starting_policy() {
     params["perform"] = serde_yaml::from_str(&format!("{{signs_dir: {}}}", s(&signs))).unwrap();
     let config = dir.join("paper-short.yaml");
     std::fs::write(&config, serde_yaml::to_string(&profile).unwrap()).unwrap();
-    signbot_ok(&[
-        "--config",
-        s(&config),
-        "train",
-        "--sign",
-        "yes",
-        "--signs",
-        s(&signs),
-        "--quiet",
-    ]);
+    train_yes(&config, &signs);
     let contract: serde_yaml::Value =
         serde_yaml::from_str(&std::fs::read_to_string(signs.join("yes/policy.yaml")).unwrap())
             .unwrap();

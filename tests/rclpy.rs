@@ -10,7 +10,6 @@ mod common;
 use common::dds::*;
 use common::*;
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
@@ -381,15 +380,9 @@ fn a_robot_in_rclpy(distro: &str, domain: u16) {
     let model = signbot::model::Model::body("gr1t2").unwrap();
     let joints = dir.join("joints.json");
     std::fs::write(&joints, serde_json::to_string(&model.dof_names()).unwrap()).unwrap();
-    let mut robot = peer(&env, domain, &["robot", s(&joints)])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut out = BufReader::new(robot.stdout.take().unwrap());
-    let mut line = String::new();
-    out.read_line(&mut line).unwrap();
-    assert_eq!(line.trim(), "ready", "the rclpy robot did not start");
+    let mut cmd = peer(&env, domain, &["robot", s(&joints)]);
+    cmd.stderr(Stdio::piped());
+    let (mut robot, mut out) = start_ready(cmd, domain, "the rclpy robot");
     let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
     let r = loop {
