@@ -860,9 +860,8 @@ impl Performer {
 
     /// Holds the current pose and ends the request in progress with the fault.
     /// A robot plant: takes its first measured pose as the hold, and turns the plant's own
-    /// faults (its watchdog) into the performer's, holding the last command.
-    /// Syncs to a robot that holds until asked, and enters a fault the plant reports (its
-    /// watchdog); returns that fault, which the tick's record carries as a controller's does.
+    /// faults (its watchdog) into the performer's, holding the last command. Returns such a
+    /// fault, which the tick's record then carries as it does a controller's.
     fn watch_plant(&mut self) -> Option<String> {
         if self.plant.holds_until_asked() && !self.synced && self.plant.not_ready().is_none() {
             let measured = self.plant.state().positions.to_vec();
