@@ -7,8 +7,12 @@
 //! - Training: environment samples per second of PPO (rollouts on every worker, updates).
 //! - Inference: tract's latency for one observation (batch 1).
 //! - Closed loop: the performer playing signs with nothing to wait for (the node's fast mode).
+//! - Recording: what the recorder costs the control thread per tick, inline and on its own
+//!   thread as the node runs it (its slowest call is what could make a tick late), and the
+//!   bag's size.
 
 use crate::config::{PerformConfig, PpoConfig, RewardConfig, TrainConfig};
+use crate::file::FileError;
 use crate::imitation::{Command, Controller, Retarget};
 use crate::model::Model;
 use crate::motion::Clip;
@@ -35,6 +39,9 @@ pub struct Report {
     /// The closed loop's rate, unless skipped.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub closed_loop: Option<LoopBench>,
+    /// What recording adds to a tick, unless skipped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<RecordBench>,
 }
 
 /// What the untrained export is called in the inference benchmark.
@@ -203,6 +210,12 @@ pub enum BenchError {
     /// The run ended without a result.
     #[error("{0}")]
     Unfinished(&'static str),
+    /// The recorder failed.
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
+    /// A sink of the loop failed.
+    #[error(transparent)]
+    Part(#[from] crate::perform::run::PartError),
 }
 
 /// Times PPO on `clip` for `updates` updates of the configured size.
@@ -330,6 +343,139 @@ pub fn closed_loop(
     })
 }
 
+/// Wall time a recorder takes from the control thread per tick (µs).
+#[derive(Clone, Debug, Serialize)]
+pub struct TickTimes {
+    /// Median.
+    pub median_us: f64,
+    /// 99th percentile.
+    pub p99_us: f64,
+    /// Slowest tick: a chunk compressed, or a file finished.
+    pub max_us: f64,
+}
+
+impl TickTimes {
+    fn of(mut times: Vec<f64>) -> TickTimes {
+        times.sort_by(f64::total_cmp);
+        let at = |q: f64| times[((times.len() - 1) as f64 * q).round() as usize];
+        TickTimes {
+            median_us: at(0.5),
+            p99_us: at(0.99),
+            max_us: at(1.0),
+        }
+    }
+}
+
+/// Result of the recording benchmark.
+#[derive(Clone, Debug, Serialize)]
+pub struct RecordBench {
+    /// Ticks recorded.
+    pub ticks: u64,
+    /// The control period the recording shares (µs).
+    pub period_us: f64,
+    /// Recording on the control thread, as `perform --record` does (unpaced).
+    pub inline: TickTimes,
+    /// Handing each tick to the recorder's own thread, as the node does, paced in real time.
+    pub threaded: TickTimes,
+    /// The finished bag's size (bytes, every file and metadata.yaml).
+    pub bytes: u64,
+    /// Bag megabytes (10⁶ bytes) per second of performance.
+    pub mb_per_s: f64,
+}
+
+/// Performs `signs` in one request (fast), then records its ticks twice into new bags under
+/// `dir` (a new file every `split_s` seconds, as `serve --record` does): inline, then through
+/// [`RecorderThread`](crate::record::RecorderThread) in real time; times what each tick costs
+/// the control thread.
+pub fn recording(
+    model: &Arc<Model>,
+    sim: &SimConfig,
+    reward: &RewardConfig,
+    perform: &PerformConfig,
+    signs: &[String],
+    dir: &Path,
+    split_s: f64,
+) -> Result<RecordBench, BenchError> {
+    use crate::interfaces::convert::{MessageSink, TickMessages};
+    use crate::perform::run::LoopStats;
+    use crate::record::{Distro, Recorder, RecorderThread};
+    let mut p = Performer::new(model, sim, reward, perform)?;
+    p.request(&Request {
+        signs: signs.to_vec(),
+        speed: 1.0,
+    })?;
+    let records = p.run_to_idle(10_000_000)?;
+    let dt = p.dt();
+    let tick_messages = TickMessages::new(model, &p.plant().hardware_id(), dt);
+    let stats = LoopStats {
+        rate_hz: 1.0 / dt,
+        ..LoopStats::default()
+    };
+    let stamp = |tick: u64| (tick as f64 * dt * 1e9) as u64;
+    let messages: Vec<_> = records
+        .iter()
+        .map(|r| tick_messages.build(r, stamp(r.tick), &stats))
+        .collect();
+    let every = |s: f64| ((s / dt).round() as u64).max(1);
+    let recorder = |name: &str| {
+        Recorder::create(
+            &dir.join(name),
+            Distro::Jazzy,
+            crate::config::NODE_NAME,
+            model.urdf(),
+            0,
+            every(split_s),
+            every(1.0),
+        )
+    };
+    // Inline, as fast as it goes.
+    let mut inline = recorder("inline")?;
+    let mut times = Vec::with_capacity(records.len());
+    for (r, m) in records.iter().zip(&messages) {
+        let start = Instant::now();
+        inline.record(r.tick, m, stamp(r.tick))?;
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+    }
+    inline.close()?;
+    let inline_times = TickTimes::of(times);
+    // On its thread, one tick per period.
+    let mut threaded = RecorderThread::start(
+        &dir.join("node"),
+        Distro::Jazzy,
+        split_s,
+        model.urdf(),
+        0,
+        dt,
+        1.0,
+    )?;
+    let mut times = Vec::with_capacity(records.len());
+    let t0 = Instant::now();
+    for (i, (r, m)) in records.iter().zip(&messages).enumerate() {
+        let due = t0 + std::time::Duration::from_secs_f64(i as f64 * dt);
+        std::thread::sleep(due.saturating_duration_since(Instant::now()));
+        let start = Instant::now();
+        threaded.on_messages(r, m, stamp(r.tick))?;
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+    }
+    threaded.finish()?;
+    let node_dir = dir.join("node");
+    let bytes = std::fs::read_dir(&node_dir)
+        .and_then(|d| {
+            d.map(|e| e?.metadata().map(|m| m.len()))
+                .sum::<std::io::Result<u64>>()
+        })
+        .map_err(|e| crate::record::RecordError::from(FileError::io(&node_dir, "read", e)))?;
+    let n = records.len() as u64;
+    Ok(RecordBench {
+        ticks: n,
+        period_us: dt * 1e6,
+        inline: inline_times,
+        threaded: TickTimes::of(times),
+        bytes,
+        mb_per_s: bytes as f64 / 1e6 / (n as f64 * dt),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -360,6 +506,7 @@ mod tests {
             training: None,
             inference: None,
             closed_loop: None,
+            recording: None,
         };
         let v = serde_json::to_value(&r).unwrap();
         assert_eq!(v["clip"], "wave");

@@ -344,4 +344,21 @@ fn bench_reports_the_physics_rate() {
     assert!(l["real_time_factor"].as_f64().unwrap() > 0.0, "{b}");
     // Every one of the five signs has a shipped policy, and it plays the sign.
     assert_eq!(l["by_policy"], 5, "{b}");
+    // The same ticks recorded twice (inline and on the recorder's thread) into one bag size.
+    let r = &b["recording"];
+    assert_eq!(r["ticks"], l["ticks"], "{b}");
+    for how in ["inline", "threaded"] {
+        let t = |k: &str| r[how][k].as_f64().unwrap();
+        assert!(
+            0.0 < t("median_us") && t("median_us") <= t("p99_us") && t("p99_us") <= t("max_us"),
+            "{how}: {b}"
+        );
+    }
+    let seconds = r["ticks"].as_f64().unwrap() * r["period_us"].as_f64().unwrap() * 1e-6;
+    let mb = r["bytes"].as_f64().unwrap() / 1e6;
+    assert!(mb > 0.1, "{b}");
+    assert!(
+        (r["mb_per_s"].as_f64().unwrap() - mb / seconds).abs() < 1e-9,
+        "{b}"
+    );
 }

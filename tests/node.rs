@@ -173,7 +173,7 @@ fn joint_states_name_every_joint_and_parameters_are_visible() {
         (
             "fast",
             ros2_client::ParameterValue::Integer(1),
-            "Cannot change type of parameter 'fast'",
+            "parameter 'fast' is Bool, not Integer",
         ),
         (
             "sim.physics_hz",
@@ -1106,7 +1106,7 @@ fn bad_requests_over_the_network_are_refused_with_the_reason() {
             "`fast` set to a number",
             "fast",
             P::Integer(1),
-            "Cannot change type",
+            "keeps its type",
         ),
         (
             "a start-up parameter changed",

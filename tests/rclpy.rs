@@ -304,7 +304,62 @@ fn the_node_from_rclpy(distro: &str, domain: u16) {
             "{name} described with another type: {p}"
         );
     }
+    // Read-only as the set rules say: only `fast` may change on a simulated body.
+    for name in [
+        "sim.physics_hz",
+        "node.joint_state_rate",
+        "joints",
+        "body.name",
+    ] {
+        assert_eq!(p["describe"][name]["read_only"], true, "{name}: {p}");
+    }
+    assert_eq!(p["describe"]["fast"]["read_only"], false, "{p}");
+    for name in ["fast", "sim.physics_hz", "joints", "body.name"] {
+        let about = p["describe"][name]["description"].as_str().unwrap();
+        assert!(!about.is_empty(), "{name} undescribed: {p}");
+    }
+    assert!(
+        p["describe"]["sim.physics_hz"]["description"]
+            .as_str()
+            .unwrap()
+            .contains("section `sim`"),
+        "{p}"
+    );
+    let types: Vec<&Value> = [
+        "fast",
+        "sim.physics_hz",
+        "node.joint_state_rate",
+        "joints",
+        "body.name",
+    ]
+    .iter()
+    .map(|n| &v[n]["type"])
+    .collect();
+    assert_eq!(
+        p["types"].as_array().unwrap().iter().collect::<Vec<_>>(),
+        types,
+        "{p}"
+    );
+    // `--param-prefixes sim` with depth 1: sim's own keys; depth 1 alone: undotted names.
+    let under_sim = p["under_sim"].as_array().unwrap();
+    assert!(under_sim.contains(&json!("sim.physics_hz")), "{p}");
+    assert!(
+        under_sim
+            .iter()
+            .all(|n| n.as_str().unwrap().starts_with("sim.")),
+        "{p}"
+    );
+    assert_eq!(p["top"], json!(["fast", "joints", "use_sim_time"]), "{p}");
     let sets = &p["sets"];
+    assert_eq!(sets["use_sim_time"]["successful"], false, "{p}");
+    assert_eq!(sets["atomic_refused"]["successful"], false, "{p}");
+    assert!(
+        sets["atomic_refused"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("`sim.physics_hz` is read when the node starts"),
+        "{p}"
+    );
     assert_eq!(sets["fast_true"]["successful"], true, "{p}");
     assert_eq!(sets["fast_false"]["successful"], true, "{p}");
     assert_eq!(sets["fast_integer"]["successful"], false, "{p}");
@@ -312,7 +367,7 @@ fn the_node_from_rclpy(distro: &str, domain: u16) {
         sets["fast_integer"]["reason"]
             .as_str()
             .unwrap()
-            .contains("Cannot change type of parameter 'fast'"),
+            .contains("parameter 'fast' is Bool, not Integer"),
         "{p}"
     );
     assert_eq!(sets["physics_hz"]["successful"], false, "{p}");

@@ -78,6 +78,7 @@ impl BenchArgs {
             training: None,
             inference: None,
             closed_loop: None,
+            recording: None,
         };
         if !self.physics_only {
             self.rest(ctx, &mut report)?;
@@ -144,6 +145,32 @@ impl BenchArgs {
             )
         });
         report.closed_loop = Some(l);
+        let bag = std::env::temp_dir().join(format!("signbot-bench-bag-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&bag);
+        let r = bench::recording(
+            model,
+            &config.sim,
+            &config.reward,
+            &perform,
+            &five,
+            &bag,
+            10.0,
+        );
+        let _ = std::fs::remove_dir_all(&bag);
+        let r = r.map_err(anyhow::Error::msg)?;
+        self.say(|| {
+            let t = |t: &bench::TickTimes| {
+                format!(
+                    "median {:.1} µs/tick, p99 {:.1} µs, slowest {:.0} µs",
+                    t.median_us, t.p99_us, t.max_us
+                )
+            };
+            format!(
+                "recording: inline {}; on its thread (the node) {}; period {:.0} µs; bag {:.2} MB/s of performance ({} bytes, {} ticks)",
+                t(&r.inline), t(&r.threaded), r.period_us, r.mb_per_s, r.bytes, r.ticks
+            )
+        });
+        report.recording = Some(r);
         Ok(())
     }
 }

@@ -5,12 +5,12 @@ use super::args::RecordArgs;
 use super::{print_sign_scores, Ctx};
 use anyhow::Result;
 use clap::Args;
-use signbot::config::{Config, NODE_NAME};
+use signbot::config::Config;
 use signbot::interfaces::convert::{Fanout, MessageSink, TickMessages};
 use signbot::model::Model;
 use signbot::perform::run::{run, LoopOptions, Script};
 use signbot::perform::{Clock, MockClock, Outcome, Performer, Request, SystemClock};
-use signbot::record::{Distro, Recorder};
+use signbot::record::{Distro, RecorderThread};
 use std::path::Path;
 
 #[derive(Args)]
@@ -90,14 +90,14 @@ fn perform_offline(
     let epoch = epoch_ns.unwrap_or_else(|| SystemClock::default().epoch_ns());
     let mut clock = MockClock::new(epoch);
     let mut recorder = match record {
-        Some((dir, distro, split)) => Some(Recorder::create(
+        Some((dir, distro, split)) => Some(RecorderThread::start(
             dir,
             distro,
-            NODE_NAME,
+            split,
             model.urdf(),
             epoch,
-            (split / dt).round().max(1.0) as u64,
-            signbot::config::NodeConfig::ticks_per_message(config.node.diagnostics_rate, dt),
+            dt,
+            config.node.diagnostics_rate,
         )?),
         None => None,
     };

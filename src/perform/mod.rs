@@ -704,15 +704,19 @@ impl Performer {
         clip.duration() * ratio
     }
 
+    /// Index of the segment of `p` running at time `t`.
+    fn segment_index_at(p: &Program, t: f64) -> Option<usize> {
+        p.segments.iter().position(|s| t < s.start + s.duration)
+    }
+
     fn segment_at(p: &Program, t: f64) -> Option<&Timed> {
-        p.segments.iter().find(|s| t < s.start + s.duration)
+        Self::segment_index_at(p, t).map(|i| &p.segments[i])
     }
 
     /// What `p` is doing now, in words: its sign, the sign it is blending into, or
     /// "returning to idle" (a blend with no sign after it).
     fn activity(&self, p: &Program) -> String {
-        let t = self.time();
-        let now = p.segments.iter().position(|s| t < s.start + s.duration);
+        let now = Self::segment_index_at(p, self.time());
         let next_sign = now.and_then(|i| {
             p.segments[i..].iter().find_map(|s| match &s.segment {
                 Segment::Sign { name, .. } => Some(name),
@@ -858,7 +862,6 @@ impl Performer {
         (playing, by_policy, fault)
     }
 
-    /// Holds the current pose and ends the request in progress with the fault.
     /// A robot plant: takes its first measured pose as the hold, and turns the plant's own
     /// faults (its watchdog) into the performer's, holding the last command. Returns such a
     /// fault, which the tick's record then carries as it does a controller's.
@@ -880,7 +883,8 @@ impl Performer {
         None
     }
 
-    /// Ends the request with `fault` and holds `hold` (`what` it is, for the log).
+    /// Holds `hold` and ends the request in progress with `fault` (`what` the hold is, for
+    /// the log).
     fn enter_fault(&mut self, fault: &str, hold: Vec<f64>, what: &str) {
         tracing::error!("{fault}; holding {what}");
         self.hold = hold;

@@ -108,6 +108,9 @@ pub enum RecordError {
     /// A type without a known definition.
     #[error("no message definition for `{0}`")]
     UnknownType(String),
+    /// The recorder's thread could not start, or died.
+    #[error("the recorder's thread: {0}")]
+    Thread(String),
 }
 
 struct Topic {
@@ -550,19 +553,174 @@ impl Recorder {
     }
 }
 
-impl MessageSink for Recorder {
+/// A [`Recorder`] on a thread of its own, as the node runs it: the control thread hands the
+/// ticks' messages over a channel, a batch at a time, and goes on, so compressing a chunk
+/// (milliseconds, about one tick's period; see `signbot bench`) or finishing a file never
+/// delays a tick. Nothing is dropped: when the channel is full the control thread waits for
+/// the recorder, and says so once in the log. A batch not yet handed over when the process is
+/// killed belongs to a file that was not finished, which the bag would not list anyway.
+pub struct RecorderThread {
+    tx: Option<std::sync::mpsc::SyncSender<Vec<Job>>>,
+    thread: Option<std::thread::JoinHandle<(Recorder, Result<(), RecordError>)>>,
+    batch: Vec<Job>,
+    batch_len: usize,
+    dir: PathBuf,
+    ticks: u64,
+    waited: bool,
+}
+
+/// One tick for the recorder's thread: its number, messages and stamp.
+type Job = (u64, Messages, u64);
+
+impl RecorderThread {
+    /// Starts `recorder`'s thread; ticks go over in batches of `batch` (waking a thread costs
+    /// tens of µs here, a tick's messages a few), with room for `capacity` ticks in flight.
+    pub fn spawn(
+        mut recorder: Recorder,
+        batch: usize,
+        capacity: usize,
+    ) -> Result<Self, RecordError> {
+        let dir = recorder.dir().to_owned();
+        let batch = batch.max(1);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Job>>((capacity / batch).max(1));
+        let thread = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(move || {
+                // Below the control loop: woken by a hand-over, the recorder should wait for
+                // a free core rather than preempt the thread that woke it (Linux nice is per
+                // thread; raising it needs no privilege, and failing to only costs latency).
+                // SAFETY: setpriority has no memory effects; `who` 0 is this thread.
+                unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, 10) };
+                // Ends at the first failure (the ticks still queued could not be written
+                // either) or when the sender hangs up.
+                let done = rx
+                    .iter()
+                    .flatten()
+                    .try_for_each(|(tick, m, stamp)| recorder.record(tick, &m, stamp));
+                (recorder, done)
+            })
+            .map_err(|e| RecordError::Thread(format!("cannot start: {e}")))?;
+        Ok(RecorderThread {
+            tx: Some(tx),
+            thread: Some(thread),
+            batch: Vec::with_capacity(batch),
+            batch_len: batch,
+            dir,
+            ticks: 0,
+            waited: false,
+        })
+    }
+
+    /// A new bag in `dir` for the node (topics of [`crate::config::NODE_NAME`]), recorded on
+    /// its own thread for a loop of `dt` seconds per tick from `start_ns`: a new file every
+    /// `split_s` seconds, `/diagnostics` at `diagnostics_rate` (Hz, as published), ticks
+    /// handed over a tenth of a second at a time, two seconds of them in flight at most.
+    pub fn start(
+        dir: &Path,
+        distro: Distro,
+        split_s: f64,
+        urdf: &str,
+        start_ns: u64,
+        dt: f64,
+        diagnostics_rate: f64,
+    ) -> Result<Self, RecordError> {
+        let ticks = |s: f64| ((s / dt).round() as u64).max(1);
+        let recorder = Recorder::create(
+            dir,
+            distro,
+            crate::config::NODE_NAME,
+            urdf,
+            start_ns,
+            ticks(split_s),
+            crate::config::NodeConfig::ticks_per_message(diagnostics_rate, dt),
+        )?;
+        Self::spawn(recorder, ticks(0.1) as usize, ticks(2.0) as usize)
+    }
+
+    /// Ticks recorded: handed over so far, or once finished, written.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// The bag's folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Hands the batch to the thread; false if the thread has stopped.
+    fn hand_over(&mut self) -> bool {
+        use std::sync::mpsc::TrySendError;
+        let Some(tx) = &self.tx else {
+            return false;
+        };
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(self.batch_len));
+        match tx.try_send(batch) {
+            Ok(()) => true,
+            Err(TrySendError::Full(batch)) => {
+                if !self.waited {
+                    self.waited = true;
+                    tracing::warn!(
+                        "the recorder falls behind (disk too slow?): the control loop waits for it"
+                    );
+                }
+                tx.send(batch).is_ok()
+            }
+            Err(TrySendError::Disconnected(_)) => false,
+        }
+    }
+
+    /// Hands over what is left, waits for the thread, and finishes the bag unless recording
+    /// failed.
+    fn join(&mut self) -> Result<(), RecordError> {
+        if !self.batch.is_empty() {
+            self.hand_over();
+        }
+        self.tx = None;
+        let Some(thread) = self.thread.take() else {
+            return Ok(());
+        };
+        let (mut recorder, done) = thread
+            .join()
+            .map_err(|_| RecordError::Thread("panicked".into()))?;
+        self.ticks = recorder.ticks();
+        done?;
+        recorder.close()
+    }
+}
+
+impl MessageSink for RecorderThread {
     fn on_messages(
         &mut self,
         record: &TickRecord,
         messages: &Messages,
         stamp_ns: u64,
     ) -> Result<(), PartError> {
-        self.record(record.tick, messages, stamp_ns)
-            .map_err(|e| PartError::new("recorder", e))
+        if self.tx.is_none() {
+            return Ok(());
+        }
+        self.batch.push((record.tick, messages.clone(), stamp_ns));
+        self.ticks += 1;
+        if self.batch.len() < self.batch_len || self.hand_over() {
+            return Ok(());
+        }
+        // The thread has stopped: its error says why.
+        let why = self
+            .join()
+            .err()
+            .unwrap_or_else(|| RecordError::Thread("stopped".into()));
+        Err(PartError::new("recorder", why))
     }
 
     fn finish(&mut self) -> Result<(), PartError> {
-        self.close().map_err(|e| PartError::new("recorder", e))
+        self.join().map_err(|e| PartError::new("recorder", e))
+    }
+}
+
+impl Drop for RecorderThread {
+    fn drop(&mut self) {
+        if let Err(e) = self.join() {
+            tracing::warn!("closing the recording: {e}");
+        }
     }
 }
 

@@ -19,12 +19,14 @@
 //! `success: false`, the action rejects the goal). The loop runs at the physics rate, paced in
 //! real time by an injected [`Clock`] unless the parameter `fast` is true (`serve --fast`, or
 //! `ros2 param set /signbot fast true` while it runs; stamps then run ahead of the wall clock).
-//! Every other parameter is read at start-up only.
+//! Every other parameter is read at start-up only; the parameter services (`params`) describe
+//! them so.
 
 mod client;
 mod env;
 mod inbox;
 mod mock_robot;
+mod params;
 mod publish;
 mod robot_link;
 
@@ -36,6 +38,7 @@ pub use client::{
 };
 pub use env::{participant, DdsEnv};
 pub use mock_robot::{run_mock_robot, MockJoints, MockOptions, MockStats};
+pub use params::FastSwitch;
 pub use robot_link::DdsRobotLink;
 
 impl From<Mapping> for ServiceMapping {
@@ -54,15 +57,14 @@ use crate::interfaces::*;
 use crate::model::Model;
 use crate::perform::run::{run, LoopOptions};
 use crate::perform::{Lexicon, Performer, RobotOptions, RobotPlant};
-use crate::record::{Distro, Recorder};
+use crate::record::{Distro, RecorderThread};
 use inbox::{RosInbox, Servers};
 use publish::Publishers;
 use ros2_client::action::ActionServerQosPolicies;
 use ros2_client::dds::{Context, Node, Publisher, ServiceMapping, Subscription};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
-    ActionTypeName, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue, QosProfile,
-    ServiceTypeName,
+    ActionTypeName, MessageTypeName, Name, NodeName, NodeOptions, QosProfile, ServiceTypeName,
 };
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -159,135 +161,6 @@ pub fn service_qos() -> QosProfile {
         .history(History::KeepLast { depth: 1000 })
 }
 
-/// Whether the loop runs unpaced, as the node's `fast` parameter says; the parameter is the one
-/// a running node lets `ros2 param set` change (never while it drives a robot, which lives in
-/// real time).
-#[derive(Clone, Debug)]
-pub struct FastSwitch {
-    fast: Arc<AtomicBool>,
-    locked: bool,
-}
-
-impl FastSwitch {
-    /// Starting `fast` (unpaced) or not; `locked` refuses changes.
-    pub fn new(fast: bool, locked: bool) -> Self {
-        FastSwitch {
-            fast: Arc::new(AtomicBool::new(fast)),
-            locked,
-        }
-    }
-
-    /// True while the loop should run unpaced.
-    pub fn fast(&self) -> bool {
-        self.fast.load(Ordering::Relaxed)
-    }
-}
-
-fn parameters(
-    options: NodeOptions,
-    config: &Config,
-    model: &Model,
-    started: Arc<AtomicBool>,
-    fast: &FastSwitch,
-) -> NodeOptions {
-    // Every config value, flattened to `section.key` as ros2 param shows nested YAML.
-    let mut value = serde_json::to_value(config).expect("configs serialise");
-    // Training settings do not affect playback.
-    if let Some(m) = value.as_object_mut() {
-        m.remove("train");
-    }
-    let mut flat = Vec::new();
-    flatten("", &value, &mut flat);
-    let mut options = options;
-    for (name, v) in flat {
-        options = options.declare_parameter(&name, v);
-    }
-    // The body's actuators, from its description.
-    options = options.declare_parameter("body.name", ParameterValue::String(model.name.clone()));
-    for (class, pd) in model.gains() {
-        for (key, v) in [("kp", pd.kp), ("kd", pd.kd), ("max_torque", pd.max_torque)] {
-            options = options.declare_parameter(
-                &format!("body.pd.{}.{key}", class.key()),
-                ParameterValue::Double(v),
-            );
-        }
-    }
-    let (switch, setter) = (fast.clone(), fast.fast.clone());
-    options
-        .declare_parameter(
-            "joints",
-            ParameterValue::StringArray(model.dof_names()),
-        )
-        .declare_parameter("fast", ParameterValue::Boolean(fast.fast()))
-        .parameter_validator(Box::new(move |name, value| {
-            if name == "fast" {
-                return match value {
-                    _ if switch.locked && started.load(Ordering::Relaxed) => Err(
-                        "`fast` cannot change while the node drives a robot: a robot lives in real time".into(),
-                    ),
-                    ParameterValue::Boolean(_) => Ok(()),
-                    other => Err(format!("`fast` is a boolean, got {other:?}")),
-                };
-            }
-            // Declaring at start-up is fine; changing later is not.
-            if started.load(Ordering::Relaxed) {
-                Err(format!(
-                    "`{name}` is read when the node starts: put it in the parameters file and restart"
-                ))
-            } else {
-                Ok(())
-            }
-        }))
-        .parameter_set_action(Box::new(move |name, value| {
-            if let ("fast", ParameterValue::Boolean(b)) = (name, value) {
-                setter.store(*b, Ordering::Relaxed);
-                tracing::info!("parameter fast = {b}");
-            }
-            Ok(())
-        }))
-}
-
-fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, ParameterValue)>) {
-    use serde_json::Value as J;
-    let key = |k: &str| {
-        if prefix.is_empty() {
-            k.to_string()
-        } else {
-            format!("{prefix}.{k}")
-        }
-    };
-    match v {
-        J::Object(m) => {
-            for (k, x) in m {
-                flatten(&key(k), x, out);
-            }
-        }
-        J::Bool(b) => out.push((prefix.into(), ParameterValue::Boolean(*b))),
-        J::Number(n) if n.is_i64() || n.is_u64() => out.push((
-            prefix.into(),
-            ParameterValue::Integer(n.as_i64().unwrap_or(i64::MAX)),
-        )),
-        J::Number(n) => out.push((
-            prefix.into(),
-            ParameterValue::Double(n.as_f64().unwrap_or(0.0)),
-        )),
-        J::String(s) => out.push((prefix.into(), ParameterValue::String(s.clone()))),
-        J::Array(a) if a.iter().all(|x| x.is_string()) => out.push((
-            prefix.into(),
-            ParameterValue::StringArray(
-                a.iter()
-                    .filter_map(|x| x.as_str().map(String::from))
-                    .collect(),
-            ),
-        )),
-        J::Array(a) if !a.is_empty() && a.iter().all(|x| x.is_number()) => out.push((
-            prefix.into(),
-            ParameterValue::DoubleArray(a.iter().filter_map(|x| x.as_f64()).collect()),
-        )),
-        _ => {}
-    }
-}
-
 /// A subscription to `full` (a full topic name) of type `pkg/ty`.
 pub(super) fn subscribe<M: 'static + serde::de::DeserializeOwned>(
     node: &mut Node,
@@ -351,7 +224,7 @@ pub fn serve(
     }
     // A robot lives in real time: its watchdog counts ticks as time.
     let fast = FastSwitch::new(opts.fast && !opts.robot, opts.robot);
-    let (mut node, servers) = start_node(model, config, &env, &fast)?;
+    let (mut node, servers, parameters) = start_node(model, config, &env, &fast)?;
     let mut performer = if opts.robot {
         robot_performer(model, config, &mut node)?
     } else {
@@ -363,14 +236,14 @@ pub fn serve(
     let mut publishers =
         Publishers::create(&mut node, NODE_NAME, model, &config.node, dt, !opts.robot)?;
     let mut recorder = match &opts.record {
-        Some((dir, distro, split)) => Some(Recorder::create(
+        Some((dir, distro, split)) => Some(RecorderThread::start(
             dir,
             *distro,
-            NODE_NAME,
+            *split,
             model.urdf(),
             clock.epoch_ns(),
-            (split / dt).round().max(1.0) as u64,
-            NodeConfig::ticks_per_message(config.node.diagnostics_rate, dt),
+            dt,
+            config.node.diagnostics_rate,
         )?),
         None => None,
     };
@@ -408,14 +281,28 @@ pub fn serve(
         max_ticks: opts.max_ticks,
     };
     let stop = || shutdown.load(Ordering::Relaxed);
-    run(
-        &mut performer,
-        &mut inbox,
-        &mut [&mut fanout],
-        clock,
-        options,
-        &stop,
-    )?;
+    // The parameter services answer on their own thread for as long as the loop runs.
+    let (quit, quit_rx) = futures::channel::oneshot::channel();
+    let node = &node;
+    let looped = std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .name("ros-parameters".into())
+            .spawn_scoped(s, move || {
+                futures::executor::block_on(parameters.serve(node, quit_rx))
+            })
+            .map_err(|e| RosError::Ros(format!("spawning the parameter services: {e}")))?;
+        let looped = run(
+            &mut performer,
+            &mut inbox,
+            &mut [&mut fanout],
+            clock,
+            options,
+            &stop,
+        );
+        let _ = quit.send(());
+        looped.map_err(RosError::from)
+    });
+    looped?;
     drop(fanout);
     drop(guarded);
     if let Some(r) = recorder {
@@ -516,18 +403,17 @@ fn start_node(
     config: &Config,
     env: &DdsEnv,
     fast: &FastSwitch,
-) -> Result<(Node, Servers), RosError> {
+) -> Result<(Node, Servers, params::Parameters), RosError> {
     let mapping = config.node.service_mapping.into();
     let context = Context::from_domain_participant(participant(env).map_err(RosError::Env)?)
         .map_err(ros("creating the DDS context"))?;
-    let started = Arc::new(AtomicBool::new(false));
-    let options = parameters(
+    // signbot serves the parameter services itself (see `params`).
+    let (options, rules) = params::declare(
         NodeOptions::new()
             .enable_rosout(true)
-            .start_parameter_services(true),
+            .start_parameter_services(false),
         config,
         model,
-        started.clone(),
         fast,
     );
     let mut node = context
@@ -536,7 +422,10 @@ fn start_node(
             options,
         )
         .map_err(ros("creating the node"))?;
-    started.store(true, Ordering::Relaxed);
+    let parameters = params::Parameters {
+        servers: params::ParamServers::create(&mut node, NODE_NAME)?,
+        rules,
+    };
     let spinner = node.spinner().map_err(ros("starting the spinner"))?;
     std::thread::Builder::new()
         .name("ros-spinner".into())
@@ -582,5 +471,6 @@ fn start_node(
             stop,
             action,
         },
+        parameters,
     ))
 }

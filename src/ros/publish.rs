@@ -134,8 +134,8 @@ impl Publishers {
 /// logged and reported in `/diagnostics`; the files finished before it stay listed in the
 /// bag's metadata.
 pub struct GuardedRecorder<'a> {
-    /// The recorder.
-    pub inner: &'a mut crate::record::Recorder,
+    /// The recorder, on its own thread.
+    pub inner: &'a mut crate::record::RecorderThread,
     /// Set on the first failure.
     pub fault: RecorderFault,
 }
