@@ -138,6 +138,34 @@ fn model_lists_the_robots_joints_with_their_classes() {
     }
 }
 
+#[test]
+fn model_json_gives_each_joint_its_class_gains_and_limits() {
+    for b in BODIES {
+        let m = Model::body(b.name).unwrap();
+        let out: serde_json::Value =
+            serde_json::from_str(&signbot_ok(&["--body", b.name, "model", "--json"])).unwrap();
+        assert_eq!(out["name"], b.name);
+        assert_eq!(out["dofs"], m.ndofs());
+        let joints = out["joints"].as_array().unwrap();
+        let names: Vec<&str> = joints.iter().map(|j| j["name"].as_str().unwrap()).collect();
+        assert_eq!(names, m.dof_names(), "{}: the order of ~/commands", b.name);
+        for (j, d) in joints.iter().zip(m.dofs()) {
+            let pd = &m.gains()[&d.class];
+            assert_eq!(j["class"], d.class.key(), "{j}");
+            assert_eq!(
+                (j["kp"].as_f64(), j["kd"].as_f64(), j["max_torque"].as_f64()),
+                (Some(pd.kp), Some(pd.kd), Some(pd.max_torque)),
+                "{j}"
+            );
+            assert_eq!(
+                (j["lower"].as_f64(), j["upper"].as_f64()),
+                (Some(d.lower), Some(d.upper)),
+                "{j}"
+            );
+        }
+    }
+}
+
 /// A copy of a built-in body in a scratch folder, with `edit` applied to its description.
 fn edited(name: &str, body: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf {
     let b = BODIES.iter().find(|b| b.name == body).unwrap();

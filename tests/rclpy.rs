@@ -489,3 +489,74 @@ fn a_robot_in_rclpy_jazzy_performs_under_the_node() {
 fn a_robot_in_rclpy_kilted_performs_under_the_node() {
     a_robot_in_rclpy("kilted", 33);
 }
+
+/// A robot signbot did not simulate (`benches/mujoco_robot.py`: MuJoCo on the body's URDF,
+/// gravity on, a position servo per joint at 1 kHz, `/joint_states` at 500 Hz) under
+/// `serve --plant ros`, over rclpy.
+fn a_mujoco_robot(body: &str, domain: u16) {
+    if !isolated() {
+        return;
+    }
+    let Some(env) = ros2_env("jazzy") else {
+        return;
+    };
+    let python = env.join("bin/python");
+    if !have_python_modules(s(&python), "mujoco", "mujoco (PyPI)") {
+        return;
+    }
+    let mut cmd = Command::new(&python);
+    cmd.arg(root().join("benches/mujoco_robot.py"))
+        .args(["--body", body, "--signbot", env!("CARGO_BIN_EXE_signbot")])
+        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+        .env_remove("LD_LIBRARY_PATH")
+        .stderr(Stdio::piped());
+    let (mut robot, mut out) = start_ready(cmd, domain, "the MuJoCo robot");
+    let node = Node::start(domain, &["--plant", "ros", "--body", body], None);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    let r = loop {
+        let r = node.perform(&["father"], 1.0);
+        if !r.message.contains("not ready") {
+            break r;
+        }
+        assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
+    };
+    drop(node);
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(robot.id() as i32, libc::SIGTERM);
+    }
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    let status = robot.wait().unwrap();
+    let mut err = String::new();
+    if let Some(mut e) = robot.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+    }
+    assert!(status.success(), "the MuJoCo robot: {err}");
+    let seen: Value = serde_json::from_str(rest.trim()).unwrap_or_else(|e| panic!("{e}: {rest}"));
+    eprintln!("{body}: {r:?}\n{seen}");
+    assert!(r.success, "{r:?}");
+    // Scored on MuJoCo's joints, which sag under gravity and lag their servos: 0.89 (GR1T2)
+    // and 0.91 (G1) by retargeting here, the two robots at once on a machine also building.
+    // Below 0.5 the robot is not following (a servo with no force left: 10⁻¹⁷ before the
+    // hands' zero URDF effort limit was lifted).
+    let sc = &r.scores[0];
+    assert!(
+        sc.controller == "retarget" && sc.mean_reward > 0.5,
+        "{sc:?}"
+    );
+    assert_eq!(seen["refused"], 0, "{seen}");
+    // Commands flow at the node's tick rate (853 and 995 seen over the 3.5–4 s performed
+    // with that load); 480 is two seconds' worth.
+    assert!(seen["commands"].as_u64().unwrap() > 240 * 2, "{seen}");
+}
+
+#[test]
+fn a_mujoco_gr1t2_performs_under_the_node() {
+    a_mujoco_robot("gr1t2", 34);
+}
+
+#[test]
+fn a_mujoco_g1_performs_under_the_node() {
+    a_mujoco_robot("g1", 35);
+}

@@ -3,13 +3,49 @@
 use super::Ctx;
 use anyhow::Result;
 use clap::Args;
+use serde_json::json;
 
 #[derive(Args)]
-pub struct ModelArgs {}
+pub struct ModelArgs {
+    /// One JSON object (the body, and per joint its class's PD gains too), for scripts such
+    /// as a simulated robot that must drive the same joints.
+    #[arg(long)]
+    json: bool,
+}
 
 impl ModelArgs {
     pub fn run(self, ctx: &Ctx) -> Result<()> {
         let model = &ctx.model;
+        if self.json {
+            let joints: Vec<_> = model
+                .dofs()
+                .iter()
+                .map(|d| {
+                    let pd = model.gains().get(&d.class);
+                    json!({
+                        "name": d.name,
+                        "class": d.class.key(),
+                        "group": model.groups()[d.group].name,
+                        "lower": d.lower,
+                        "upper": d.upper,
+                        "effort": d.effort,
+                        "velocity": d.velocity,
+                        "kp": pd.map(|p| p.kp),
+                        "kd": pd.map(|p| p.kd),
+                        "max_torque": pd.map(|p| p.max_torque),
+                    })
+                })
+                .collect();
+            let body = json!({
+                "name": model.name,
+                "links": model.links().len(),
+                "dofs": model.ndofs(),
+                "mass_kg": model.mass(),
+                "joints": joints,
+            });
+            println!("{body}");
+            return Ok(());
+        }
         println!(
             "{}: {} links, {} DoF, {:.2} kg",
             model.name,

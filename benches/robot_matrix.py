@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""Retargeting against the learned policy on robots signbot did not simulate: per body, robot
+and sign, the mean reward per step (1.0 = perfect) that the node measures from the robot's own
+joint states, as `signbot call perform` reports it.
+
+Robots: `benches/mujoco_robot.py` with each servo profile (stiff, nominal, soft), and
+`signbot mock-robot --lag 0.02` (a kinematic robot with a 20 ms first-order lag). For each
+robot the node (`signbot --body B serve --plant ros`) runs twice, with `robot.use_policies`
+false and true; a sign with no policy for the body plays by retargeting in both (its cell
+says so). Run it in a private network namespace, on an otherwise idle machine (the robot
+steps in real time):
+
+    ../shared/tools/netns-run target/ros2-jazzy/bin/python benches/robot_matrix.py [--json]
+
+It prints a Markdown table (or one JSON object).
+"""
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SIGNS = ["above", "snow", "father", "mother", "yes", "J-O-H-N"]
+ROBOTS = ["stiff", "nominal", "soft", "lag"]
+
+
+def start(cmd, what, env):
+    """Starts `cmd` and waits for its `ready` line."""
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+    line = p.stdout.readline()
+    if "ready" not in line:
+        p.kill()
+        raise SystemExit(f"{what} did not start: {line}{p.stderr.read()}")
+    return p
+
+
+def stop(p):
+    p.send_signal(signal.SIGINT)
+    try:
+        p.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
+
+
+def perform(signbot, body, sign, env):
+    """The node's answer to one request, retried while the robot is not ready yet."""
+    deadline = time.monotonic() + 30
+    while True:
+        out = subprocess.run([signbot, "--body", body, "call", "perform", sign, "--json"], capture_output=True,
+                             text=True, env=env, cwd=ROOT)
+        answer = json.loads(out.stdout) if out.stdout.strip() else {"success": False, "message": out.stderr}
+        if "not ready" not in answer.get("message", "") or time.monotonic() > deadline:
+            return answer
+        time.sleep(0.5)
+
+
+def cell(answer):
+    """Mean reward per step over the request's signs (letters of a word each count), and the
+    controller that played them."""
+    if not answer.get("success"):
+        return {"error": answer.get("message", "?")}
+    scores = answer["scores"]
+    steps = sum(s["steps"] for s in scores)
+    return {"mean_reward": sum(s["score"] for s in scores) / steps,
+            "controllers": sorted({s["controller"] for s in scores})}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bodies", default="gr1t2,g1")
+    ap.add_argument("--robots", default=",".join(ROBOTS))
+    ap.add_argument("--signs", default=",".join(SIGNS))
+    ap.add_argument("--signbot", default=str(ROOT / "target/debug/signbot"))
+    ap.add_argument("--domain", type=int, default=70)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain))
+    signs = args.signs.split(",")
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for use in (False, True):
+            Path(tmp, f"policies-{use}.yaml").write_text(
+                f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n")
+        for body in args.bodies.split(","):
+            for robot in args.robots.split(","):
+                if robot == "lag":
+                    cmd = [args.signbot, "--body", body, "mock-robot", "--lag", "0.02"]
+                else:
+                    cmd = [sys.executable, str(ROOT / "benches/mujoco_robot.py"), "--body", body, "--profile", robot,
+                           "--signbot", args.signbot]
+                r = start(cmd, f"the {robot} {body}", env)
+                try:
+                    for use in (False, True):
+                        node = start([args.signbot, "--body", body, "--config", str(Path(tmp, f"policies-{use}.yaml")),
+                                      "serve", "--plant", "ros"], "the node", env)
+                        try:
+                            for sign in signs:
+                                key = f"{body}/{robot}/{sign}/{'policy' if use else 'retarget'}"
+                                results[key] = cell(perform(args.signbot, body, sign, env))
+                                print(key, results[key], file=sys.stderr)
+                        finally:
+                            stop(node)
+                finally:
+                    stop(r)
+    if args.json:
+        print(json.dumps(results))
+        return
+    print("| body | robot | " + " | ".join(signs) + " |")
+    print("|---|---|" + "---|" * len(signs))
+    for body in args.bodies.split(","):
+        for robot in args.robots.split(","):
+            row = []
+            for sign in signs:
+                a, b = (results[f"{body}/{robot}/{sign}/{c}"] for c in ("retarget", "policy"))
+                if "error" in a or "error" in b:
+                    row.append("error: " + a.get("error", b.get("error", ""))[:40])
+                elif b["controllers"] == ["retarget"]:
+                    row.append(f"{a['mean_reward']:.3f} (no policy)")
+                else:
+                    row.append(f"{a['mean_reward']:.3f} / {b['mean_reward']:.3f}")
+            print(f"| {body} | {robot} | " + " | ".join(row) + " |")
+
+
+if __name__ == "__main__":
+    main()
