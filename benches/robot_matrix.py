@@ -12,7 +12,9 @@ steps in real time):
 
     ../shared/tools/netns-run target/ros2-jazzy/bin/python benches/robot_matrix.py [--json]
 
-It prints a Markdown table (or one JSON object).
+It prints a Markdown table (or one JSON object): per cell retargeting / policy, and per MuJoCo
+robot the share of its 1 kHz steps that started more than a step late (Python's loop on a
+machine that also runs the node: 8-16% here when idle, and twice the same scores within 0.01).
 """
 
 import argparse
@@ -41,12 +43,14 @@ def start(cmd, what, env):
 
 
 def stop(p):
+    """Stops `p` as Ctrl-C does; what it printed after `ready`."""
     p.send_signal(signal.SIGINT)
     try:
-        p.wait(timeout=10)
+        out, _ = p.communicate(timeout=10)
     except subprocess.TimeoutExpired:
         p.kill()
-        p.wait()
+        out, _ = p.communicate()
+    return out
 
 
 def perform(signbot, body, sign, env):
@@ -108,12 +112,16 @@ def main():
                         finally:
                             stop(node)
                 finally:
-                    stop(r)
+                    out = stop(r)
+                if robot != "lag":
+                    # The MuJoCo robot's own count of steps that started late.
+                    seen = json.loads(out.strip().splitlines()[-1])
+                    results[f"{body}/{robot}/late_steps"] = seen["late_steps"] / seen["steps"]
     if args.json:
         print(json.dumps(results))
         return
-    print("| body | robot | " + " | ".join(signs) + " |")
-    print("|---|---|" + "---|" * len(signs))
+    print("| body | robot | " + " | ".join(signs) + " | robot steps late |")
+    print("|---|---|" + "---|" * (len(signs) + 1))
     for body in args.bodies.split(","):
         for robot in args.robots.split(","):
             row = []
@@ -125,6 +133,8 @@ def main():
                     row.append(f"{a['mean_reward']:.3f} (no policy)")
                 else:
                     row.append(f"{a['mean_reward']:.3f} / {b['mean_reward']:.3f}")
+            late = results.get(f"{body}/{robot}/late_steps")
+            row.append("" if late is None else f"{100 * late:.1f}%")
             print(f"| {body} | {robot} | " + " | ".join(row) + " |")
 
 

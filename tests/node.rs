@@ -631,19 +631,6 @@ fn the_mock_robot_follows_commands_and_its_fault_mode_stops_the_states() {
     assert!(log.contains("1680 ticks, 720 joint states"), "{log}");
 }
 
-/// Asks `node` to perform `signs` until it stops answering "not ready" (the robot's joint
-/// states have not reached it yet), for at most 30 s.
-fn perform_when_ready(node: &Node, signs: &[&str]) -> PerformSignResponse {
-    let deadline = std::time::Instant::now() + Duration::from_secs(30);
-    loop {
-        let r = node.perform(signs, 1.0);
-        if !r.message.contains("not ready") {
-            return r;
-        }
-        assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
-    }
-}
-
 #[test]
 fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
     use ros2_client::MessageTypeName;
@@ -667,7 +654,7 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
     let diagnostics = me
         .create_subscription::<DiagnosticArray>(&topic, None)
         .unwrap();
-    let r = perform_when_ready(&node, &["father", "J-O-H-N"]);
+    let r = node.perform_when_ready(&["father", "J-O-H-N"]);
     assert!(r.success, "{r:?}");
     let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
     assert_eq!(names, ["father", "fs-j", "fs-o", "fs-h", "fs-n"]);
@@ -704,10 +691,7 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
     let domain = 20;
     let _robot = MockRobot::start(domain, &["--fault-after", "8"]);
     let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
-    let r = perform_when_ready(
-        &node,
-        &["father", "snow", "mother", "above", "yes", "father"],
-    );
+    let r = node.perform_when_ready(&["father", "snow", "mother", "above", "yes", "father"]);
     assert!(!r.success, "{r:?}");
     let age: f64 = r
         .message
@@ -742,7 +726,7 @@ fn robots_play_their_shipped_policies_when_use_policies_is_on() {
     for (body, domain) in [("gr1t2", 27), ("g1", 28)] {
         let _robot = MockRobot::start_body(body, domain, &["--lag", "0.02"]);
         let node = Node::start(domain, &["--plant", "ros", "--body", body], Some(&config));
-        let r = perform_when_ready(&node, &["father", "yes", "snow"]);
+        let r = node.perform_when_ready(&["father", "yes", "snow"]);
         assert!(r.success, "{body}: {r:?}");
         let played: Vec<(&str, &str)> = r
             .scores

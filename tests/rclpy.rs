@@ -437,16 +437,9 @@ fn a_robot_in_rclpy(distro: &str, domain: u16) {
     std::fs::write(&joints, serde_json::to_string(&model.dof_names()).unwrap()).unwrap();
     let mut cmd = peer(&env, domain, &["robot", s(&joints)]);
     cmd.stderr(Stdio::piped());
-    let (mut robot, mut out) = start_ready(cmd, domain, "the rclpy robot");
+    let (robot, out) = start_ready(cmd, domain, "the rclpy robot");
     let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
-    let r = loop {
-        let r = node.perform(&["father", "fs-HI"], 1.0);
-        if !r.message.contains("not ready") {
-            break r;
-        }
-        assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
-    };
+    let r = node.perform_when_ready(&["father", "fs-HI"]);
     assert!(r.success, "{r:?}");
     let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();
     assert_eq!(names, ["father", "fs-h", "fs-i"], "{r:?}");
@@ -460,19 +453,7 @@ fn a_robot_in_rclpy(distro: &str, domain: u16) {
         );
     }
     drop(node);
-    // SAFETY: kill(2) on our own child's pid.
-    unsafe {
-        libc::kill(robot.id() as i32, libc::SIGUSR1);
-    }
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
-    let status = robot.wait().unwrap();
-    let mut err = String::new();
-    if let Some(mut e) = robot.stderr.take() {
-        let _ = std::io::Read::read_to_string(&mut e, &mut err);
-    }
-    assert!(status.success(), "the rclpy robot: {err}");
-    let seen: Value = serde_json::from_str(rest.trim()).unwrap_or_else(|e| panic!("{e}: {rest}"));
+    let seen = stop_peer(robot, out, libc::SIGUSR1, "the rclpy robot");
     assert_eq!(seen["bad_length"], 0, "{seen}");
     // Every tick's command reached it (at 240 Hz over the 4+ s performed), and none of the
     // trajectory controller's (robot.command is forward by default).
@@ -510,30 +491,11 @@ fn a_mujoco_robot(body: &str, domain: u16) {
         .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
         .env_remove("LD_LIBRARY_PATH")
         .stderr(Stdio::piped());
-    let (mut robot, mut out) = start_ready(cmd, domain, "the MuJoCo robot");
+    let (robot, out) = start_ready(cmd, domain, "the MuJoCo robot");
     let node = Node::start(domain, &["--plant", "ros", "--body", body], None);
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
-    let r = loop {
-        let r = node.perform(&["father"], 1.0);
-        if !r.message.contains("not ready") {
-            break r;
-        }
-        assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
-    };
+    let r = node.perform_when_ready(&["father"]);
     drop(node);
-    // SAFETY: kill(2) on our own child's pid.
-    unsafe {
-        libc::kill(robot.id() as i32, libc::SIGTERM);
-    }
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
-    let status = robot.wait().unwrap();
-    let mut err = String::new();
-    if let Some(mut e) = robot.stderr.take() {
-        let _ = std::io::Read::read_to_string(&mut e, &mut err);
-    }
-    assert!(status.success(), "the MuJoCo robot: {err}");
-    let seen: Value = serde_json::from_str(rest.trim()).unwrap_or_else(|e| panic!("{e}: {rest}"));
+    let seen = stop_peer(robot, out, libc::SIGTERM, "the MuJoCo robot");
     eprintln!("{body}: {r:?}\n{seen}");
     assert!(r.success, "{r:?}");
     // Scored on MuJoCo's joints, which sag under gravity and lag their servos: 0.89 (GR1T2)

@@ -97,6 +97,43 @@ impl Node {
         let signs: Vec<String> = signs.iter().map(|s| s.to_string()).collect();
         ros::call_perform(&self.client(), &signs, speed).unwrap()
     }
+
+    /// Asks the node to perform `signs` until it stops answering "not ready" (the robot's
+    /// joint states have not reached it yet), for at most 30 s.
+    pub fn perform_when_ready(&self, signs: &[&str]) -> PerformSignResponse {
+        let deadline = std::time::Instant::now() + Duration::from_secs(30);
+        loop {
+            let r = self.perform(signs, 1.0);
+            if !r.message.contains("not ready") {
+                return r;
+            }
+            assert!(std::time::Instant::now() < deadline, "never ready: {r:?}");
+        }
+    }
+}
+
+/// Stops a peer started by [`start_ready`] with `signal`, and parses the JSON line it printed
+/// last; it must exit cleanly (`what` names it in failures).
+pub fn stop_peer(
+    mut child: Child,
+    mut out: BufReader<std::process::ChildStdout>,
+    signal: i32,
+    what: &str,
+) -> serde_json::Value {
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(child.id() as i32, signal);
+    }
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+    }
+    assert!(status.success(), "{what}: {err}");
+    let last = rest.trim().lines().last().unwrap_or("");
+    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what}: {e}: {rest}"))
 }
 
 impl Drop for Node {
