@@ -614,7 +614,8 @@ impl RecorderThread {
     /// A new bag in `dir` for the node (topics of [`crate::config::NODE_NAME`]), recorded on
     /// its own thread for a loop of `dt` seconds per tick from `start_ns`: a new file every
     /// `split_s` seconds, `/diagnostics` at `diagnostics_rate` (Hz, as published), ticks
-    /// handed over a tenth of a second at a time, two seconds of them in flight at most.
+    /// handed over a tenth of a second at a time, one such batch queued at most (what is in
+    /// flight is memory, about 7 KB a tick, and a node's RSS should not swing with it).
     pub fn start(
         dir: &Path,
         distro: Distro,
@@ -634,7 +635,7 @@ impl RecorderThread {
             ticks(split_s),
             crate::config::NodeConfig::ticks_per_message(diagnostics_rate, dt),
         )?;
-        Self::spawn(recorder, ticks(0.1) as usize, ticks(2.0) as usize)
+        Self::spawn(recorder, ticks(0.1) as usize, ticks(0.1) as usize)
     }
 
     /// Ticks recorded: handed over so far, or once finished, written.
@@ -660,7 +661,8 @@ impl RecorderThread {
                 if !self.waited {
                     self.waited = true;
                     tracing::warn!(
-                        "the recorder falls behind (disk too slow?): the control loop waits for it"
+                        "the recorder is behind the loop, which waits for it (in fast mode, as \
+                         expected; in real time, the disk is too slow)"
                     );
                 }
                 tx.send(batch).is_ok()
