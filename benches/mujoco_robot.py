@@ -4,14 +4,16 @@ over real ROS 2 (rclpy), in real time.
 
 MuJoCo loads the body's URDF (visuals and collisions dropped: no meshes needed, inertials
 kept; the root link fixed to the world, gravity on, contacts off) and makes every joint signbot
-drives a MuJoCo position servo (its gains, torque limit and rotor armature are the servo's own,
-stepped at 1 kHz by MuJoCo). Like a robot under ros2_control it takes
+drives a MuJoCo position servo stepped at 1 kHz by MuJoCo, with the body description's actuator
+model: each class's gains, torque limit, rotor armature and friction (MuJoCo's own
+`frictionloss` and joint `damping`), and its servo's command latency, joint-state rate and
+joint-state latency. Like a robot under ros2_control it takes
 `std_msgs/Float64MultiArray` on `/forward_position_controller/commands` (the forward
 controller; joints in the order `signbot model --json` lists them, the node's `joints`) and
-publishes `sensor_msgs/JointState` on `/joint_states` at 500 Hz, the joint_state_broadcaster's
+publishes `sensor_msgs/JointState` on `/joint_states` at the servo's state rate, the joint_state_broadcaster's
 topic. A profile changes the servo from the body description's gains:
 
-    nominal  the body description's PD gains
+    nominal  the body description's actuator model
     stiff    3x the gains, commands applied 2 ms after they arrive
     soft     0.6x the gains, commands applied 20 ms after they arrive
 
@@ -38,21 +40,23 @@ from collections import deque
 from pathlib import Path
 
 PROFILES = {
-    "nominal": {"gain": 1.0, "latency_s": 0.0},
+    "nominal": {"gain": 1.0, "latency_s": None},
     "stiff": {"gain": 3.0, "latency_s": 0.002},
     "soft": {"gain": 0.6, "latency_s": 0.020},
 }
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def body_joints(signbot, body):
-    """The joints signbot drives on `body`, with their classes' gains (`signbot model --json`)."""
+def body_description(signbot, body):
+    """The joints signbot drives on `body` with their classes' gains and motor data, and the
+    body's servo (`signbot model --json`)."""
     out = subprocess.run([signbot, "--body", body, "model", "--json"], check=True,
                          capture_output=True, text=True).stdout
-    return json.loads(out)["joints"]
+    model = json.loads(out)
+    return model["joints"], model.get("servo") or {}
 
 
-def build_model(urdf_path, joints, profile, armature):
+def build_model(urdf_path, joints, profile, armature=None):
     """The MuJoCo model: the URDF with a position servo on each of `joints`."""
     import mujoco
 
@@ -72,7 +76,10 @@ def build_model(urdf_path, joints, profile, armature):
         raise SystemExit(f"{urdf_path}: MuJoCo has no joint {missing[0]} (of {len(missing)} missing)")
     for j in joints:
         mj_joint = by_name[j["name"]]
-        mj_joint.armature = armature
+        mj_joint.armature = (j.get("armature") or 0.0) if armature is None else armature
+        mj_joint.frictionloss = j.get("coulomb_friction") or 0.0
+        # MuJoCo 4.2 keeps a joint's damping as a vector whose first entry is the viscous one.
+        mj_joint.damping = [j.get("viscous_friction") or 0.0, 0.0, 0.0]
         # MuJoCo takes a URDF joint's effort limit as a cap on actuator force at the joint; the
         # hands' URDF states 0 there. The servo's own limit (below) is the one that holds.
         mj_joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
@@ -93,9 +100,10 @@ def main():
     ap.add_argument("--urdf", help="the robot's URDF (default: urdf/robots/BODY.urdf)")
     ap.add_argument("--signbot", default=str(ROOT / "target/debug/signbot"))
     ap.add_argument("--profile", choices=sorted(PROFILES), default="nominal")
-    ap.add_argument("--armature", type=float, default=0.0,
-                    help="rotor armature of every joint (kg m^2); none is published for these bodies here")
-    ap.add_argument("--state-rate", type=float, default=500.0, help="/joint_states rate (Hz)")
+    ap.add_argument("--armature", type=float, default=None,
+                    help="rotor armature of every joint (kg m^2); default: the body description's")
+    ap.add_argument("--state-rate", type=float, default=None,
+                    help="/joint_states rate (Hz); default: the body's servo's, else 500")
     ap.add_argument("--seconds", type=float, default=0.0, help="stop after this long (0: on a signal)")
     args = ap.parse_args()
 
@@ -106,7 +114,7 @@ def main():
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
 
-    joints = body_joints(args.signbot, args.body)
+    joints, servo = body_description(args.signbot, args.body)
     names = [j["name"] for j in joints]
     model = build_model(args.urdf or ROOT / "urdf/robots" / f"{args.body}.urdf", joints, args.profile,
                         args.armature)
@@ -118,6 +126,11 @@ def main():
     data.ctrl[act] = data.qpos[qadr]  # hold where it starts
 
     latency = PROFILES[args.profile]["latency_s"]
+    if latency is None:
+        latency = servo.get("command_latency_s", 0.0)
+    state_rate = args.state_rate or servo.get("state_rate_hz", 500.0)
+    state_latency = servo.get("state_latency_s", 0.0)
+    measured = deque()  # (time, positions, velocities, efforts): what /joint_states reports, late
     pending = deque()  # (due, command), in arrival order
     lock = threading.Lock()
     seen = {"commands": 0, "refused": 0}
@@ -149,7 +162,7 @@ def main():
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, lambda *_: stop.set())
     dt = model.opt.timestep
-    publish_every = max(1, round(1.0 / (args.state_rate * dt)))
+    publish_every = max(1, round(1.0 / (state_rate * dt)))
     steps = late = 0
     t0 = time.monotonic()
     msg = JointState()
@@ -167,10 +180,12 @@ def main():
         mujoco.mj_step(model, data)
         steps += 1
         if steps % publish_every == 0:
+            measured.append((steps * dt, data.qpos[qadr].tolist(), data.qvel[vadr].tolist(),
+                             data.actuator_force[act].tolist()))
+        # A joint state goes out once it is state_latency old.
+        while measured and measured[0][0] <= steps * dt - state_latency + 1e-9:
+            _, msg.position, msg.velocity, msg.effort = measured.popleft()
             msg.header.stamp = node.get_clock().now().to_msg()
-            msg.position = data.qpos[qadr].tolist()
-            msg.velocity = data.qvel[vadr].tolist()
-            msg.effort = data.actuator_force[act].tolist()
             pub.publish(msg)
     # Where the servo is furthest from its last command: sag under gravity, or a joint the
     # robot cannot reach.

@@ -15,6 +15,11 @@ steps in real time):
 It prints a Markdown table (or one JSON object): per cell retargeting / policy, and per MuJoCo
 robot the share of its 1 kHz steps that started more than a step late (Python's loop on a
 machine that also runs the node: 8-16% here when idle, and twice the same scores within 0.01).
+
+`--robots yours` starts no robot: it measures the robot already running under ros2_control on
+this ROS domain (`--domain`, its joint_state_broadcaster and forward position controller on
+the default topics), the check to run on your own robot before switching `robot.use_policies`
+on (README, "A robot under the loop"). The robot moves: clear its workspace first.
 """
 
 import argparse
@@ -94,12 +99,14 @@ def main():
                 f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n")
         for body in args.bodies.split(","):
             for robot in args.robots.split(","):
-                if robot == "lag":
+                if robot == "yours":
+                    cmd = None
+                elif robot == "lag":
                     cmd = [args.signbot, "--body", body, "mock-robot", "--lag", "0.02"]
                 else:
                     cmd = [sys.executable, str(ROOT / "benches/mujoco_robot.py"), "--body", body, "--profile", robot,
                            "--signbot", args.signbot]
-                r = start(cmd, f"the {robot} {body}", env)
+                r = start(cmd, f"the {robot} {body}", env) if cmd else None
                 try:
                     for use in (False, True):
                         node = start([args.signbot, "--body", body, "--config", str(Path(tmp, f"policies-{use}.yaml")),
@@ -112,8 +119,8 @@ def main():
                         finally:
                             stop(node)
                 finally:
-                    out = stop(r)
-                if robot != "lag":
+                    out = stop(r) if r else ""
+                if robot not in ("lag", "yours"):
                     # The MuJoCo robot's own count of steps that started late.
                     seen = json.loads(out.strip().splitlines()[-1])
                     results[f"{body}/{robot}/late_steps"] = seen["late_steps"] / seen["steps"]

@@ -57,7 +57,7 @@ signbot:
       state_timeout: 0.1           # s without a joint state before the watchdog ends the request and holds the last command
       max_acceleration: 500.0      # rad/s², every commanded joint, on top of position and velocity limits (the shipped signs exceed it in ~1% of ticks on GR1T2 and G1)
       trajectory_lead: 0.05        # s: time_from_start of each trajectory's one point
-      use_policies: false          # true: signs with a policy for this body play through it on the robot too (learned on the simulated body's dynamics)
+      use_policies: false          # true: signs with a policy for this body play through it on the robot too (measure your robot first: README, "A robot under the loop")
     # Learning a sign (`signbot train`); not node parameters, kept here so policies learn on
     # the physics and reward above. PPO names and meanings are stable-baselines3's.
     train:
@@ -88,3 +88,19 @@ signbot:
         log_std_init: -1.0
         ortho_init: true
         action_head_gain: 0.0      # 0: the untrained policy is exactly ideal retargeting (SB3 uses 0.01)
+      # A robot's body (its description has a `servo`: urdf/robots/*.body.yaml) trains with a
+      # history and a different robot each episode; signbot's own body learns its one plant.
+      robots:
+        history: 3                 # past policy periods observed: tracking errors and actions
+        action_scale: 0.1          # rad per unit action: a robot's servo lags more than signbot's PD
+        randomise:
+          gains: 3.0               # kp and kd each log-uniform in [1/3, 3] x the description's, per class
+          unpublished_gains: 4.0   # the same for classes marked `published: false` (hands)
+          armature: 2.0            # log-uniform factor in [1/2, 2], per class
+          friction: 2.0            # Coulomb and viscous friction x uniform [0, 2], per class
+          mass: 0.15               # each moving link's mass and inertia x uniform [0.85, 1.15]
+          com_m: 0.01              # each moving link's centre of mass shifted up to 1 cm per axis
+          command_latency_s: [0.0, 0.03]   # uniform, replaces the description's
+          state_latency_s: [0.0, 0.03]
+          position_noise: 0.002    # rad, standard deviation, on observed joint positions
+          velocity_noise: 0.05     # rad/s, on observed joint velocities

@@ -66,7 +66,8 @@ pub fn inference_model(
     }
     let n = model.ndofs();
     let mut rng = crate::train::rng::Rng::new(0);
-    let agent = crate::train::ppo::Agent::new(crate::imitation::env::obs_size(n), n, ppo, &mut rng);
+    let agent =
+        crate::train::ppo::Agent::new(crate::imitation::env::obs_size(n, 0), n, ppo, &mut rng);
     Ok((
         crate::train::export::onnx_bytes(&agent, "bench"),
         UNTRAINED.to_string(),
@@ -533,7 +534,7 @@ mod tests {
         // No policy in the folder: the untrained export, a real ONNX model.
         let (bytes, name) = inference_model(None, &dir, &model, &ppo).unwrap();
         assert_eq!(name, UNTRAINED);
-        let obs = crate::imitation::env::obs_size(model.ndofs());
+        let obs = crate::imitation::env::obs_size(model.ndofs(), 0);
         assert!(inference(&bytes, obs, 3, &name).is_ok());
         // The default file, then a given one, are read as they are.
         let default = dir.join("yes").join(crate::policy::ONNX_FILE);

@@ -25,6 +25,7 @@ pub mod perform;
 pub mod policy;
 pub mod record;
 pub mod render;
+pub mod rng;
 pub mod ros;
 pub mod sim;
 pub mod train;

@@ -146,6 +146,21 @@ fn model_json_gives_each_joint_its_class_gains_and_limits() {
             serde_json::from_str(&signbot_ok(&["--body", b.name, "model", "--json"])).unwrap();
         assert_eq!(out["name"], b.name);
         assert_eq!(out["dofs"], m.ndofs());
+        // A robot's servo, for the MuJoCo robot of benches/mujoco_robot.py; none on signbot's.
+        match m.servo() {
+            Some(s) => {
+                assert_eq!(out["servo"]["rate_hz"].as_f64(), Some(s.rate_hz));
+                assert_eq!(
+                    out["servo"]["state_rate_hz"].as_f64(),
+                    Some(s.state_rate_hz)
+                );
+                assert_eq!(
+                    out["servo"]["command_latency_s"].as_f64(),
+                    Some(s.command_latency_s)
+                );
+            }
+            None => assert!(out["servo"].is_null(), "{}", out["servo"]),
+        }
         let joints = out["joints"].as_array().unwrap();
         let names: Vec<&str> = joints.iter().map(|j| j["name"].as_str().unwrap()).collect();
         assert_eq!(names, m.dof_names(), "{}: the order of ~/commands", b.name);
@@ -155,6 +170,19 @@ fn model_json_gives_each_joint_its_class_gains_and_limits() {
             assert_eq!(
                 (j["kp"].as_f64(), j["kd"].as_f64(), j["max_torque"].as_f64()),
                 (Some(pd.kp), Some(pd.kd), Some(pd.max_torque)),
+                "{j}"
+            );
+            assert_eq!(
+                (
+                    j["armature"].as_f64(),
+                    j["coulomb_friction"].as_f64(),
+                    j["viscous_friction"].as_f64()
+                ),
+                (
+                    Some(pd.armature),
+                    Some(pd.coulomb_friction),
+                    Some(pd.viscous_friction)
+                ),
                 "{j}"
             );
             assert_eq!(
@@ -246,6 +274,28 @@ fn bad_bodies_are_refused_naming_the_file_and_the_field() {
                 )
             }),
             "hands.{side}.couplings.{S}_index_intermediate_joint.joint: `right_elbow_pitch_joint` is in no finger of the hand map",
+        ),
+        (
+            "a servo with no rate",
+            edited("body-servo-rate", "g1", |t| {
+                t.replacen("\n  rate_hz: 500.0\n", "\n  rate_hz: 0.0\n", 1)
+            }),
+            "servo.rate_hz: must be a positive number, got 0",
+        ),
+        (
+            "a servo that does not say where its values come from",
+            edited("body-servo-source", "gr1t2", |t| {
+                let blank = |l: &str| if l.starts_with("  source:") { "  source: \" \"" } else { l }.to_owned();
+                t.lines().map(blank).collect::<Vec<_>>().join("\n")
+            }),
+            "servo.source: must say where the values come from",
+        ),
+        (
+            "a negative armature",
+            edited("body-armature", "g1", |t| {
+                t.replace("armature: 0.00425,", "armature: -0.00425,")
+            }),
+            "classes.wrist.armature: must be >= 0, got -0.00425",
         ),
         (
             "hand axes that are not at right angles",

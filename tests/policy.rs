@@ -520,7 +520,7 @@ fn a_policy_that_emits_nan_mid_sign_makes_the_body_hold_and_the_next_request_wor
     let source = library::source(Path::new("policies"), "yes").unwrap();
     let (clip, _) = source.clip(&model).unwrap();
     let n = model.ndofs();
-    let n_obs = signbot::imitation::env::obs_size(n);
+    let n_obs = signbot::imitation::env::obs_size(n, 0);
     let ppo = PpoConfig {
         net_arch: NetArch {
             pi: vec![4],
@@ -548,6 +548,7 @@ fn a_policy_that_emits_nan_mid_sign_makes_the_body_hold_and_the_next_request_wor
     let results = Results {
         score: 0.0,
         retarget_score: 0.0,
+        robots: Vec::new(),
         initial_score: 0.0,
         final_score: 0.0,
         steps: 0,
@@ -679,4 +680,46 @@ fn training_under_the_paper_profile_beats_its_starting_policy() {
         (evaluated - score).abs() < 1e-6 * score,
         "evaluate under the profile {evaluated}, the contract {score}"
     );
+}
+
+#[test]
+fn a_robots_policy_states_its_history_and_a_different_one_is_refused() {
+    // The shipped GR1T2 policy for FATHER observes three past policy periods.
+    let model = Model::body("gr1t2").unwrap();
+    let good = root().join("policies/father/gr1t2");
+    let text = std::fs::read_to_string(root().join("policies/father/sign.toml")).unwrap();
+    let policy = Policy::load(&good, &model, 240.0, &text).expect("the shipped policy loads");
+    let c = policy.contract();
+    let n = model.ndofs();
+    assert_eq!(c.observation.history_steps, 3);
+    assert_eq!(c.observation.size, 2 + 4 * n + 2 * 3 * n);
+    let names: Vec<&str> = c
+        .observation
+        .layout
+        .iter()
+        .map(|b| b.name.as_str())
+        .collect();
+    assert_eq!(
+        &names[5..],
+        ["tracking_error_history", "action_history"],
+        "{names:?}"
+    );
+    // The robots it was chosen on, both controllers scored on each.
+    let robots: Vec<&str> = c.results.robots.iter().map(|r| r.robot.as_str()).collect();
+    assert_eq!(robots, ["described", "stiff", "soft"]);
+    for (edit, what) in [
+        ("history_steps: 3", "history_steps: 2"),
+        ("  history_steps: 3\n", ""),
+    ] {
+        let d = scratch(&format!("policy-history-{}", what.len()));
+        copy_dir(&good, &d);
+        let p = d.join("policy.yaml");
+        let t = std::fs::read_to_string(&p).unwrap();
+        assert!(t.contains(edit), "{edit}");
+        std::fs::write(&p, t.replacen(edit, what, 1)).unwrap();
+        let e = Policy::load(&d, &model, 240.0, &text)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("observation.size"), "{what:?}: {e}");
+    }
 }

@@ -472,8 +472,9 @@ fn a_robot_in_rclpy_kilted_performs_under_the_node() {
 }
 
 /// A robot signbot did not simulate (`benches/mujoco_robot.py`: MuJoCo on the body's URDF,
-/// gravity on, a position servo per joint at 1 kHz, `/joint_states` at 500 Hz) under
-/// `serve --plant ros`, over rclpy.
+/// gravity on, a position servo per joint at 1 kHz with the description's armature, friction
+/// and latencies, `/joint_states` at the servo's state rate) under `serve --plant ros`, over
+/// rclpy.
 fn a_mujoco_robot(body: &str, domain: u16) {
     if !isolated() {
         return;

@@ -121,7 +121,7 @@ impl BenchArgs {
         }
         let (bytes, name) =
             bench::inference_model(self.policy.as_deref(), signs, model, &config.train.ppo)?;
-        let obs = signbot::imitation::env::obs_size(model.ndofs());
+        let obs = signbot::imitation::env::obs_size(model.ndofs(), 0);
         let i = bench::inference(&bytes, obs, 2000, &name).map_err(anyhow::Error::msg)?;
         self.say(|| {
             format!(

@@ -33,6 +33,9 @@ impl ModelArgs {
                         "kp": pd.map(|p| p.kp),
                         "kd": pd.map(|p| p.kd),
                         "max_torque": pd.map(|p| p.max_torque),
+                        "armature": pd.map(|p| p.armature),
+                        "coulomb_friction": pd.map(|p| p.coulomb_friction),
+                        "viscous_friction": pd.map(|p| p.viscous_friction),
                     })
                 })
                 .collect();
@@ -41,6 +44,7 @@ impl ModelArgs {
                 "links": model.links().len(),
                 "dofs": model.ndofs(),
                 "mass_kg": model.mass(),
+                "servo": model.servo(),
                 "joints": joints,
             });
             println!("{body}");

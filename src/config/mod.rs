@@ -26,7 +26,7 @@ pub use retarget::{RetargetConfig, TargetVelocity, Targets};
 pub use reward::{EndEffectorPoint, ReferenceVelocity, RewardConfig, RewardTiming, Seam};
 pub use robot::{CommandOutput, RobotConfig};
 pub use sim::{Engine, PdScheme, SimConfig};
-pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, TrainConfig};
+pub use train::{ActionMode, EnvConfig, NetArch, PpoConfig, Randomise, RobotTraining, TrainConfig};
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -21,6 +21,113 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Evaluate (and keep the best agent) every this many updates.
     pub eval_every: usize,
+    /// How a robot's body trains (one whose description has a `servo`), on top of `env`:
+    /// signbot's own body learns its one plant, as the paper's did.
+    pub robots: RobotTraining,
+}
+
+/// Training on a robot's body: a history the policy can tell the robot from, and a
+/// different robot every episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotTraining {
+    /// Past policy periods the observation holds (tracking errors and actions).
+    pub history: usize,
+    /// Radians per unit of action (residual mode): a robot's servo lags its command further
+    /// than signbot's PD, and the policy leads it by more.
+    pub action_scale: f64,
+    /// Domain randomisation per episode.
+    pub randomise: Randomise,
+}
+
+impl Default for RobotTraining {
+    fn default() -> Self {
+        RobotTraining {
+            history: 3,
+            action_scale: 0.1,
+            randomise: Randomise::default(),
+        }
+    }
+}
+
+/// Ranges a robot's dynamics are drawn from at the start of each episode (factors apply to
+/// the body description's values; a factor `g` means log-uniform in `[1/g, g]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Randomise {
+    /// Factor range of kp and of kd (drawn apart, per actuator class).
+    pub gains: f64,
+    /// The same for classes whose values nothing published backs (`published: false`).
+    pub unpublished_gains: f64,
+    /// Factor range of the armature, per class.
+    pub armature: f64,
+    /// Friction is scaled by a factor uniform in `[0, friction]`, per class.
+    pub friction: f64,
+    /// Each moving link's mass and inertia scaled by `1 ± mass` (uniform).
+    pub mass: f64,
+    /// Each moving link's centre of mass shifted by up to this (m) along each axis.
+    pub com_m: f64,
+    /// Command latency, uniform in this range (s).
+    pub command_latency_s: [f64; 2],
+    /// Joint-state latency, uniform in this range (s).
+    pub state_latency_s: [f64; 2],
+    /// Standard deviation of the noise on observed joint positions (rad).
+    pub position_noise: f64,
+    /// Standard deviation of the noise on observed joint velocities (rad/s).
+    pub velocity_noise: f64,
+}
+
+impl Default for Randomise {
+    fn default() -> Self {
+        Randomise {
+            gains: 3.0,
+            unpublished_gains: 4.0,
+            armature: 2.0,
+            friction: 2.0,
+            mass: 0.15,
+            com_m: 0.01,
+            command_latency_s: [0.0, 0.03],
+            state_latency_s: [0.0, 0.03],
+            position_noise: 0.002,
+            velocity_noise: 0.05,
+        }
+    }
+}
+
+impl Randomise {
+    /// Checks the values; the error names the field.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        let f = |k: &str| format!("train.robots.randomise.{k}");
+        for (k, v) in [
+            ("gains", self.gains),
+            ("unpublished_gains", self.unpublished_gains),
+            ("armature", self.armature),
+        ] {
+            require(v.is_finite() && v >= 1.0, &f(k), || {
+                format!("is a factor range, at least 1, got {v}")
+            })?;
+        }
+        for (k, v, hi) in [
+            ("friction", self.friction, 100.0),
+            ("mass", self.mass, 0.9),
+            ("com_m", self.com_m, 0.5),
+            ("position_noise", self.position_noise, 1.0),
+            ("velocity_noise", self.velocity_noise, 100.0),
+        ] {
+            require(v.is_finite() && (0.0..=hi).contains(&v), &f(k), || {
+                format!("must be within 0 and {hi}, got {v}")
+            })?;
+        }
+        for (k, [lo, hi]) in [
+            ("command_latency_s", self.command_latency_s),
+            ("state_latency_s", self.state_latency_s),
+        ] {
+            require(0.0 <= lo && lo <= hi && hi <= 1.0, &f(k), || {
+                format!("must be [low, high] within 0 and 1 s, got [{lo}, {hi}]")
+            })?;
+        }
+        Ok(())
+    }
 }
 
 impl Default for TrainConfig {
@@ -32,6 +139,7 @@ impl Default for TrainConfig {
             n_envs: 2,
             seed: 0,
             eval_every: 5,
+            robots: RobotTraining::default(),
         }
     }
 }
@@ -49,6 +157,18 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), Invalid> {
         self.ppo.validate()?;
         self.env.validate()?;
+        self.robots.randomise.validate()?;
+        require(
+            self.robots.action_scale.is_finite() && self.robots.action_scale > 0.0,
+            "train.robots.action_scale",
+            || format!("must be positive, got {}", self.robots.action_scale),
+        )?;
+        require(self.robots.history <= 16, "train.robots.history", || {
+            format!(
+                "must be at most 16 policy periods, got {}",
+                self.robots.history
+            )
+        })?;
         require((1..=64).contains(&self.n_envs), "train.n_envs", || {
             format!("must be 1..=64, got {}", self.n_envs)
         })?;
@@ -99,6 +219,17 @@ pub struct EnvConfig {
     /// The PD targets a residual action is added to: ideal retargeting's, made as this says
     /// (signbot's by default; `config/paper.yaml`: the authors' harness, like its `retarget`).
     pub base: RetargetConfig,
+    /// Past policy periods the observation holds (see [`crate::imitation::env`]); set from
+    /// `train.robots` for a robot's body.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub history: usize,
+    /// Domain randomisation per episode; set from `train.robots` for a robot's body.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub randomise: Option<Randomise>,
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 impl Default for EnvConfig {
@@ -110,6 +241,8 @@ impl Default for EnvConfig {
             episode_steps: 2000,
             termination_reward: 0.3,
             base: RetargetConfig::default(),
+            history: 0,
+            randomise: None,
         }
     }
 }

@@ -9,6 +9,14 @@
 //! | `2+n..2+2n` | joint velocities (rad/s) |
 //! | `2+2n..2+3n` | reference pose when the action ends |
 //! | `2+3n..2+4n` | reference pose one policy period later (look-ahead) |
+//! | `2+4n..2+4n+hn` | history (`h` = `history`, robots' bodies): the tracking error (measured position − the PD target last commanded) at this and the `h − 1` previous policy periods, newest first |
+//! | `2+4n+hn..2+4n+2hn` | the `h` previous actions, newest first |
+//!
+//! Positions and velocities are what the joint states report ([`Sim::measured_positions`]:
+//! late and at the state rate on a robot's body), so the node fills the same observation from
+//! a robot's joint states. With `randomise` set, each episode draws the robot anew (gains,
+//! armature, friction, link masses, latencies; [`draw_variation`]) and noise is added to
+//! what it observes.
 //!
 //! **Action** (`n` values, clipped to ±1): in `residual` mode (the default) the PD targets
 //! are the reference pose plus `action_scale` × action, so an all-zero action is ideal
@@ -27,24 +35,130 @@
 use super::{
     Command, ControlError, Controller, Reference, ReferenceTable, Retarget, Reward, State,
 };
-use crate::config::{ActionMode, EnvConfig, Invalid, RetargetConfig, RewardTiming};
+use crate::config::{ActionMode, EnvConfig, Invalid, Randomise, RetargetConfig, RewardTiming};
 use crate::model::Model;
 use crate::motion::Clip;
-use crate::sim::{Sim, SimError};
+use crate::rng::Rng;
+use crate::sim::{Sim, SimError, Variation};
+use std::collections::VecDeque;
 use std::sync::Arc;
 
-/// Size of the observation for `n` joints.
-pub fn obs_size(n: usize) -> usize {
-    2 + 4 * n
+/// Size of the observation for `n` joints and `history` past policy periods.
+pub fn obs_size(n: usize, history: usize) -> usize {
+    2 + 4 * n + 2 * history * n
+}
+
+/// The past a policy with history sees: tracking errors and actions, newest first.
+#[derive(Clone, Debug)]
+pub struct History {
+    steps: usize,
+    errors: VecDeque<Vec<f32>>,
+    actions: VecDeque<Vec<f32>>,
+    /// The PD targets last commanded (the error's reference).
+    last_target: Vec<f64>,
+}
+
+impl History {
+    /// An empty history of `steps` periods for `n` joints.
+    pub fn new(steps: usize, n: usize) -> Self {
+        History {
+            steps,
+            errors: VecDeque::from(vec![vec![0.0; n]; steps]),
+            actions: VecDeque::from(vec![vec![0.0; n]; steps]),
+            last_target: Vec::new(),
+        }
+    }
+
+    /// Forgets the past: zero errors and actions, no target commanded.
+    pub fn clear(&mut self) {
+        self.errors
+            .iter_mut()
+            .chain(&mut self.actions)
+            .for_each(|v| v.fill(0.0));
+        self.last_target.clear();
+    }
+
+    /// Notes the PD targets just commanded.
+    pub fn commanded(&mut self, targets: &[f64]) {
+        if self.steps > 0 {
+            self.last_target.clear();
+            self.last_target.extend_from_slice(targets);
+        }
+    }
+
+    /// Takes the tracking error of `measured` positions now (zero before any command).
+    pub fn observe(&mut self, measured: &[f64]) {
+        if let Some(mut e) = self.errors.pop_back() {
+            for (i, v) in e.iter_mut().enumerate() {
+                *v = match self.last_target.get(i) {
+                    Some(t) => (measured[i] - t) as f32,
+                    None => 0.0,
+                };
+            }
+            self.errors.push_front(e);
+        }
+    }
+
+    /// Notes the action just taken.
+    pub fn acted(&mut self, action: &[f32]) {
+        if let Some(mut a) = self.actions.pop_back() {
+            a.copy_from_slice(action);
+            self.actions.push_front(a);
+        }
+    }
+
+    /// Writes errors then actions, newest first, into `out` (`2 · steps · n` values).
+    pub fn write(&self, out: &mut [f32]) {
+        for (o, v) in out
+            .iter_mut()
+            .zip(self.errors.iter().chain(&self.actions).flatten())
+        {
+            *o = *v;
+        }
+    }
+}
+
+/// Draws a robot for one episode from `ranges` around `model`'s description: kp and kd
+/// apart, armature and friction per actuator class (wider where the class is unpublished),
+/// each moving link's mass and centre of mass, and both latencies.
+pub fn draw_variation(model: &Model, ranges: &Randomise, rng: &mut Rng) -> Variation {
+    let n = model.ndofs();
+    let mut v = Variation::none(n);
+    let log_uniform = |rng: &mut Rng, g: f64| (g.ln() * (2.0 * rng.uniform() - 1.0)).exp();
+    for (class, pd) in model.gains() {
+        let g = if pd.published {
+            ranges.gains
+        } else {
+            ranges.unpublished_gains
+        };
+        let (kp, kd) = (log_uniform(rng, g), log_uniform(rng, g));
+        let armature = log_uniform(rng, ranges.armature);
+        let friction = ranges.friction * rng.uniform();
+        for (d, dof) in model.dofs().iter().enumerate() {
+            if dof.class == *class {
+                (v.kp[d], v.kd[d], v.armature[d], v.friction[d]) = (kp, kd, armature, friction);
+            }
+        }
+    }
+    for d in 0..n {
+        v.mass[d] = 1.0 + ranges.mass * (2.0 * rng.uniform() - 1.0);
+        v.com[d] = std::array::from_fn(|_| ranges.com_m * (2.0 * rng.uniform() - 1.0));
+    }
+    let within = |rng: &mut Rng, [lo, hi]: [f64; 2]| lo + (hi - lo) * rng.uniform();
+    v.command_latency_s = Some(within(rng, ranges.command_latency_s));
+    v.state_latency_s = Some(within(rng, ranges.state_latency_s));
+    v
 }
 
 /// Names of the observation's blocks, for the policy sidecar.
-pub const OBS_LAYOUT: [&str; 5] = [
+pub const OBS_LAYOUT: [&str; 7] = [
     "phase_sin_cos[2]",
     "q[n]",
     "qd[n]",
     "ref_q[n]",
     "ref_q_lookahead[n]",
+    "tracking_error_history[h*n]",
+    "action_history[h*n]",
 ];
 
 /// Writes the observation into `out`: the body's state, the phase `phase` (0..1) of the clip
@@ -175,6 +289,13 @@ pub struct Env {
     /// Ideal retargeting's targets under `config.base` (when not signbot's).
     retarget: Retarget,
     base: Command,
+    /// The policy's past, when it has one.
+    history: History,
+    /// Draws the robot of each episode and the noise on what is observed.
+    rng: Rng,
+    /// What the policy observes: the joint states, with noise when randomised.
+    seen_q: Vec<f64>,
+    seen_qd: Vec<f64>,
 }
 
 impl Env {
@@ -199,7 +320,6 @@ impl Env {
             model,
             clip,
             reward,
-            config,
             repeat,
             t0: 0.0,
             steps: 0,
@@ -213,12 +333,22 @@ impl Env {
             start_step: None,
             retarget,
             base: Command::zeros(n),
+            history: History::new(config.history, n),
+            rng: Rng::new(0),
+            seen_q: vec![0.0; n],
+            seen_qd: vec![0.0; n],
+            config,
         })
+    }
+
+    /// Seeds the draws of randomised episodes and observation noise.
+    pub fn seed(&mut self, seed: u64) {
+        self.rng = Rng::new(seed);
     }
 
     /// Observation size.
     pub fn obs_size(&self) -> usize {
-        obs_size(self.model.ndofs())
+        obs_size(self.model.ndofs(), self.config.history)
     }
 
     /// Action size.
@@ -276,23 +406,51 @@ impl Env {
     fn start(&mut self, t0: f64) -> Result<(), SimError> {
         self.t0 = t0;
         self.steps = 0;
+        if let Some(ranges) = &self.config.randomise {
+            let v = draw_variation(&self.model, ranges, &mut self.rng);
+            self.sim.vary(&v)?;
+        }
         self.sim
             .set_state(&self.clip.pose(t0), &self.clip.velocity(t0))?;
         self.sim.reset_clock();
+        self.history.clear();
+        self.see();
         Ok(())
+    }
+
+    /// Takes what the policy observes from the joint states, with noise when randomised, and
+    /// its tracking error.
+    fn see(&mut self) {
+        self.seen_q.copy_from_slice(self.sim.measured_positions());
+        self.seen_qd.copy_from_slice(self.sim.measured_velocities());
+        if let Some(r) = &self.config.randomise {
+            for (q, qd) in self.seen_q.iter_mut().zip(&mut self.seen_qd) {
+                *q += r.position_noise * self.rng.normal();
+                *qd += r.velocity_noise * self.rng.normal();
+            }
+        }
+        self.history.observe(&self.seen_q);
     }
 
     /// The observation of the current state.
     pub fn observe(&self, out: &mut [f32]) {
         let (t, h) = (self.time() + self.action_dt(), self.action_dt());
+        let state = State {
+            time: self.time(),
+            dt: self.sim.dt(),
+            positions: &self.seen_q,
+            velocities: &self.seen_qd,
+        };
         observe(
-            &self.sim.state(),
+            &state,
             &self.clip,
             phase(t, self.clip.duration()),
             t,
             h,
             out,
         );
+        self.history
+            .write(&mut out[obs_size(self.model.ndofs(), 0)..]);
     }
 
     /// Applies `action` for one policy period.
@@ -309,6 +467,7 @@ impl Env {
             self.targets(t_start);
             self.sim.set_targets(&self.cmd.positions)?;
             self.sim.set_target_velocities(&self.cmd.velocities)?;
+            self.history.commanded(&self.cmd.positions);
             self.sim.step()?;
             let r = match scored_before {
                 Some(r) => r,
@@ -317,6 +476,8 @@ impl Env {
             total += r;
             lowest = lowest.min(r);
         }
+        self.history.acted(action);
+        self.see();
         Ok(StepResult {
             reward: total / self.repeat as f64,
             terminated: lowest < self.config.termination_reward,
@@ -416,6 +577,7 @@ pub struct PolicyController<A> {
     /// Ideal retargeting's targets, which a residual action is added to.
     retarget: Retarget,
     base: Command,
+    history: History,
 }
 
 impl<A: Actor> PolicyController<A> {
@@ -438,11 +600,12 @@ impl<A: Actor> PolicyController<A> {
             start,
             repeat: config.repeat(physics_hz)?,
             steps: 0,
-            obs: vec![0.0; obs_size(n)],
+            obs: vec![0.0; obs_size(n, config.history)],
             action: vec![0.0; n],
             held: vec![0.0; n],
             retarget: Retarget::new(&config.base),
             base: Command::zeros(n),
+            history: History::new(config.history, n),
         })
     }
 
@@ -464,6 +627,7 @@ impl<A: Actor> Controller for PolicyController<A> {
 
     fn reset(&mut self) {
         self.steps = 0;
+        self.history.clear();
     }
 
     fn command(
@@ -484,6 +648,9 @@ impl<A: Actor> Controller for PolicyController<A> {
                 h,
                 &mut self.obs,
             );
+            self.history.observe(state.positions);
+            let n = self.model.ndofs();
+            self.history.write(&mut self.obs[obs_size(n, 0)..]);
             self.actor.act(&self.obs, &mut self.action)?;
             if let Some(index) = self.action.iter().position(|a| !a.is_finite()) {
                 return Err(ControlError::NotANumber {
@@ -492,6 +659,7 @@ impl<A: Actor> Controller for PolicyController<A> {
                 });
             }
             held_targets(&self.model, &self.config, &self.action, &mut self.held);
+            self.history.acted(&self.action);
         }
         self.steps += 1;
         self.retarget
@@ -503,6 +671,7 @@ impl<A: Actor> Controller for PolicyController<A> {
             &self.base.velocities,
             out,
         );
+        self.history.commanded(&out.positions);
         Ok(())
     }
 }
@@ -520,6 +689,136 @@ mod tests {
         let clip = demo::wave(&model);
         let reward = Reward::new(&model, &RewardConfig::default()).unwrap();
         (model, sim, clip, reward)
+    }
+
+    /// The G1 swinging its arms: a robot's body (its description has a servo).
+    fn g1_swing() -> (Arc<Model>, Clip) {
+        let model = Arc::new(Model::body("g1").unwrap());
+        let frames = (0..60)
+            .map(|i| {
+                let p = std::f64::consts::TAU * i as f64 / 60.0;
+                let mut q = model.zero_pose();
+                for (name, a) in [
+                    ("right_elbow_joint", 0.6),
+                    ("right_shoulder_pitch_joint", -0.4),
+                    ("left_elbow_joint", 0.3),
+                ] {
+                    let d = model.dof(name).unwrap();
+                    q[d] = model.dofs()[d].clamp(0.5 + a * p.sin());
+                }
+                q
+            })
+            .collect();
+        let clip = Clip::new(
+            "swing",
+            30.0,
+            crate::motion::LoopMode::Wrap,
+            model.dof_names(),
+            frames,
+            "test",
+        )
+        .unwrap();
+        (model, clip)
+    }
+
+    /// A deterministic actor whose actions depend on what it observes.
+    fn actor(obs: &[f32], action: &mut [f32]) {
+        let sum: f32 = obs.iter().sum();
+        for (i, a) in action.iter_mut().enumerate() {
+            *a = (0.01 * sum + i as f32).sin();
+        }
+    }
+
+    #[test]
+    fn the_node_observes_a_robot_as_training_did_history_included() {
+        let (model, clip) = g1_swing();
+        let n = model.ndofs();
+        let config = EnvConfig {
+            history: 3,
+            ..EnvConfig::default()
+        };
+        let reward = || Reward::new(&model, &RewardConfig::default()).unwrap();
+        let sim = || Sim::new(&model, &SimConfig::default()).unwrap();
+        let mut env = Env::new(sim(), clip.clone(), reward(), config.clone()).unwrap();
+        assert_eq!(env.obs_size(), 2 + 4 * n + 2 * 3 * n);
+        env.reset(0.0).unwrap();
+        let (mut trained, mut obs, mut action) =
+            (Vec::new(), vec![0.0; env.obs_size()], vec![0.0; n]);
+        for _ in 0..6 {
+            env.observe(&mut obs);
+            trained.push(obs.clone());
+            actor(&obs, &mut action);
+            env.step(&action).unwrap();
+        }
+        // The same actor as the node runs it: a controller fed the simulator's joint states.
+        let seen = std::cell::RefCell::new(Vec::new());
+        let recording = |o: &[f32], a: &mut [f32]| {
+            seen.borrow_mut().push(o.to_vec());
+            actor(o, a)
+        };
+        let mut c =
+            PolicyController::new(recording, &config, &model, 240.0, clip.duration(), 0.0).unwrap();
+        evaluate(&mut sim(), &clip, &mut c, &reward(), 6 * env.repeat()).unwrap();
+        let seen = seen.into_inner();
+        assert_eq!(seen.len(), 6);
+        let past = obs_size(n, 0);
+        for (k, (a, b)) in trained.iter().zip(&seen).enumerate() {
+            let worst = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f32::max);
+            assert!(worst < 1e-6, "observation {k} differs by {worst}");
+        }
+        // By the third action the history holds the errors and both earlier actions.
+        let h = &seen[2][past..];
+        assert!(h[..n].iter().any(|e| e.abs() > 1e-4), "no tracking error");
+        let mut first = vec![0.0; n];
+        actor(&seen[0], &mut first);
+        assert_eq!(
+            &h[3 * n + n..3 * n + 2 * n],
+            &first[..],
+            "the action two periods back"
+        );
+        assert!(
+            h[3 * n + 2 * n..].iter().all(|a| *a == 0.0),
+            "no third action yet"
+        );
+    }
+
+    #[test]
+    fn randomised_episodes_draw_robots_within_their_ranges() {
+        let (model, _) = g1_swing();
+        let ranges = Randomise::default();
+        let mut rng = Rng::new(3);
+        let draws: Vec<Variation> = (0..200)
+            .map(|_| draw_variation(&model, &ranges, &mut rng))
+            .collect();
+        let finger = model.dof("right_hand_index_0_joint").unwrap();
+        let elbow = model.dof("right_elbow_joint").unwrap();
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for v in &draws {
+            for d in 0..model.ndofs() {
+                let g = if model.pd(d).published {
+                    ranges.gains
+                } else {
+                    ranges.unpublished_gains
+                };
+                assert!(v.kp[d] >= 1.0 / g - 1e-12 && v.kp[d] <= g + 1e-12);
+                assert!((v.mass[d] - 1.0).abs() <= ranges.mass + 1e-12);
+                assert!(v.com[d].iter().all(|c| c.abs() <= ranges.com_m));
+            }
+            let l = v.command_latency_s.unwrap();
+            assert!((0.0..=0.03).contains(&l));
+            (lo, hi) = (lo.min(v.kp[elbow]), hi.max(v.kp[elbow]));
+        }
+        // The draws span the range: a stiff and a soft robot both occur.
+        assert!(lo < 0.5 && hi > 2.0, "elbow kp factors {lo}..{hi}");
+        // Hands are unpublished: their gains go wider than the arm's ever can.
+        assert!(draws.iter().any(|v| v.kp[finger] > ranges.gains));
+        // One class, one draw: both elbows vary together.
+        let left = model.dof("left_elbow_joint").unwrap();
+        assert!(draws.iter().all(|v| v.kp[left] == v.kp[elbow]));
     }
 
     #[test]
@@ -651,7 +950,7 @@ mod tests {
         let n = model.ndofs();
         let mut env = Env::new(sim, clip.clone(), reward, EnvConfig::default()).unwrap();
         env.reset(0.3).unwrap();
-        let mut obs = vec![0.0; obs_size(n)];
+        let mut obs = vec![0.0; obs_size(n, 0)];
         env.observe(&mut obs);
         let h = env.action_dt();
         let ph = std::f64::consts::TAU * phase(0.3 + h, clip.duration());

@@ -74,6 +74,16 @@ impl Sim {
             velocities: self.velocities(),
         }
     }
+
+    /// The state its joint states report (late, at their rate, on a robot's body): what a
+    /// controller sees.
+    pub fn measured_state(&self) -> State<'_> {
+        State {
+            positions: self.measured_positions(),
+            velocities: self.measured_velocities(),
+            ..self.state()
+        }
+    }
 }
 
 /// Why a controller could not produce a command.
@@ -277,7 +287,7 @@ pub fn evaluate_traced(
     for k in 0..steps {
         let t_next = (k + 1) as f64 * dt;
         controller
-            .command(&sim.state(), clip, t_next, &mut cmd)
+            .command(&sim.measured_state(), clip, t_next, &mut cmd)
             .map_err(|source| ImitationError::Controller {
                 controller: controller.name().into(),
                 source,

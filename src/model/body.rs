@@ -57,6 +57,34 @@ pub struct BodyFile {
     /// or pattern; a stated limit is never raised.
     #[serde(default)]
     pub limits: BTreeMap<String, LimitSpec>,
+    /// The robot's own joint servo, when the body is a robot's: signbot then simulates the
+    /// servo as the robot runs it (its PD at its own rate, position commands only, latencies)
+    /// instead of its own implicit PD. Absent for signbot's body.
+    #[serde(default)]
+    pub servo: Option<ServoSpec>,
+}
+
+/// How a robot runs its joint servos (see [`BodyFile::servo`]).
+#[derive(Clone, Debug, Deserialize, PartialEq, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSpec {
+    /// Rate of the robot's PD loop (Hz); signbot runs that many servo updates per second
+    /// inside each physics step (rounded to a whole number per step).
+    pub rate_hz: f64,
+    /// Whether the command carries a velocity the servo tracks; false for ros2_control's
+    /// forward position controller, whose servo damps toward zero velocity.
+    #[serde(default)]
+    pub velocity_feedforward: bool,
+    /// From a command's arrival to the servo acting on it (s).
+    #[serde(default)]
+    pub command_latency_s: f64,
+    /// From a measurement to the joint state that reports it (s).
+    #[serde(default)]
+    pub state_latency_s: f64,
+    /// Joint states per second (Hz).
+    pub state_rate_hz: f64,
+    /// Where the values come from: the vendor's published gains, motor data, public work.
+    pub source: String,
 }
 
 /// Limits a URDF leaves at zero.
@@ -79,8 +107,25 @@ pub struct ClassSpec {
     pub kd: f64,
     /// Largest torque the PD may apply (N·m); at most the URDF's effort limit.
     pub max_torque: f64,
+    /// Rotor inertia reflected through the gearbox (kg·m²), added to the joint's own.
+    #[serde(default)]
+    pub armature: f64,
+    /// Coulomb friction (N·m), against the direction of motion.
+    #[serde(default)]
+    pub coulomb_friction: f64,
+    /// Viscous friction (N·m·s/rad).
+    #[serde(default)]
+    pub viscous_friction: f64,
+    /// False when no published value backs this class's gains or motor data: domain
+    /// randomisation then varies them over a wider range (`train.env.randomise`).
+    #[serde(default = "yes")]
+    pub published: bool,
     /// Joint names or patterns (`*` matches any run of characters).
     pub joints: Vec<String>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A point fixed to a link.
@@ -183,6 +228,7 @@ pub(super) struct Anatomy {
     pub groups: Vec<(String, Vec<usize>)>,
     pub locations: BTreeMap<String, Site>,
     pub hands: BTreeMap<String, Hand>,
+    pub servo: Option<ServoSpec>,
 }
 
 impl BodyFile {
@@ -326,6 +372,7 @@ pub(super) fn resolve(
         groups: r.groups()?,
         locations: r.locations()?,
         hands: r.hands()?,
+        servo: r.servo()?,
     })
 }
 
@@ -343,6 +390,33 @@ impl Resolver<'_> {
             field,
             problem,
         }
+    }
+
+    /// The robot's servo, checked: positive rates, latencies of at least zero, a source.
+    fn servo(&self) -> Result<Option<ServoSpec>, ModelError> {
+        let Some(s) = &self.body.servo else {
+            return Ok(None);
+        };
+        for (f, v) in [("rate_hz", s.rate_hz), ("state_rate_hz", s.state_rate_hz)] {
+            if !(v.is_finite() && v > 0.0) {
+                let problem = format!("must be a positive number, got {v}");
+                return Err(self.bad(format!("servo.{f}"), problem));
+            }
+        }
+        for (f, v) in [
+            ("command_latency_s", s.command_latency_s),
+            ("state_latency_s", s.state_latency_s),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                let problem = format!("must be between 0 and 1 s, got {v}");
+                return Err(self.bad(format!("servo.{f}"), problem));
+            }
+        }
+        if s.source.trim().is_empty() {
+            let problem = "must say where the values come from".to_owned();
+            return Err(self.bad("servo.source".into(), problem));
+        }
+        Ok(Some(s.clone()))
     }
 
     /// Every joint's class (each in exactly one) and each class's gains.
@@ -390,14 +464,25 @@ impl Resolver<'_> {
             kp: spec.kp,
             kd: spec.kd,
             max_torque: spec.max_torque,
+            armature: spec.armature,
+            coulomb_friction: spec.coulomb_friction,
+            viscous_friction: spec.viscous_friction,
+            published: spec.published,
         };
         for (f, v) in [("kp", pd.kp), ("max_torque", pd.max_torque)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(self.bad(field(f), format!("must be a positive number, got {v}")));
             }
         }
-        if !(pd.kd.is_finite() && pd.kd >= 0.0) {
-            return Err(self.bad(field("kd"), format!("must be >= 0, got {}", pd.kd)));
+        for (f, v) in [
+            ("kd", pd.kd),
+            ("armature", pd.armature),
+            ("coulomb_friction", pd.coulomb_friction),
+            ("viscous_friction", pd.viscous_friction),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(self.bad(field(f), format!("must be >= 0, got {v}")));
+            }
         }
         Ok(pd)
     }

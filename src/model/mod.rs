@@ -334,7 +334,7 @@ pub struct JointGroup {
     pub region: Region,
 }
 
-/// PD gains and torque limit of one actuator class.
+/// PD gains, torque limit and motor data of one actuator class.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Pd {
@@ -344,6 +344,14 @@ pub struct Pd {
     pub kd: f64,
     /// Largest torque the PD may apply (N·m).
     pub max_torque: f64,
+    /// Reflected rotor inertia (kg·m²); 0 on signbot's body.
+    pub armature: f64,
+    /// Coulomb friction (N·m).
+    pub coulomb_friction: f64,
+    /// Viscous friction (N·m·s/rad).
+    pub viscous_friction: f64,
+    /// Whether published values back these numbers (else randomised wider in training).
+    pub published: bool,
 }
 
 /// The articulated body: a URDF's kinematic tree and its body description's anatomy.
@@ -361,6 +369,7 @@ pub struct Model {
     gains: BTreeMap<JointClass, Pd>,
     locations: BTreeMap<String, Site>,
     hands: BTreeMap<String, Hand>,
+    servo: Option<body::ServoSpec>,
     urdf: String,
     digest: String,
 }
@@ -558,6 +567,7 @@ impl Model {
             gains: anatomy.gains,
             locations: anatomy.locations,
             hands: anatomy.hands,
+            servo: anatomy.servo,
             urdf: urdf.to_owned(),
             digest: body_digest(urdf, body_text),
         })
@@ -572,6 +582,12 @@ impl Model {
     /// The PD gains of a DoF's class.
     pub fn pd(&self, dof: usize) -> Pd {
         self.gains[&self.dofs[dof].class]
+    }
+
+    /// The robot's own joint servo, for a robot's body: signbot's engine then runs it as
+    /// the robot does. `None` for signbot's body (its implicit PD).
+    pub fn servo(&self) -> Option<&body::ServoSpec> {
+        self.servo.as_ref()
     }
 
     /// The PD gains of every class the body has.

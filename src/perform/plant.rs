@@ -81,7 +81,8 @@ impl Plant for SimPlant {
     }
 
     fn state(&self) -> State<'_> {
-        self.sim.state()
+        // What the body's joint states report: on a robot's body, late and at its rate.
+        self.sim.measured_state()
     }
 
     fn efforts(&self) -> Vec<f64> {

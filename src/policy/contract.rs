@@ -80,8 +80,13 @@ pub struct Block {
 }
 
 impl Block {
-    /// The observation layout of this build for `n` joints (see [`crate::imitation::env`]).
-    pub fn layout(n: usize) -> Vec<Block> {
+    /// The observation layout of this build for `n` joints and `history` past policy periods
+    /// (see [`crate::imitation::env`]).
+    pub fn layout(n: usize, history: usize) -> Vec<Block> {
+        let past = [
+            ("tracking_error_history", history * n),
+            ("action_history", history * n),
+        ];
         [
             ("phase_sin_cos", 2),
             ("joint_positions", n),
@@ -90,6 +95,7 @@ impl Block {
             ("reference_positions_lookahead", n),
         ]
         .into_iter()
+        .chain(past.into_iter().filter(|_| history > 0))
         .map(|(name, size)| Block {
             name: name.into(),
             size,
@@ -117,6 +123,11 @@ pub struct ObservationSpec {
     pub layout: Vec<Block>,
     /// How far ahead the look-ahead reference is (s): one policy period.
     pub lookahead_s: f64,
+    /// Past policy periods the observation holds: the tracking error (measured joint
+    /// position − the PD target last commanded) at this and each earlier period, and the
+    /// actions taken, newest first. The node fills them from the joint states it measures.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub history_steps: usize,
     /// How raw observations are normalised inside the graph.
     pub normalisation: String,
 }
@@ -168,14 +179,30 @@ pub struct ReferenceSpec {
     pub duration_s: f64,
 }
 
+/// Both controllers' scores on one robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotScore {
+    /// Which robot: `described`, `stiff`, `soft`.
+    pub robot: String,
+    /// The policy's score.
+    pub score: f64,
+    /// Retargeting's score.
+    pub retarget_score: f64,
+}
+
 /// What training achieved, scored like the paper (2000 physics steps at 240 Hz).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Results {
-    /// The exported policy's score.
+    /// The exported policy's score (on a robot's body: the robot as described).
     pub score: f64,
     /// Ideal retargeting's score on the same clip.
     pub retarget_score: f64,
+    /// On a robot's body, both scores on each robot training chose the policy by (as
+    /// described, stiff, soft: `train::eval_robots`); the policy kept is the best on their mean.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub robots: Vec<RobotScore>,
     /// The untrained policy's score.
     pub initial_score: f64,
     /// The score of the agent after the last update (the exported one is the best seen, as
@@ -191,6 +218,10 @@ pub struct Results {
     pub best_update: usize,
     /// Seed.
     pub seed: u64,
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 impl Contract {
@@ -227,6 +258,7 @@ impl Contract {
             action_mode: self.action.mode,
             action_scale: self.action.scale,
             base: self.action.base.clone(),
+            history: self.observation.history_steps,
             ..EnvConfig::default()
         }
     }

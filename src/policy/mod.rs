@@ -167,7 +167,8 @@ impl Policy {
                 format!("`{}`", contract.action.joints[i]),
             ));
         }
-        let n_obs = obs_size(names.len());
+        let history = contract.observation.history_steps;
+        let n_obs = obs_size(names.len(), history);
         if contract.observation.size != n_obs {
             return Err(mismatch(
                 "observation.size",
@@ -175,7 +176,7 @@ impl Policy {
                 contract.observation.size.to_string(),
             ));
         }
-        let layout = contract::Block::layout(names.len());
+        let layout = contract::Block::layout(names.len(), history);
         if contract.observation.layout != layout {
             return Err(mismatch(
                 "observation.layout",

@@ -10,7 +10,12 @@
 //!   which adds `kp·dt² + kd·dt` to each joint's own inertia: `(M + D) q̈ = τ_ff − C`, solved
 //!   by the articulated-body algorithm (D enters where a joint's armature would);
 //!   (or, as [`PdScheme::StablePd`], the stable PD `τ = kp(q* − q − dt·q̇) + kd(q̇* − q̇⁺)`,
-//!   which adds only `kd·dt`);
+//!   which adds only `kd·dt`; or, as [`Law::Robot`], a robot's digital servo
+//!   `τ = kp(q* − q) + kd(q̇* − q̇⁺)`, its damping implicit as MuJoCo's `implicitfast` takes
+//!   a position actuator's);
+//! - a motor's armature (reflected rotor inertia) on its joint's diagonal, and friction:
+//!   viscous `−b q̇⁺` (implicit) and Coulomb `−f tanh(q̇/ε)` (linearised about `q̇`), neither
+//!   limited by the motor's torque;
 //! - torque limits by an active set: a joint whose PD torque would exceed its limit gets the
 //!   limit as an explicit torque and the accelerations are solved again;
 //! - position limits by a second active set: a joint that would pass its limit gets the
@@ -20,6 +25,20 @@
 
 use super::Servo;
 use crate::config::PdScheme;
+
+/// How the servo's torque is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Law {
+    /// `kp dt² + kd dt` join the inertia (rapier's motor).
+    Implicit,
+    /// `kd dt` joins the inertia, the stiffness sees `q + dt q̇` (Tan, Liu and Turk).
+    StablePd,
+    /// A robot's servo: stiffness explicit on `q`, damping implicit.
+    Robot,
+}
+
+/// Velocity scale (rad/s) of the smoothed Coulomb friction.
+const COULOMB_EPS: f64 = 0.02;
 use crate::model::trig::sin_cos;
 use nalgebra::{Isometry3, Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::ops::{Add, AddAssign, Sub};
@@ -244,8 +263,10 @@ impl AddAssign for Inertia {
 #[derive(Clone, Debug)]
 pub(super) struct Articulated {
     bodies: Vec<Body>,
-    /// Whether the stiffness term is implicit too (`kp dt²` joins the inertia).
-    implicit_stiffness: bool,
+    /// The bodies' masses, centres of mass and inertias as built (a variation scales these).
+    nominal: Vec<(f64, Vector3<f64>, Matrix3<f64>)>,
+    /// How the servo torque is integrated.
+    law: Law,
     /// Spatial acceleration of the root: gravity as an upward acceleration of the world.
     root_acc: Spatial,
     /// Positions `q` of the last forward kinematics (a step that starts where the last one
@@ -274,6 +295,10 @@ pub(super) struct Articulated {
     tau_ff: Vec<f64>,
     /// `kp dt² + kd dt` (stable PD: `kd dt`): the implicit PD's addition to each joint's inertia this step.
     damping: Vec<f64>,
+    /// Friction's explicit torque and its implicit addition to the inertia, and the armature:
+    /// all outside the motor's torque limit.
+    passive: Vec<f64>,
+    passive_damping: Vec<f64>,
     /// The limit a stopped joint is held on (meaningful where `stopped` is set).
     stop_limit: Vec<f64>,
     /// The limit each joint ended the last step stopped on: the next step starts with those
@@ -288,7 +313,16 @@ impl Articulated {
     /// The same engine integrating the PD servo as `scheme` says (the default is
     /// [`PdScheme::Implicit`]).
     pub fn with_pd(mut self, scheme: PdScheme) -> Self {
-        self.implicit_stiffness = scheme == PdScheme::Implicit;
+        self.law = match scheme {
+            PdScheme::Implicit => Law::Implicit,
+            PdScheme::StablePd => Law::StablePd,
+        };
+        self
+    }
+
+    /// The same engine under `law`.
+    pub fn with_law(mut self, law: Law) -> Self {
+        self.law = law;
         self
     }
 
@@ -300,8 +334,9 @@ impl Articulated {
         }
         let (nb, n) = (bodies.len(), bodies.len() - 1);
         Articulated {
+            nominal: bodies.iter().map(|b| (b.mass, b.com, b.inertia)).collect(),
             bodies,
-            implicit_stiffness: true,
+            law: Law::Implicit,
             root_acc: Spatial {
                 ang: Vector3::zeros(),
                 lin: Vector3::new(0.0, 0.0, gravity),
@@ -321,6 +356,8 @@ impl Articulated {
             acc: vec![Spatial::ZERO; nb],
             tau_ff: vec![0.0; n],
             damping: vec![0.0; n],
+            passive: vec![0.0; n],
+            passive_damping: vec![0.0; n],
             stop_limit: vec![0.0; n],
             held: vec![None; n],
             stopped: vec![None; n],
@@ -390,14 +427,15 @@ impl Articulated {
     /// damping added to its inertia.
     #[inline]
     fn drive(&self, k: usize, servo: &Servo) -> (f64, f64) {
-        if self.saturated[k] == 0.0 {
+        let (tau, damping) = if self.saturated[k] == 0.0 {
             (self.tau_ff[k], self.damping[k])
         } else {
             (
                 self.saturated[k] * servo.max_torque[self.bodies[k + 1].dof],
                 0.0,
             )
-        }
+        };
+        (tau + self.passive[k], damping + self.passive_damping[k])
     }
 
     /// Accelerations `qdd` (internal order) for the current active sets, by the
@@ -460,13 +498,15 @@ impl Articulated {
         // Feed-forward PD torque with the implicit damping left out.
         for k in 0..self.n() {
             let d = self.bodies[k + 1].dof;
-            self.tau_ff[k] = servo.kp[d] * (servo.target[d] - q[d] - dt * qd[d])
+            let lead = if self.law == Law::Robot { 0.0 } else { dt };
+            self.tau_ff[k] = servo.kp[d] * (servo.target[d] - q[d] - lead * qd[d])
                 + servo.kd[d] * (servo.target_velocity[d] - qd[d]);
-            self.damping[k] = if self.implicit_stiffness {
+            self.damping[k] = if self.law == Law::Implicit {
                 servo.kp[d] * dt * dt + servo.kd[d] * dt
             } else {
                 servo.kd[d] * dt
             };
+            (self.passive[k], self.passive_damping[k]) = passive(servo, d, qd[d], dt);
             // A joint that ended the last step on a limit, and is still exactly there, starts
             // stopped on it.
             self.stopped[k] = match self.held[k] {
@@ -579,6 +619,25 @@ impl Articulated {
     }
 }
 
+/// Friction's explicit torque on joint `d` moving at `qd`, and what the armature and the
+/// implicit part of friction add to its inertia over a step of `dt`. Zero for a joint with
+/// neither (signbot's body): then nothing changes in its equations.
+#[inline(always)]
+fn passive(servo: &Servo, d: usize, qd: f64, dt: f64) -> (f64, f64) {
+    let (b, f, j) = (servo.viscous[d], servo.coulomb[d], servo.armature[d]);
+    if b == 0.0 && f == 0.0 && j == 0.0 {
+        return (0.0, 0.0);
+    }
+    let mut tau = -b * qd;
+    let mut damping = j + b * dt;
+    if f > 0.0 {
+        let th = (qd / COULOMB_EPS).tanh();
+        tau -= f * th;
+        damping += f / COULOMB_EPS * (1.0 - th * th) * dt;
+    }
+    (tau, damping)
+}
+
 /// The steps compiled for AVX2 (the step's functions are inlined into it): 1.05–1.1× here.
 /// No FMA, so every operation rounds as in the portable build and results are the same.
 #[cfg(target_arch = "x86_64")]
@@ -622,6 +681,17 @@ impl super::Solver for Articulated {
 
     fn body_pose(&self, body: usize) -> Isometry3<f64> {
         self.poses()[body]
+    }
+
+    fn vary_mass(&mut self, scale: &[f64], com: &[[f64; 3]]) -> bool {
+        for (body, &(mass, c, inertia)) in self.bodies.iter_mut().zip(&self.nominal).skip(1) {
+            let s = scale[body.dof];
+            (body.mass, body.com, body.inertia) =
+                (mass * s, c + Vector3::from(com[body.dof]), inertia * s);
+        }
+        // The spatial inertias come from the kinematics: make the next step redo them.
+        self.fk_q.clear();
+        true
     }
 
     #[cfg(test)]
@@ -712,7 +782,7 @@ mod tests {
 
     fn servo_for<'a>(
         n: usize,
-        store: &'a mut [Vec<f64>; 7],
+        store: &'a mut [Vec<f64>; 8],
         max_torque: f64,
         upper: &[f64],
     ) -> Servo<'a> {
@@ -723,7 +793,8 @@ mod tests {
         store[4] = vec![max_torque; n];
         store[5] = vec![-3.0; n];
         store[6] = upper.to_vec();
-        let [target, target_velocity, kp, kd, max_torque, lower, upper] = store;
+        store[7] = vec![0.0; n];
+        let [target, target_velocity, kp, kd, max_torque, lower, upper, zero] = store;
         Servo {
             target,
             target_velocity,
@@ -732,6 +803,9 @@ mod tests {
             max_torque,
             lower,
             upper,
+            armature: zero,
+            coulomb: zero,
+            viscous: zero,
         }
     }
 
@@ -884,8 +958,15 @@ mod tests {
     }
 
     #[test]
-    fn pendulum_swings_with_the_textbook_period() {
+    fn pendulum_swings_with_the_textbook_period_and_a_rotor_slows_it() {
         // A point-like bob 0.5 m below a horizontal axis; tiny PD gain so it swings freely.
+        // A motor's armature J adds to the bob's m l²: the period becomes 2π √((m l² + J) / (m g l)).
+        for (law, armature) in [(Law::Implicit, 0.0), (Law::Robot, 0.0), (Law::Robot, 0.25)] {
+            swing(law, armature);
+        }
+    }
+
+    fn swing(law: Law, armature: f64) {
         let l = 0.5;
         let bodies = vec![
             chain(0)[0].clone(),
@@ -899,7 +980,7 @@ mod tests {
                 inertia: Matrix3::from_diagonal_element(1e-6),
             },
         ];
-        let mut a = Articulated::new(bodies, 9.81);
+        let mut a = Articulated::new(bodies, 9.81).with_law(law);
         let (mut q, mut qd) = (vec![0.05], vec![0.0]);
         let servo = Servo {
             target: &[0.0],
@@ -909,6 +990,9 @@ mod tests {
             max_torque: &[100.0],
             lower: &[-3.0],
             upper: &[3.0],
+            armature: &[armature],
+            viscous: &[0.0],
+            coulomb: &[0.0],
         };
         let dt = 1.0 / 2400.0;
         let mut crossings = vec![];
@@ -921,10 +1005,12 @@ mod tests {
             prev = q[0];
         }
         let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-        let expected = 2.0 * std::f64::consts::PI * (l / 9.81f64).sqrt();
+        let m = 2.0;
+        let expected =
+            2.0 * std::f64::consts::PI * ((m * l * l + armature) / (m * 9.81 * l)).sqrt();
         assert!(
             (period - expected).abs() < 2e-3 * expected,
-            "{period} vs {expected}"
+            "{law:?}, armature {armature}: {period} vs {expected}"
         );
     }
 
@@ -941,6 +1027,9 @@ mod tests {
             max_torque: &[1.0],
             lower: &[-3.0],
             upper: &[3.0],
+            armature: &[0.0],
+            viscous: &[0.0],
+            coulomb: &[0.0],
         };
         let dt = 1.0 / 240.0;
         a.step(&mut q, &mut qd, &servo, dt);

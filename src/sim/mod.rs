@@ -15,10 +15,19 @@
 //! the implicit PD of rapier's force-based motor, `τ = kp·(q* − q − dt·q̇⁺) + kd·(q̇* − q̇⁺)`,
 //! so the paper's gains carry over; torques are clamped to each class's limit. The simulator
 //! never sleeps and never reads the wall clock, so a run is a pure function of its inputs.
+//!
+//! A robot's body (its description has a `servo`) is simulated as the robot runs its joints
+//! instead, on the articulated engine: the servo's own PD `τ = kp(q* − q) − kd·q̇` at its own
+//! rate inside each physics step (position commands only, as ros2_control's forward
+//! controller sends them, unless the servo takes a velocity), each motor's armature and
+//! friction, commands acted on `command_latency_s` after they are given, and joint states
+//! reported at `state_rate_hz`, `state_latency_s` old ([`Sim::measured_positions`]).
+//! [`Variation`] changes all of these, and the link masses, between episodes.
 
 mod articulated;
 mod plan;
 mod rapier;
+mod robot;
 
 pub use crate::config::{Engine, SimConfig};
 pub use crate::model::Pd;
@@ -28,6 +37,8 @@ use articulated::{Articulated, Body};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use plan::Placement;
 use rapier::RapierWorld;
+use robot::RobotServo;
+pub use robot::Variation;
 use std::sync::Arc;
 
 /// Errors from the simulator.
@@ -80,6 +91,10 @@ struct Servo<'a> {
     max_torque: &'a [f64],
     lower: &'a [f64],
     upper: &'a [f64],
+    /// Reflected rotor inertia, viscous and Coulomb friction (zero on signbot's body).
+    armature: &'a [f64],
+    viscous: &'a [f64],
+    coulomb: &'a [f64],
 }
 
 /// What [`Sim`] asks of a physics engine (a solver). Every engine integrates the same body under the
@@ -101,6 +116,10 @@ trait Solver: Send {
     fn set_state(&mut self, q: &[f64], qd: &[f64], q_out: &mut [f64], qd_out: &mut [f64]);
     /// World pose of physics body `body` after the last step or set state.
     fn body_pose(&self, body: usize) -> Isometry3<f64>;
+    /// Scales the mass (and inertia) of the body each DoF moves by `scale` and shifts its
+    /// centre of mass by `com` (m, its joint's frame), from the nominal body; false where the
+    /// engine cannot.
+    fn vary_mass(&mut self, scale: &[f64], com: &[[f64; 3]]) -> bool;
     /// Corrupts the solver state as a blow-up would (tests only).
     #[cfg(test)]
     fn corrupt(&mut self, qd: &mut [f64]);
@@ -116,8 +135,19 @@ pub struct Sim {
     kp: Vec<f64>,
     kd: Vec<f64>,
     max_torque: Vec<f64>,
+    armature: Vec<f64>,
+    viscous: Vec<f64>,
+    coulomb: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    /// The robot's servo, for a robot's body.
+    robot: Option<RobotServo>,
+    /// The variation in force ([`Sim::vary`]), kept across a rebuild after divergence.
+    variation: Option<Variation>,
+    /// The target a robot's servo acts on now (its commands arrive late), and the velocity
+    /// it tracks when its commands carry none.
+    applied: Vec<f64>,
+    no_velocity: Vec<f64>,
     targets: Vec<f64>,
     target_velocities: Vec<f64>,
     q: Vec<f64>,
@@ -131,6 +161,20 @@ impl Sim {
     /// at the zero pose.
     pub fn new(model: &Arc<Model>, config: &SimConfig) -> Result<Self, SimError> {
         config.validate()?;
+        let robot = match model.servo() {
+            Some(_) if config.engine != Engine::Articulated => {
+                return Err(SimError::Config(crate::config::Invalid {
+                    field: "sim.engine".into(),
+                    problem: format!(
+                        "must be articulated for body `{}`: only that engine runs a robot's \
+                         own servo (its description's `servo`)",
+                        model.name
+                    ),
+                }))
+            }
+            Some(servo) => Some(RobotServo::new(servo, config)),
+            None => None,
+        };
         // The body description checked every class's torque against the URDF's efforts.
         let gains: Vec<Pd> = (0..model.ndofs()).map(|d| model.pd(d)).collect();
         let (bodies, placements) = plan::plan(model);
@@ -163,7 +207,11 @@ impl Sim {
                         }
                     })
                     .collect();
-                Box::new(Articulated::new(bodies, config.gravity).with_pd(config.pd))
+                let engine = Articulated::new(bodies, config.gravity).with_pd(config.pd);
+                match robot {
+                    Some(_) => Box::new(engine.with_law(articulated::Law::Robot)),
+                    None => Box::new(engine),
+                }
             }
             Engine::Rapier => {
                 let limits: Vec<(f64, f64)> =
@@ -183,14 +231,18 @@ impl Sim {
                 let kp: Vec<f64> = gains.iter().map(|g| g.kp).collect();
                 let kd: Vec<f64> = gains.iter().map(|g| g.kd).collect();
                 let max_torque: Vec<f64> = gains.iter().map(|g| g.max_torque).collect();
+                let none = vec![0.0; n];
                 let servo = Servo {
                     target: &zero,
-                    target_velocity: &vec![0.0; n],
+                    target_velocity: &none,
                     kp: &kp,
                     kd: &kd,
                     max_torque: &max_torque,
                     lower: &lower,
                     upper: &upper,
+                    armature: &none,
+                    viscous: &none,
+                    coulomb: &none,
                 };
                 world.step(&servo, config.dt(), config.substeps, &mut q, &mut qd);
                 Box::new(world)
@@ -203,6 +255,13 @@ impl Sim {
             kp: gains.iter().map(|g| g.kp).collect(),
             kd: gains.iter().map(|g| g.kd).collect(),
             max_torque: gains.iter().map(|g| g.max_torque).collect(),
+            armature: gains.iter().map(|g| g.armature).collect(),
+            viscous: gains.iter().map(|g| g.viscous_friction).collect(),
+            coulomb: gains.iter().map(|g| g.coulomb_friction).collect(),
+            robot,
+            variation: None,
+            applied: model.zero_pose(),
+            no_velocity: vec![0.0; n],
             gains,
             physics,
             placements,
@@ -246,7 +305,59 @@ impl Sim {
 
     /// Sets the step counter back to zero (the state is kept).
     pub fn reset_clock(&mut self) {
+        let now = self.time();
+        if let Some(r) = &mut self.robot {
+            r.shift_time(-now);
+        }
         self.steps = 0;
+    }
+
+    /// Joint positions (rad) as the body's joint states report them now: for a robot's body
+    /// `state_latency_s` old, at its state rate; otherwise [`Sim::positions`].
+    pub fn measured_positions(&self) -> &[f64] {
+        match &self.robot {
+            Some(r) => r.measured_positions(),
+            None => &self.q,
+        }
+    }
+
+    /// Joint velocities (rad/s) as the joint states report them (see
+    /// [`Sim::measured_positions`]).
+    pub fn measured_velocities(&self) -> &[f64] {
+        match &self.robot {
+            Some(r) => r.measured_velocities(),
+            None => &self.qd,
+        }
+    }
+
+    /// Varies the body's dynamics from its description's (domain randomisation), until the
+    /// next call; [`Variation::none`] restores it. Only the articulated engine varies masses.
+    pub fn vary(&mut self, variation: &Variation) -> Result<(), SimError> {
+        let n = self.model.ndofs();
+        variation.check(n)?;
+        for (i, g) in self.gains.iter().enumerate() {
+            self.kp[i] = g.kp * variation.kp[i];
+            self.kd[i] = g.kd * variation.kd[i];
+            self.armature[i] = g.armature * variation.armature[i];
+            self.viscous[i] = g.viscous_friction * variation.friction[i];
+            self.coulomb[i] = g.coulomb_friction * variation.friction[i];
+        }
+        if !self.physics.vary_mass(&variation.mass, &variation.com) {
+            return Err(SimError::Config(crate::config::Invalid {
+                field: "sim.engine".into(),
+                problem: "must be articulated to vary link masses".into(),
+            }));
+        }
+        if let Some(r) = &mut self.robot {
+            r.set_latencies(variation);
+        }
+        self.variation = Some(variation.clone());
+        Ok(())
+    }
+
+    /// The gains in force: the description's, unless [`Sim::vary`] changed them.
+    pub fn servo_gains(&self) -> (&[f64], &[f64]) {
+        (&self.kp, &self.kd)
     }
 
     /// PD gains of each DoF.
@@ -278,12 +389,15 @@ impl Sim {
     /// of the step, clamped to the torque limit: with the implicit servo this is the torque
     /// that was applied.
     pub fn torques(&self) -> Vec<f64> {
+        let (target, velocity) = match &self.robot {
+            Some(r) if r.feedforward => (&self.applied, &self.target_velocities),
+            Some(_) => (&self.applied, &self.no_velocity),
+            None => (&self.targets, &self.target_velocities),
+        };
         (0..self.q.len())
             .map(|i| {
-                let pd = self.gains[i];
-                (pd.kp * (self.targets[i] - self.q[i])
-                    + pd.kd * (self.target_velocities[i] - self.qd[i]))
-                    .clamp(-pd.max_torque, pd.max_torque)
+                (self.kp[i] * (target[i] - self.q[i]) + self.kd[i] * (velocity[i] - self.qd[i]))
+                    .clamp(-self.max_torque[i], self.max_torque[i])
             })
             .collect()
     }
@@ -297,6 +411,9 @@ impl Sim {
             .zip(targets.iter().zip(self.model.dofs()))
         {
             *t = d.clamp(*v);
+        }
+        if let Some(r) = &mut self.robot {
+            r.command(self.steps as f64 * self.config.dt(), &self.targets);
         }
         Ok(())
     }
@@ -314,19 +431,56 @@ impl Sim {
         if let Some(e) = &self.diverged {
             return Err(e.clone());
         }
-        let servo = Servo {
-            target: &self.targets,
-            target_velocity: &self.target_velocities,
-            kp: &self.kp,
-            kd: &self.kd,
-            max_torque: &self.max_torque,
-            lower: &self.lower,
-            upper: &self.upper,
-        };
         let (dt, substeps) = (self.config.dt(), self.config.substeps);
-        let solved = self
-            .physics
-            .step(&servo, dt, substeps, &mut self.q, &mut self.qd);
+        let t0 = self.steps as f64 * dt;
+        // A macro, not a closure: each servo update borrows its target anew.
+        macro_rules! servo {
+            ($target:expr, $velocity:expr) => {
+                Servo {
+                    target: $target,
+                    target_velocity: $velocity,
+                    kp: &self.kp,
+                    kd: &self.kd,
+                    max_torque: &self.max_torque,
+                    lower: &self.lower,
+                    upper: &self.upper,
+                    armature: &self.armature,
+                    viscous: &self.viscous,
+                    coulomb: &self.coulomb,
+                }
+            };
+        }
+        let solved = match &mut self.robot {
+            None => {
+                let servo = servo!(&self.targets, &self.target_velocities);
+                self.physics
+                    .step(&servo, dt, substeps, &mut self.q, &mut self.qd)
+            }
+            Some(r) => {
+                // The robot's servo at its own rate: each update may act on a command that
+                // has just come due, and each leaves a state its joint states may report.
+                let n = r.substeps.max(substeps);
+                let h = dt / n as f64;
+                let mut solved = true;
+                for j in 0..n {
+                    let t = t0 + j as f64 * h;
+                    r.act_on_due(t, &mut self.applied);
+                    let velocity = if r.feedforward {
+                        &self.target_velocities
+                    } else {
+                        &self.no_velocity
+                    };
+                    let servo = servo!(&self.applied, velocity);
+                    solved = self.physics.step(&servo, h, 1, &mut self.q, &mut self.qd);
+                    if !solved {
+                        break;
+                    }
+                    r.record(t + h, &self.q, &self.qd);
+                }
+                r.measure(t0 + dt);
+                solved
+            }
+        };
         self.steps += 1;
         let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
         let found = if solved {
@@ -356,15 +510,19 @@ impl Sim {
         self.check("velocity", qd)?;
         if self.diverged.is_some() {
             // The solver's internal state is lost: rebuild it, keeping the clock and targets.
-            let (steps, targets, velocities) = (
+            let (steps, targets, velocities, variation) = (
                 self.steps,
                 self.targets.clone(),
                 self.target_velocities.clone(),
+                self.variation.take(),
             );
             *self = Sim::new(&self.model, &self.config)?;
             self.steps = steps;
             self.targets = targets;
             self.target_velocities = velocities;
+            if let Some(v) = variation {
+                self.vary(&v)?;
+            }
         }
         let q: Vec<f64> = q
             .iter()
@@ -372,6 +530,11 @@ impl Sim {
             .map(|(v, d)| d.clamp(*v))
             .collect();
         self.physics.set_state(&q, qd, &mut self.q, &mut self.qd);
+        let now = self.time();
+        if let Some(r) = &mut self.robot {
+            r.restart(now, &self.q, &self.qd);
+            self.applied.clone_from(&self.targets);
+        }
         Ok(())
     }
 
@@ -717,6 +880,124 @@ mod tests {
                 .unwrap();
             sim.step().unwrap();
         }
+    }
+
+    /// The G1's right elbow bent to a right angle, held there by its servo under
+    /// `variation`: its sag below the target, and how far it moved in the first 5 ms.
+    fn g1_elbow(variation: &Variation) -> (f64, f64) {
+        let m = std::sync::Arc::new(Model::body("g1").unwrap());
+        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
+        sim.vary(variation).unwrap();
+        let e = m.dof("right_elbow_joint").unwrap();
+        let mut target = m.zero_pose();
+        target[e] = std::f64::consts::FRAC_PI_2;
+        sim.set_targets(&target).unwrap();
+        sim.step().unwrap();
+        let early = sim.positions()[e];
+        for _ in 0..480 {
+            sim.step().unwrap();
+        }
+        (target[e] - sim.positions()[e], early)
+    }
+
+    #[test]
+    fn a_robots_servo_sags_by_its_load_over_its_gain_and_its_armature_slows_it() {
+        let n = Model::body("g1").unwrap().ndofs();
+        // Without friction, whose dead band would hide part of the sag, and damped well (the
+        // waist's published 300/3 leaves the torso rocking for seconds).
+        let mut plain = Variation::none(n);
+        plain.friction.fill(0.0);
+        plain.kd.fill(4.0);
+        plain.command_latency_s = Some(0.0);
+        let (sag, early) = g1_elbow(&plain);
+        assert!(sag > 0.002, "the forearm hangs below its target: {sag}");
+        // Only the elbow stiffer, so the shoulder above it sags as before.
+        let mut stiff = plain.clone();
+        stiff.kp[Model::body("g1").unwrap().dof("right_elbow_joint").unwrap()] = 3.0;
+        let (stiff_sag, _) = g1_elbow(&stiff);
+        assert!(
+            (stiff_sag * 3.0 - sag).abs() < 0.05 * sag,
+            "3x kp, a third of the sag: {stiff_sag} vs {sag}"
+        );
+        let heavy = Variation {
+            mass: vec![1.15; n],
+            ..plain.clone()
+        };
+        let (heavy_sag, _) = g1_elbow(&heavy);
+        assert!(
+            heavy_sag > 1.1 * sag && heavy_sag < 1.2 * sag,
+            "15% more mass below the elbow: {heavy_sag} vs {sag}"
+        );
+        let inert = Variation {
+            armature: vec![4.0; n],
+            ..plain.clone()
+        };
+        let (_, inert_early) = g1_elbow(&inert);
+        assert!(
+            inert_early < 0.7 * early,
+            "4x the rotor inertia starts slower: {inert_early} vs {early}"
+        );
+        // A command acts only once its latency has passed: 20 ms is four whole steps.
+        let late = Variation {
+            command_latency_s: Some(0.02),
+            ..plain
+        };
+        // Against a twin that is never commanded: the two agree exactly until it acts.
+        let m = std::sync::Arc::new(Model::body("g1").unwrap());
+        let (mut sim, mut twin) = (
+            Sim::new(&m, &SimConfig::default()).unwrap(),
+            Sim::new(&m, &SimConfig::default()).unwrap(),
+        );
+        sim.vary(&late).unwrap();
+        twin.vary(&late).unwrap();
+        let e = m.dof("right_elbow_joint").unwrap();
+        let mut target = m.zero_pose();
+        target[e] = 1.0;
+        sim.set_targets(&target).unwrap();
+        let mut apart = Vec::new();
+        for _ in 0..6 {
+            sim.step().unwrap();
+            twin.step().unwrap();
+            apart.push(sim.positions()[e] - twin.positions()[e]);
+        }
+        assert!(
+            apart[..4].iter().all(|d| *d == 0.0),
+            "moved before its command came: {apart:?}"
+        );
+        assert!(apart[5] > 0.005, "did not follow its command: {apart:?}");
+    }
+
+    #[test]
+    fn a_robots_body_needs_the_articulated_engine_and_keeps_its_variation() {
+        let m = std::sync::Arc::new(Model::body("gr1t2").unwrap());
+        let e = Sim::new(&m, &config(Engine::Rapier))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("sim.engine") && e.contains("gr1t2"), "{e}");
+        // Signbot's body has no servo: its joint states are its state.
+        let s = std::sync::Arc::new(Model::signbot());
+        let mut sim = Sim::new(&s, &SimConfig::default()).unwrap();
+        run(&mut sim, 10);
+        assert_eq!(sim.measured_positions(), sim.positions());
+        let mut v = Variation::none(s.ndofs());
+        v.mass[3] = 1.1;
+        let e = Sim::new(&s, &config(Engine::Rapier))
+            .unwrap()
+            .vary(&v)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sim.engine"), "{e}");
+        // A variation outlives a divergence's rebuild.
+        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
+        let mut stiff = Variation::none(m.ndofs());
+        stiff.kp.fill(2.0);
+        sim.vary(&stiff).unwrap();
+        sim.corrupt_for_test();
+        assert!(sim.step().is_err());
+        sim.set_state(&m.zero_pose(), &vec![0.0; m.ndofs()])
+            .unwrap();
+        assert_eq!(sim.servo_gains().0[0], 2.0 * m.pd(0).kp);
     }
 
     #[test]

@@ -221,6 +221,11 @@ impl super::Solver for RapierWorld {
         from_pose(self.bodies[self.handles[body]].position())
     }
 
+    fn vary_mass(&mut self, scale: &[f64], com: &[[f64; 3]]) -> bool {
+        // Only the nominal body: rapier's multibody keeps its mass properties.
+        scale.iter().all(|s| *s == 1.0) && com.iter().flatten().all(|c| *c == 0.0)
+    }
+
     #[cfg(test)]
     fn corrupt(&mut self, _qd: &mut [f64]) {
         self.multibody_mut().generalized_velocity_mut()[5] = f32::INFINITY;

@@ -193,9 +193,10 @@ pub fn export(agent: &Agent, model: &Model, facts: RunFacts) -> (Vec<u8>, Contra
             opset: OPSET,
         },
         observation: ObservationSpec {
-            size: crate::imitation::env::obs_size(n),
-            layout: Block::layout(n),
+            size: crate::imitation::env::obs_size(n, facts.env.history),
+            layout: Block::layout(n, facts.env.history),
             lookahead_s: 1.0 / facts.env.policy_hz,
+            history_steps: facts.env.history,
             normalisation: format!(
                 "inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±{}",
                 agent.normalizer.clip

@@ -10,7 +10,7 @@ pub mod export;
 pub mod mlp;
 pub mod plot;
 pub mod ppo;
-pub mod rng;
+pub use crate::rng;
 pub mod seeds;
 pub mod sign;
 pub mod sweep;
@@ -20,7 +20,7 @@ use crate::imitation::env::{Env, PolicyController};
 use crate::imitation::{evaluate, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::Clip;
-use crate::sim::{Sim, SimConfig, SimError};
+use crate::sim::{Sim, SimConfig, SimError, Variation};
 use ppo::{gae, loss_and_grads, Adam, Agent, AgentGrads, LossStats, Minibatch};
 use rng::Rng;
 use serde::Serialize;
@@ -188,6 +188,52 @@ fn rollout(w: &mut Worker, agent: &Agent, n_steps: usize) -> Result<Rollout, Sim
     Ok(r)
 }
 
+/// The training settings for `model`: `cfg`, and on a robot's body (one with a `servo`) its
+/// history and domain randomisation from `cfg.robots`.
+pub fn for_body(cfg: &TrainConfig, model: &Model) -> TrainConfig {
+    let mut cfg = cfg.clone();
+    if model.servo().is_some() {
+        cfg.env.history = cfg.robots.history;
+        cfg.env.action_scale = cfg.robots.action_scale;
+        cfg.env.randomise = Some(cfg.robots.randomise.clone());
+    }
+    cfg
+}
+
+/// The robots a policy is scored on: the body as described, and for a robot's body also a
+/// stiff one (3× the gains, commands 2 ms late) and a soft one (0.6×, 20 ms late), as
+/// `benches/mujoco_robot.py`'s profiles, so that the policy kept is the one best across them.
+pub fn eval_robots(model: &Model) -> Vec<(&'static str, Variation)> {
+    let n = model.ndofs();
+    let mut robots = vec![("described", Variation::none(n))];
+    if model.servo().is_some() {
+        for (name, gain, latency) in [("stiff", 3.0, 0.002), ("soft", 0.6, 0.02)] {
+            let mut v = Variation::none(n);
+            v.kp.fill(gain);
+            v.kd.fill(gain);
+            v.command_latency_s = Some(latency);
+            robots.push((name, v));
+        }
+    }
+    robots
+}
+
+/// The mean score of `controller` over `robots` (see [`eval_robots`]).
+pub fn score_on(
+    sim: &mut Sim,
+    robots: &[(&str, Variation)],
+    clip: &Clip,
+    controller: &mut dyn crate::imitation::Controller,
+    reward: &Reward,
+) -> Result<f64, TrainError> {
+    let mut total = 0.0;
+    for (_, v) in robots {
+        sim.vary(v)?;
+        total += evaluate(sim, clip, controller, reward, EVAL_STEPS)?.score;
+    }
+    Ok(total / robots.len() as f64)
+}
+
 /// Trains a policy to imitate `clip`; `progress` is called after every update.
 pub fn train(
     model: &Arc<Model>,
@@ -198,6 +244,7 @@ pub fn train(
     mut progress: impl FnMut(&CurvePoint),
 ) -> Result<Trained, TrainError> {
     cfg.validate()?;
+    let cfg = &for_body(cfg, model);
     let started = Instant::now();
     let mut rng = Rng::new(cfg.seed);
     let make_env = || -> Result<Env, TrainError> {
@@ -217,19 +264,22 @@ pub fn train(
                 rng: Rng::new(cfg.seed.wrapping_mul(1_000_003).wrapping_add(1 + i as u64)),
                 obs: vec![0.0; obs_n],
             };
+            w.env
+                .seed(cfg.seed.wrapping_mul(7_000_003).wrapping_add(1 + i as u64));
             random_reset(&mut w)?;
             Ok(w)
         })
         .collect::<Result<Vec<_>, TrainError>>()?;
     let mut eval_sim = Sim::new(model, sim_config)?;
     let eval_reward = Reward::new(model, reward_config)?;
+    let robots = eval_robots(model);
     let mut eval_seconds = 0.0;
     let mut score = |agent: &Agent| -> Result<f64, TrainError> {
         let t = Instant::now();
         let actor = |o: &[f32], a: &mut [f32]| agent.act_deterministic(o, a);
         let mut c =
             PolicyController::new(actor, &cfg.env, model, sim_config.physics_hz, duration, 0.0)?;
-        let s = evaluate(&mut eval_sim, clip, &mut c, &eval_reward, EVAL_STEPS)?.score;
+        let s = score_on(&mut eval_sim, &robots, clip, &mut c, &eval_reward)?;
         eval_seconds += t.elapsed().as_secs_f64();
         Ok(s)
     };

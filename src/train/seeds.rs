@@ -149,6 +149,7 @@ mod tests {
         Results {
             score,
             retarget_score: retarget,
+            robots: Vec::new(),
             initial_score: 0.0,
             final_score: score,
             steps: EVAL_STEPS,

@@ -5,11 +5,11 @@ use super::export::{export, RunFacts};
 use super::plot;
 use super::{train, CurvePoint, TrainError, Trained, EVAL_STEPS};
 use crate::config::TrainConfig;
-use crate::imitation::{evaluate, Retarget, Reward, RewardConfig};
+use crate::imitation::{Retarget, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::library::{SignKind, SignSource};
 use crate::motion::Clip;
-use crate::policy::contract::{Results, CONTRACT_FILE, ONNX_FILE};
+use crate::policy::contract::{Results, RobotScore, CONTRACT_FILE, ONNX_FILE};
 use crate::policy::{Contract, Policy};
 use crate::sim::{Sim, SimConfig};
 use std::path::{Path, PathBuf};
@@ -27,17 +27,37 @@ pub struct SignPolicy {
     pub policy: Arc<Policy>,
 }
 
-/// Scores `controller`'s kind on `clip` the paper's way.
+/// Scores `controller`'s kind on `clip` the paper's way, on each robot of
+/// [`super::eval_robots`] (the body as described first).
 fn score(
     model: &Arc<Model>,
     sim: &SimConfig,
     reward: &RewardConfig,
     clip: &Clip,
     controller: &mut dyn crate::imitation::Controller,
-) -> Result<f64, TrainError> {
+) -> Result<Vec<f64>, TrainError> {
     let mut s = Sim::new(model, sim)?;
     let r = Reward::new(model, reward)?;
-    Ok(evaluate(&mut s, clip, controller, &r, EVAL_STEPS)?.score)
+    super::eval_robots(model)
+        .iter()
+        .map(|robot| super::score_on(&mut s, std::slice::from_ref(robot), clip, controller, &r))
+        .collect()
+}
+
+/// The scores on each robot, for the contract (none for signbot's body).
+fn robot_scores(model: &Model, policy: &[f64], retarget: &[f64]) -> Vec<RobotScore> {
+    if model.servo().is_none() {
+        return Vec::new();
+    }
+    super::eval_robots(model)
+        .iter()
+        .zip(policy.iter().zip(retarget))
+        .map(|((name, _), (p, r))| RobotScore {
+            robot: (*name).to_owned(),
+            score: *p,
+            retarget_score: *r,
+        })
+        .collect()
 }
 
 /// Trains a policy for the sign `sign` (its file, and `clip`, the reference it gives),
@@ -51,8 +71,10 @@ pub fn learn_sign(
     clip: &Clip,
     progress: impl FnMut(&CurvePoint),
 ) -> Result<SignPolicy, TrainError> {
+    let cfg = &super::for_body(cfg, model);
     let trained = train(model, sim, reward, clip, cfg, progress)?;
-    let retarget_score = score(model, sim, reward, clip, &mut Retarget::new(&cfg.env.base))?;
+    let retarget_scores = score(model, sim, reward, clip, &mut Retarget::new(&cfg.env.base))?;
+    let retarget_score = retarget_scores[0];
     let facts = RunFacts {
         sign: &sign.name,
         sign_text: &sign.text,
@@ -64,6 +86,7 @@ pub fn learn_sign(
         results: Results {
             score: trained.best_score,
             retarget_score,
+            robots: Vec::new(),
             initial_score: trained.initial_score,
             final_score: trained.final_score,
             steps: EVAL_STEPS,
@@ -85,7 +108,9 @@ pub fn learn_sign(
     let policy = Arc::new(policy);
     let mut controller = policy.controller(model, sim.physics_hz, 0.0)?;
     // The contract states what the file scores when the node runs it, not the trainer's copy.
-    contract.results.score = score(model, sim, reward, clip, &mut controller)?;
+    let scores = score(model, sim, reward, clip, &mut controller)?;
+    contract.results.score = scores[0];
+    contract.results.robots = robot_scores(model, &scores, &retarget_scores);
     Ok(SignPolicy {
         onnx,
         contract,

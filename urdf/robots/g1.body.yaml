@@ -1,7 +1,7 @@
 # Body description of the Unitree G1 (29 DoF) with Dex3-1 hands (g1.urdf, from PyPI
-# example-robot-data 6.0.0, BSD-3-Clause; see NOTICE.md): which joint is which. Gains are a
-# model of the robot's joint position controllers for signbot's simulation, each class's
-# torque within the URDF's effort limits. The robot signs standing with its pelvis fixed:
+# example-robot-data 6.0.0, BSD-3-Clause; see NOTICE.md): which joint is which, and how the
+# robot's joint servos run (`servo` and each class's gains and motor data, each class's
+# torque within the URDF's effort limits). The robot signs standing with its pelvis fixed:
 # the legs are held. Dex3-1 has a thumb and two fingers (index, middle) and no finger
 # abduction: handshapes that need the ring or little finger cannot be formed on it.
 format: signbot-body
@@ -9,21 +9,55 @@ version: 1
 name: g1
 urdf: g1.urdf
 sides: [right, left]
+# The robot's own joint servo, as Unitree runs it under its low-level interface (what signbot's
+# simulation of this body runs, and what training randomises around):
+# - rate: unitreerobotics/unitree_sdk2 example/g1/low_level/g1_ankle_swing_example.cpp and
+#   unitree_ros2's g1 low-level example command every 2 ms (500 Hz); `lowstate` streams at 500 Hz.
+# - gains: unitreerobotics/unitree_rl_gym deploy/deploy_real/configs/g1.yaml (legs: hips 100/2,
+#   knee 150/4, ankles 40/2; waist 300/3; arm 100,100,50,50,20,20,20 / 2,2,2,2,1,1,1 from
+#   shoulder pitch to wrist yaw); one class takes the values of its first joint.
+# - armature (reflected rotor inertia, kg m^2): HybridRobotics/whole_body_tracking (BeyondMimic)
+#   robots/g1.py, the same in mujocolab/mjlab's g1_constants.py: motor 5020 0.003609725 (shoulders,
+#   elbow, wrist roll), 4010 0.00425 (wrist pitch, yaw), 7520-14 0.01017752 (hip pitch and yaw, waist
+#   yaw), 7520-22 0.025101925 (hip roll, knee), two 5020s for the ankles and waist roll, pitch.
+# - friction: unitreerobotics/unitree_mujoco g1_29dof.xml joint defaults (frictionloss 0.2 N m,
+#   0.1 on the wrists; damping 0.05 N m s/rad).
+# - Dex3-1 hand: kp 1.5, kd 0.2 from unitreerobotics/xr_teleoperate robot_hand_unitree.py;
+#   armature 0.001 and damping 0.01 from unitree_mujoco's g1_29dof_dex3.xml, a simulation model:
+#   nothing measured on the hand is published, so training randomises it wider.
+# - latencies: none published; one 2 ms cycle each way is assumed.
+servo:
+  rate_hz: 500.0
+  velocity_feedforward: false
+  command_latency_s: 0.002
+  state_latency_s: 0.002
+  state_rate_hz: 500.0
+  source: "Unitree unitree_sdk2/unitree_rl_gym/unitree_mujoco/xr_teleoperate, BeyondMimic g1.py (see the comment above)"
 classes:
-  leg: {kp: 150.0, kd: 4.0, max_torque: 35.0, joints: ["{side}_hip_*_joint", "{side}_knee_joint", "{side}_ankle_*_joint"]}
-  chest: {kp: 150.0, kd: 4.0, max_torque: 35.0, joints: ["waist_*_joint"]}
-  shoulder: {kp: 100.0, kd: 2.0, max_torque: 25.0, joints: ["{side}_shoulder_*_joint"]}
-  elbow: {kp: 100.0, kd: 2.0, max_torque: 25.0, joints: ["{side}_elbow_joint"]}
+  leg: {kp: 100.0, kd: 2.0, max_torque: 35.0, armature: 0.01017752, coulomb_friction: 0.2, viscous_friction: 0.05,
+        joints: ["{side}_hip_*_joint", "{side}_knee_joint", "{side}_ankle_*_joint"]}
+  chest: {kp: 300.0, kd: 3.0, max_torque: 35.0, armature: 0.01017752, coulomb_friction: 0.2, viscous_friction: 0.05,
+          joints: ["waist_*_joint"]}
+  shoulder: {kp: 100.0, kd: 2.0, max_torque: 25.0, armature: 0.003609725, coulomb_friction: 0.2, viscous_friction: 0.05,
+             joints: ["{side}_shoulder_*_joint"]}
+  elbow: {kp: 50.0, kd: 2.0, max_torque: 25.0, armature: 0.003609725, coulomb_friction: 0.2, viscous_friction: 0.05,
+          joints: ["{side}_elbow_joint"]}
   # Wrist roll turns about the forearm's axis: pronation and supination.
-  forearm: {kp: 40.0, kd: 0.8, max_torque: 25.0, joints: ["{side}_wrist_roll_joint"]}
-  wrist: {kp: 20.0, kd: 0.4, max_torque: 5.0, joints: ["{side}_wrist_pitch_joint", "{side}_wrist_yaw_joint"]}
+  forearm: {kp: 20.0, kd: 1.0, max_torque: 25.0, armature: 0.003609725, coulomb_friction: 0.1, viscous_friction: 0.05,
+            joints: ["{side}_wrist_roll_joint"]}
+  wrist: {kp: 20.0, kd: 1.0, max_torque: 5.0, armature: 0.00425, coulomb_friction: 0.1, viscous_friction: 0.05,
+          joints: ["{side}_wrist_pitch_joint", "{side}_wrist_yaw_joint"]}
   finger:
-    kp: 3.0
-    kd: 0.05
+    kp: 1.5
+    kd: 0.2
     max_torque: 1.4
+    armature: 0.001
+    viscous_friction: 0.01
+    published: false
     joints: ["{side}_hand_thumb_1_joint", "{side}_hand_thumb_2_joint", "{side}_hand_index_*_joint",
              "{side}_hand_middle_*_joint"]
-  thumb_opposition: {kp: 3.0, kd: 0.05, max_torque: 2.4, joints: ["{side}_hand_thumb_0_joint"]}
+  thumb_opposition: {kp: 1.5, kd: 0.2, max_torque: 2.4, armature: 0.001, viscous_friction: 0.01, published: false,
+                     joints: ["{side}_hand_thumb_0_joint"]}
 groups:
   waist: [waist_yaw_joint, waist_roll_joint, waist_pitch_joint]
   "{side}_shoulder": ["{side}_shoulder_pitch_joint", "{side}_shoulder_roll_joint", "{side}_shoulder_yaw_joint"]

@@ -1,7 +1,7 @@
 # Body description of the Fourier GR1T2 with Fourier 12-DoF hands (gr1t2.urdf, from PyPI
 # fourier-robot-descriptions 0.2.7, Apache-2.0; see NOTICE.md): which joint is which.
-# Gains are a model of the robot's joint position controllers for signbot's simulation, with
-# each class's torque within the URDF's effort limits. The robot signs standing with its
+# `servo` and the classes say how the robot's joint servos run (gains, motor data), each
+# class's torque within the URDF's effort limits. The robot signs standing with its
 # pelvis (base_link) fixed: the legs are held.
 format: signbot-body
 version: 1
@@ -12,23 +12,50 @@ sides: [right, left]
 # Fourier hand's small linear actuators.
 limits:
   "{S}_*_joint": {effort: 1.0, velocity: 5.0}
+# The robot's own joint servo (what signbot's simulation of this body runs, and what training
+# randomises around):
+# - gains: Fourier's FFTAI/Wiki-GRx-Gym gr1t1_config.py (GR1T2Cfg inherits it), the same as
+#   FFTAI/Wiki-GRx-Deploy tools/pd_conversion.py: hips and knee 200/11 (hip roll 251.6/14.7, hip
+#   yaw 362.5/10.1), waist 362.5/10.1, head 10/1, shoulder pitch and roll 92.85/2.575, shoulder
+#   yaw and elbow 112.06/3.1, wrists 10/1; one class takes the values of its first joint.
+# - armature and damping: Fourier's FFTAI/Wiki-MJCF gr1t2.xml sets armature 0.1 kg m^2 and
+#   damping 1 N m s/rad on every joint, and no friction loss. Fourier publishes no measured rotor
+#   inertia or friction, and nothing at all for the hand (gains, armature 0.001 here are assumed),
+#   so training randomises them wider.
+# - rates: Fourier's GR1T2 server configs (FFTAI/fourier-grx-client config_GR1_T2.yaml) run
+#   control at 100 Hz; the actuators' own position loop runs faster at an unpublished rate,
+#   500 Hz here. Latencies are not published: one 10 ms control period each way is assumed.
+servo:
+  rate_hz: 500.0
+  velocity_feedforward: false
+  command_latency_s: 0.01
+  state_latency_s: 0.01
+  state_rate_hz: 100.0
+  source: "Fourier FFTAI/Wiki-GRx-Gym, Wiki-GRx-Deploy, Wiki-MJCF, fourier-grx-client (see the comment above)"
 classes:
-  leg: {kp: 200.0, kd: 5.0, max_torque: 40.0, joints: ["{side}_hip_*_joint", "{side}_knee_pitch_joint", "{side}_ankle_*_joint"]}
-  chest: {kp: 300.0, kd: 6.0, max_torque: 60.0, joints: ["waist_*_joint"]}
-  neck: {kp: 20.0, kd: 0.5, max_torque: 5.0, joints: ["head_*_joint"]}
-  shoulder: {kp: 200.0, kd: 4.0, max_torque: 30.0, joints: ["{side}_shoulder_*_joint"]}
-  elbow: {kp: 150.0, kd: 3.0, max_torque: 30.0, joints: ["{side}_elbow_pitch_joint"]}
+  leg: {kp: 200.0, kd: 11.0, max_torque: 40.0, armature: 0.1, viscous_friction: 1.0,
+        joints: ["{side}_hip_*_joint", "{side}_knee_pitch_joint", "{side}_ankle_*_joint"]}
+  chest: {kp: 362.52, kd: 10.08, max_torque: 60.0, armature: 0.1, viscous_friction: 1.0, joints: ["waist_*_joint"]}
+  neck: {kp: 10.0, kd: 1.0, max_torque: 5.0, armature: 0.1, viscous_friction: 1.0, joints: ["head_*_joint"]}
+  shoulder: {kp: 92.85, kd: 2.575, max_torque: 30.0, armature: 0.1, viscous_friction: 1.0,
+             joints: ["{side}_shoulder_*_joint"]}
+  elbow: {kp: 112.06, kd: 3.1, max_torque: 30.0, armature: 0.1, viscous_friction: 1.0, joints: ["{side}_elbow_pitch_joint"]}
   # Wrist yaw turns about the forearm's axis: pronation and supination.
-  forearm: {kp: 40.0, kd: 0.8, max_torque: 13.0, joints: ["{side}_wrist_yaw_joint"]}
-  wrist: {kp: 20.0, kd: 0.4, max_torque: 5.0, joints: ["{side}_wrist_roll_joint", "{side}_wrist_pitch_joint"]}
+  forearm: {kp: 10.0, kd: 1.0, max_torque: 13.0, armature: 0.1, viscous_friction: 1.0, joints: ["{side}_wrist_yaw_joint"]}
+  wrist: {kp: 10.0, kd: 1.0, max_torque: 5.0, armature: 0.1, viscous_friction: 1.0,
+          joints: ["{side}_wrist_roll_joint", "{side}_wrist_pitch_joint"]}
   finger:
     kp: 5.0
     kd: 0.1
     max_torque: 1.0
+    armature: 0.001
+    published: false
     joints: ["{S}_thumb_proximal_pitch_joint", "{S}_thumb_distal_joint", "{S}_*_proximal_joint",
              "{S}_*_intermediate_joint"]
-  finger_abduction: {kp: 5.0, kd: 0.1, max_torque: 1.0, joints: ["{S}_index_metacarpal_joint"]}
-  thumb_opposition: {kp: 5.0, kd: 0.1, max_torque: 1.0, joints: ["{S}_thumb_proximal_yaw_joint"]}
+  finger_abduction: {kp: 5.0, kd: 0.1, max_torque: 1.0, armature: 0.001, published: false,
+                     joints: ["{S}_index_metacarpal_joint"]}
+  thumb_opposition: {kp: 5.0, kd: 0.1, max_torque: 1.0, armature: 0.001, published: false,
+                     joints: ["{S}_thumb_proximal_yaw_joint"]}
 groups:
   waist: [waist_yaw_joint, waist_pitch_joint, waist_roll_joint]
   head: [head_roll_joint, head_pitch_joint, head_yaw_joint]

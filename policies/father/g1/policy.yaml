@@ -5,15 +5,15 @@ version: 1
 sign: father
 body:
   name: g1
-  sha256: aeaa1933dfe2f30f99cf33d1235469fbc83303304e0c8f9172ac235931f7fa1b
+  sha256: 8b68c2333cf46fd3f0d78959e2d06bbe53a049803425c4860e0dc4b5bb25544c
 onnx:
   file: policy.onnx
-  sha256: be816e58b1f65a31944766c2697138c98357e422e1e7b3031a64e6d77740a617
+  sha256: 0d17305812c79ceabde73b6e073b084c0eafc89bb5e0bf50d6ed4e8b3544bd8d
   input: observation
   output: action
   opset: 17
 observation:
-  size: 174
+  size: 432
   layout:
   - name: phase_sin_cos
     size: 2
@@ -25,11 +25,16 @@ observation:
     size: 43
   - name: reference_positions_lookahead
     size: 43
+  - name: tracking_error_history
+    size: 129
+  - name: action_history
+    size: 129
   lookahead_s: 0.03333333333333333
+  history_steps: 3
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
   mode: residual
-  scale: 0.05
+  scale: 0.1
   clip: 1.0
   joints:
   - left_hip_pitch_joint
@@ -110,20 +115,67 @@ training:
   env:
     policy_hz: 30.0
     action_mode: residual
-    action_scale: 0.05
+    action_scale: 0.1
     episode_steps: 2000
     termination_reward: 0.3
-  total_timesteps: 2000000
+    base:
+      targets: interpolated
+      target_velocity: reference
+    history: 3
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
+  total_timesteps: 1000000
   n_envs: 2
   seed: 0
   eval_every: 5
+  robots:
+    history: 3
+    action_scale: 0.1
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
 results:
-  score: 1987.350227110236
-  retarget_score: 1845.5458279333425
-  initial_score: 1845.5458279333425
-  final_score: 1987.3502399982726
+  score: 1883.2292400748738
+  retarget_score: 1801.895028566884
+  robots:
+  - robot: described
+    score: 1883.2292400748738
+    retarget_score: 1801.895028566884
+  - robot: stiff
+    score: 1925.9536478926948
+    retarget_score: 1940.0094736933045
+  - robot: soft
+    score: 1710.523829936294
+    retarget_score: 1548.382822000139
+  initial_score: 1763.4291080867758
+  final_score: 1819.0345554728412
   steps: 2000
-  samples: 1998848
-  wall_s: 367.509138951
-  best_update: 487
+  samples: 999424
+  wall_s: 348.447245733
+  best_update: 175
   seed: 0

@@ -5,15 +5,15 @@ version: 1
 sign: father
 body:
   name: gr1t2
-  sha256: 0a4d1bb9452e4d9702794652c76fc2fb0eddb51a87b000c2ceaae27154b225e4
+  sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
 onnx:
   file: policy.onnx
-  sha256: 8958f59c36160d75eb1e150a8eb0204de0d841bd1e7d556adc49bcf81d0baa6e
+  sha256: 1a27164fda4fe448a3be2054ec0b084d934162044c07d9cc6bb62e121d944023
   input: observation
   output: action
   opset: 17
 observation:
-  size: 226
+  size: 562
   layout:
   - name: phase_sin_cos
     size: 2
@@ -25,11 +25,16 @@ observation:
     size: 56
   - name: reference_positions_lookahead
     size: 56
+  - name: tracking_error_history
+    size: 168
+  - name: action_history
+    size: 168
   lookahead_s: 0.03333333333333333
+  history_steps: 3
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
   mode: residual
-  scale: 0.05
+  scale: 0.1
   clip: 1.0
   joints:
   - left_hip_roll_joint
@@ -123,20 +128,67 @@ training:
   env:
     policy_hz: 30.0
     action_mode: residual
-    action_scale: 0.05
+    action_scale: 0.1
     episode_steps: 2000
     termination_reward: 0.3
-  total_timesteps: 2000000
+    base:
+      targets: interpolated
+      target_velocity: reference
+    history: 3
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
+  total_timesteps: 1000000
   n_envs: 2
   seed: 0
   eval_every: 5
+  robots:
+    history: 3
+    action_scale: 0.1
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
 results:
-  score: 1995.571922968486
-  retarget_score: 1880.586881518002
-  initial_score: 1880.586881518002
-  final_score: 1995.5711646703642
+  score: 1653.2341038983309
+  retarget_score: 1494.7840724068794
+  robots:
+  - robot: described
+    score: 1653.2341038983309
+    retarget_score: 1494.7840724068794
+  - robot: stiff
+    score: 1866.955306214613
+    retarget_score: 1818.3533491266535
+  - robot: soft
+    score: 1369.4607367393962
+    retarget_score: 1178.2560688635097
+  initial_score: 1497.1311634656806
+  final_score: 1620.781911477048
   steps: 2000
-  samples: 1998848
-  wall_s: 678.233651669
-  best_update: 487
+  samples: 999424
+  wall_s: 282.752430783
+  best_update: 205
   seed: 0

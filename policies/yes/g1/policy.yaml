@@ -5,15 +5,15 @@ version: 1
 sign: yes
 body:
   name: g1
-  sha256: aeaa1933dfe2f30f99cf33d1235469fbc83303304e0c8f9172ac235931f7fa1b
+  sha256: 8b68c2333cf46fd3f0d78959e2d06bbe53a049803425c4860e0dc4b5bb25544c
 onnx:
   file: policy.onnx
-  sha256: 44967f721818dc45f86753a16f32178ba3d92dc7503fcec7c14892facdc88df1
+  sha256: 2f88284ba3f68aa4c1de3f78d7c982548e28a46ff0165bff94a55f08fbfe7203
   input: observation
   output: action
   opset: 17
 observation:
-  size: 174
+  size: 432
   layout:
   - name: phase_sin_cos
     size: 2
@@ -25,11 +25,16 @@ observation:
     size: 43
   - name: reference_positions_lookahead
     size: 43
+  - name: tracking_error_history
+    size: 129
+  - name: action_history
+    size: 129
   lookahead_s: 0.03333333333333333
+  history_steps: 3
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
   mode: residual
-  scale: 0.05
+  scale: 0.1
   clip: 1.0
   joints:
   - left_hip_pitch_joint
@@ -110,20 +115,67 @@ training:
   env:
     policy_hz: 30.0
     action_mode: residual
-    action_scale: 0.05
+    action_scale: 0.1
     episode_steps: 2000
     termination_reward: 0.3
-  total_timesteps: 2000000
+    base:
+      targets: interpolated
+      target_velocity: reference
+    history: 3
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
+  total_timesteps: 1000000
   n_envs: 2
   seed: 0
   eval_every: 5
+  robots:
+    history: 3
+    action_scale: 0.1
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
 results:
-  score: 1984.931583548715
-  retarget_score: 1821.128865983796
-  initial_score: 1821.128865983796
-  final_score: 1984.8946828229093
+  score: 1790.8704888591321
+  retarget_score: 1671.8852842374145
+  robots:
+  - robot: described
+    score: 1790.8704888591321
+    retarget_score: 1671.8852842374145
+  - robot: stiff
+    score: 1783.9641141478496
+    retarget_score: 1815.4071653578014
+  - robot: soft
+    score: 1602.9230550703173
+    retarget_score: 1348.9167056252293
+  initial_score: 1612.069718406815
+  final_score: 1725.9932078449558
   steps: 2000
-  samples: 1998848
-  wall_s: 392.793664814
-  best_update: 485
+  samples: 999424
+  wall_s: 490.263517461
+  best_update: 243
   seed: 0

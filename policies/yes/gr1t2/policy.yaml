@@ -5,15 +5,15 @@ version: 1
 sign: yes
 body:
   name: gr1t2
-  sha256: 0a4d1bb9452e4d9702794652c76fc2fb0eddb51a87b000c2ceaae27154b225e4
+  sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
 onnx:
   file: policy.onnx
-  sha256: b50ac0865a82d54455273d9c30a5241f7c1c09224a2256294c72ea410bb3d9d8
+  sha256: 7f7ad3ba2f2d6c502b8f7a67c2cbb99afbcdab1f3e0353412140b40cc08fa95d
   input: observation
   output: action
   opset: 17
 observation:
-  size: 226
+  size: 562
   layout:
   - name: phase_sin_cos
     size: 2
@@ -25,11 +25,16 @@ observation:
     size: 56
   - name: reference_positions_lookahead
     size: 56
+  - name: tracking_error_history
+    size: 168
+  - name: action_history
+    size: 168
   lookahead_s: 0.03333333333333333
+  history_steps: 3
   normalisation: 'inside the graph: (x - mean) / sqrt(var + 1e-8), clipped to ±10'
 action:
   mode: residual
-  scale: 0.05
+  scale: 0.1
   clip: 1.0
   joints:
   - left_hip_roll_joint
@@ -123,20 +128,67 @@ training:
   env:
     policy_hz: 30.0
     action_mode: residual
-    action_scale: 0.05
+    action_scale: 0.1
     episode_steps: 2000
     termination_reward: 0.3
-  total_timesteps: 2000000
+    base:
+      targets: interpolated
+      target_velocity: reference
+    history: 3
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
+  total_timesteps: 1000000
   n_envs: 2
   seed: 0
   eval_every: 5
+  robots:
+    history: 3
+    action_scale: 0.1
+    randomise:
+      gains: 3.0
+      unpublished_gains: 4.0
+      armature: 2.0
+      friction: 2.0
+      mass: 0.15
+      com_m: 0.01
+      command_latency_s:
+      - 0.0
+      - 0.03
+      state_latency_s:
+      - 0.0
+      - 0.03
+      position_noise: 0.002
+      velocity_noise: 0.05
 results:
-  score: 1997.5155457766134
-  retarget_score: 1957.5455556835784
-  initial_score: 1957.5455556835784
-  final_score: 1997.4848568630798
+  score: 1289.4829733631989
+  retarget_score: 1205.1789968070677
+  robots:
+  - robot: described
+    score: 1289.4829733631989
+    retarget_score: 1205.1789968070677
+  - robot: stiff
+    score: 1574.5318713372099
+    retarget_score: 1501.9203289864508
+  - robot: soft
+    score: 1066.9332906124964
+    retarget_score: 997.6052535052488
+  initial_score: 1234.9015264329225
+  final_score: 1310.7274097776374
   steps: 2000
-  samples: 1998848
-  wall_s: 625.760345485
-  best_update: 465
+  samples: 999424
+  wall_s: 631.336444459
+  best_update: 243
   seed: 0
