@@ -102,5 +102,7 @@ signbot:
           com_m: 0.01              # each moving link's centre of mass shifted up to 1 cm per axis
           command_latency_s: [0.0, 0.03]   # uniform, replaces the description's
           state_latency_s: [0.0, 0.03]
+          kinematic: 0.5           # share of episodes on a robot that follows its commands exactly,
+          kinematic_lag_s: [0.0, 0.03]   #   through a first-order lag of this time constant
           position_noise: 0.002    # rad, standard deviation, on observed joint positions
           velocity_noise: 0.05     # rad/s, on observed joint velocities

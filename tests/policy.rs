@@ -706,7 +706,7 @@ fn a_robots_policy_states_its_history_and_a_different_one_is_refused() {
     );
     // The robots it was chosen on, both controllers scored on each.
     let robots: Vec<&str> = c.results.robots.iter().map(|r| r.robot.as_str()).collect();
-    assert_eq!(robots, ["described", "stiff", "soft"]);
+    assert_eq!(robots, ["described", "stiff", "soft", "lag"]);
     for (edit, what) in [
         ("history_steps: 3", "history_steps: 2"),
         ("  history_steps: 3\n", ""),

@@ -71,6 +71,12 @@ pub struct Randomise {
     pub command_latency_s: [f64; 2],
     /// Joint-state latency, uniform in this range (s).
     pub state_latency_s: [f64; 2],
+    /// Share of episodes (0..1) on a kinematic robot: its joints follow their commands
+    /// through a first-order lag, with no dynamics (a stiff position-controlled robot; the
+    /// dynamics' draws above do not apply, the latencies do).
+    pub kinematic: f64,
+    /// That lag's time constant, uniform in this range (s).
+    pub kinematic_lag_s: [f64; 2],
     /// Standard deviation of the noise on observed joint positions (rad).
     pub position_noise: f64,
     /// Standard deviation of the noise on observed joint velocities (rad/s).
@@ -88,6 +94,8 @@ impl Default for Randomise {
             com_m: 0.01,
             command_latency_s: [0.0, 0.03],
             state_latency_s: [0.0, 0.03],
+            kinematic: 0.5,
+            kinematic_lag_s: [0.0, 0.03],
             position_noise: 0.002,
             velocity_noise: 0.05,
         }
@@ -111,6 +119,7 @@ impl Randomise {
             ("friction", self.friction, 100.0),
             ("mass", self.mass, 0.9),
             ("com_m", self.com_m, 0.5),
+            ("kinematic", self.kinematic, 1.0),
             ("position_noise", self.position_noise, 1.0),
             ("velocity_noise", self.velocity_noise, 100.0),
         ] {
@@ -121,6 +130,7 @@ impl Randomise {
         for (k, [lo, hi]) in [
             ("command_latency_s", self.command_latency_s),
             ("state_latency_s", self.state_latency_s),
+            ("kinematic_lag_s", self.kinematic_lag_s),
         ] {
             require(0.0 <= lo && lo <= hi && hi <= 1.0, &f(k), || {
                 format!("must be [low, high] within 0 and 1 s, got [{lo}, {hi}]")

@@ -15,8 +15,8 @@
 //! Positions and velocities are what the joint states report ([`Sim::measured_positions`]:
 //! late and at the state rate on a robot's body), so the node fills the same observation from
 //! a robot's joint states. With `randomise` set, each episode draws the robot anew (gains,
-//! armature, friction, link masses, latencies; [`draw_variation`]) and noise is added to
-//! what it observes.
+//! armature, friction, link masses, latencies, or a kinematic robot; [`draw_variation`]) and
+//! noise is added to what it observes.
 //!
 //! **Action** (`n` values, clipped to ±1): in `residual` mode (the default) the PD targets
 //! are the reference pose plus `action_scale` × action, so an all-zero action is ideal
@@ -147,6 +147,9 @@ pub fn draw_variation(model: &Model, ranges: &Randomise, rng: &mut Rng) -> Varia
     let within = |rng: &mut Rng, [lo, hi]: [f64; 2]| lo + (hi - lo) * rng.uniform();
     v.command_latency_s = Some(within(rng, ranges.command_latency_s));
     v.state_latency_s = Some(within(rng, ranges.state_latency_s));
+    if rng.uniform() < ranges.kinematic {
+        v.kinematic_lag_s = Some(within(rng, ranges.kinematic_lag_s));
+    }
     v
 }
 
@@ -814,6 +817,14 @@ mod tests {
         }
         // The draws span the range: a stiff and a soft robot both occur.
         assert!(lo < 0.5 && hi > 2.0, "elbow kp factors {lo}..{hi}");
+        // About half of the robots are kinematic, each with a lag in its range.
+        let kinematic: Vec<f64> = draws.iter().filter_map(|v| v.kinematic_lag_s).collect();
+        assert!(
+            (70..=130).contains(&kinematic.len()),
+            "{} kinematic robots in 200",
+            kinematic.len()
+        );
+        assert!(kinematic.iter().all(|l| (0.0..=0.03).contains(l)));
         // Hands are unpublished: their gains go wider than the arm's ever can.
         assert!(draws.iter().any(|v| v.kp[finger] > ranges.gains));
         // One class, one draw: both elbows vary together.

@@ -200,7 +200,8 @@ pub struct Results {
     /// Ideal retargeting's score on the same clip.
     pub retarget_score: f64,
     /// On a robot's body, both scores on each robot training chose the policy by (as
-    /// described, stiff, soft: `train::eval_robots`); the policy kept is the best on their mean.
+    /// described, stiff, soft, lag: `train::eval_robots`); the policy kept is the best on their
+    /// mean of those behind retargeting on none (`train::keeps`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub robots: Vec<RobotScore>,
     /// The untrained policy's score.

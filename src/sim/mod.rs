@@ -462,9 +462,16 @@ impl Sim {
                 let n = r.substeps.max(substeps);
                 let h = dt / n as f64;
                 let mut solved = true;
+                let kinematic = self.variation.as_ref().and_then(|v| v.kinematic_lag_s);
                 for j in 0..n {
                     let t = t0 + j as f64 * h;
                     r.act_on_due(t, &mut self.applied);
+                    if let Some(lag) = kinematic {
+                        let limits = (&self.lower[..], &self.upper[..]);
+                        robot::follow(&mut self.q, &mut self.qd, &self.applied, limits, h, lag);
+                        r.record(t + h, &self.q, &self.qd);
+                        continue;
+                    }
                     let velocity = if r.feedforward {
                         &self.target_velocities
                     } else {
@@ -478,6 +485,11 @@ impl Sim {
                     r.record(t + h, &self.q, &self.qd);
                 }
                 r.measure(t0 + dt);
+                if kinematic.is_some() {
+                    // The solver only places the links where the joints now are.
+                    let (q, qd) = (self.q.clone(), self.qd.clone());
+                    self.physics.set_state(&q, &qd, &mut self.q, &mut self.qd);
+                }
                 solved
             }
         };
@@ -965,6 +977,42 @@ mod tests {
             "moved before its command came: {apart:?}"
         );
         assert!(apart[5] > 0.005, "did not follow its command: {apart:?}");
+    }
+
+    #[test]
+    fn a_kinematic_robot_follows_its_commands_through_its_lag_whatever_the_load() {
+        let m = std::sync::Arc::new(Model::body("g1").unwrap());
+        let mut sim = Sim::new(&m, &SimConfig::default()).unwrap();
+        let mut v = Variation::none(m.ndofs());
+        (v.kinematic_lag_s, v.command_latency_s) = (Some(0.02), Some(0.0));
+        sim.vary(&v).unwrap();
+        let (e, s) = (
+            m.dof("right_elbow_joint").unwrap(),
+            m.dof("right_shoulder_pitch_joint").unwrap(),
+        );
+        let mut target = m.zero_pose();
+        target[e] = 1.0;
+        sim.set_targets(&target).unwrap();
+        let dt = SimConfig::default().dt();
+        for k in 1..=24 {
+            sim.step().unwrap();
+            // The servo's updates compose to the lag's exponential at every step's end.
+            let expected = 1.0 - (-(k as f64) * dt / 0.02).exp();
+            let q = sim.positions()[e];
+            assert!((q - expected).abs() < 1e-9, "step {k}: {q} vs {expected}");
+            // No dynamics: gravity does not pull the shoulder off its zero target.
+            assert_eq!(sim.positions()[s], 0.0);
+        }
+        // The links are where the joints are: the hand moved as the elbow did.
+        let hand = m.link("right_wrist_yaw_link").unwrap();
+        let moved = sim.link_pose(hand).translation.vector;
+        sim.set_state(&target, &vec![0.0; m.ndofs()]).unwrap();
+        let there = sim.link_pose(hand).translation.vector;
+        sim.set_state(&m.zero_pose(), &vec![0.0; m.ndofs()])
+            .unwrap();
+        let home = sim.link_pose(hand).translation.vector;
+        let (gone, left) = ((moved - home).norm(), (there - moved).norm());
+        assert!(gone > 0.05 && left < 0.05 * gone, "{gone} {left}");
     }
 
     #[test]

@@ -10,7 +10,8 @@ use std::collections::VecDeque;
 /// Changes to a body's dynamics, relative to its description: per joint, factors on the
 /// servo's gains, the motor's armature and friction; per moving body (indexed by the DoF that
 /// moves it), a factor on its mass and inertia and a shift of its centre of mass; and the
-/// servo's latencies, replacing the description's.
+/// servo's latencies, replacing the description's; or a robot with no dynamics at all, whose
+/// joints follow their commands through a first-order lag.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Variation {
     /// Factor on each joint's kp.
@@ -29,6 +30,10 @@ pub struct Variation {
     pub command_latency_s: Option<f64>,
     /// Joint-state latency (s); the description's when `None`.
     pub state_latency_s: Option<f64>,
+    /// A kinematic robot: each joint follows the command its servo acts on through a
+    /// first-order lag of this time constant (s; 0 at once), whatever the load, as a stiff
+    /// position-controlled robot (and the mock robot) does. `None` simulates the dynamics.
+    pub kinematic_lag_s: Option<f64>,
 }
 
 impl Variation {
@@ -43,11 +48,12 @@ impl Variation {
             com: vec![[0.0; 3]; n],
             command_latency_s: None,
             state_latency_s: None,
+            kinematic_lag_s: None,
         }
     }
 
-    /// Checks lengths and ranges: factors positive (friction at least zero), latencies in
-    /// [0, 1] s.
+    /// Checks lengths and ranges: factors positive (friction at least zero), latencies and
+    /// the kinematic lag in [0, 1] s.
     pub(super) fn check(&self, n: usize) -> Result<(), SimError> {
         let lengths = [
             ("variation.kp", self.kp.len()),
@@ -87,6 +93,7 @@ impl Variation {
         for (field, latency) in [
             ("variation.command_latency_s", self.command_latency_s),
             ("variation.state_latency_s", self.state_latency_s),
+            ("variation.kinematic_lag_s", self.kinematic_lag_s),
         ] {
             if let Some(l) = latency.filter(|l| !(0.0..=1.0).contains(l)) {
                 return Err(bad(field, format!("must be within 0 and 1 s, got {l}")));
@@ -222,6 +229,29 @@ impl RobotServo {
     /// Velocities the joint states report.
     pub fn measured_velocities(&self) -> &[f64] {
         &self.past[self.measured].qd
+    }
+}
+
+/// One servo update of `h` seconds on a kinematic robot: each joint moves toward its
+/// `target` by the share a first-order lag of time constant `lag` covers in `h`, within its
+/// limits; its velocity is the move over `h`.
+pub(super) fn follow(
+    q: &mut [f64],
+    qd: &mut [f64],
+    target: &[f64],
+    (lower, upper): (&[f64], &[f64]),
+    h: f64,
+    lag: f64,
+) {
+    let share = if lag > 0.0 {
+        1.0 - (-h / lag).exp()
+    } else {
+        1.0
+    };
+    for i in 0..q.len() {
+        let next = (q[i] + share * (target[i] - q[i])).clamp(lower[i], upper[i]);
+        qd[i] = (next - q[i]) / h;
+        q[i] = next;
     }
 }
 

@@ -3,8 +3,10 @@
 //! [`train`] runs rollouts on worker threads (each its own simulator and seeded generator),
 //! updates the agent (gradients of each minibatch split over the workers and summed in a
 //! fixed order), and every `eval_every` updates scores the deterministic policy the way
-//! retargeting is scored (2000 physics steps from phase 0). The agent with the best score is
-//! kept: the one exported. Everything is seeded, so a run repeats exactly.
+//! retargeting is scored (2000 physics steps from phase 0), on each robot of [`eval_robots`].
+//! The agent kept (the one exported) is the best on their mean among those that score at
+//! least what retargeting does on every one of them ([`keeps`]); the untrained agent plays
+//! retargeting exactly, so it is the fallback. Everything is seeded, so a run repeats exactly.
 
 pub mod export;
 pub mod mlp;
@@ -17,7 +19,7 @@ pub mod sweep;
 
 use crate::config::TrainConfig;
 use crate::imitation::env::{Env, PolicyController};
-use crate::imitation::{evaluate, Reward, RewardConfig};
+use crate::imitation::{evaluate, Retarget, Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimConfig, SimError, Variation};
@@ -202,7 +204,8 @@ pub fn for_body(cfg: &TrainConfig, model: &Model) -> TrainConfig {
 
 /// The robots a policy is scored on: the body as described, and for a robot's body also a
 /// stiff one (3× the gains, commands 2 ms late) and a soft one (0.6×, 20 ms late), as
-/// `benches/mujoco_robot.py`'s profiles, so that the policy kept is the one best across them.
+/// `benches/mujoco_robot.py`'s profiles, and a kinematic one (a 20 ms lag, as the mock
+/// robot's in `benches/robot_matrix.py`), so that the policy kept is the one best across them.
 pub fn eval_robots(model: &Model) -> Vec<(&'static str, Variation)> {
     let n = model.ndofs();
     let mut robots = vec![("described", Variation::none(n))];
@@ -214,6 +217,9 @@ pub fn eval_robots(model: &Model) -> Vec<(&'static str, Variation)> {
             v.command_latency_s = Some(latency);
             robots.push((name, v));
         }
+        let mut lag = Variation::none(n);
+        lag.kinematic_lag_s = Some(0.02);
+        robots.push(("lag", lag));
     }
     robots
 }
@@ -232,6 +238,18 @@ pub fn score_on(
         total += evaluate(sim, clip, controller, reward, EVAL_STEPS)?.score;
     }
     Ok(total / robots.len() as f64)
+}
+
+fn mean(xs: &[f64]) -> f64 {
+    xs.iter().sum::<f64>() / xs.len() as f64
+}
+
+/// Whether an agent scoring `scores` on the evaluation robots replaces the best so far (of
+/// mean `best`): it must beat that mean and lose to retargeting (`retarget`) on none of
+/// them, so that what is kept is never worse than playing the reference on any robot
+/// training knows of (a policy that helps a soft robot by hurting a stiff one is not kept).
+pub fn keeps(scores: &[f64], retarget: &[f64], best: f64) -> bool {
+    mean(scores) > best && scores.iter().zip(retarget).all(|(s, r)| s >= r)
 }
 
 /// Trains a policy to imitate `clip`; `progress` is called after every update.
@@ -274,12 +292,26 @@ pub fn train(
     let eval_reward = Reward::new(model, reward_config)?;
     let robots = eval_robots(model);
     let mut eval_seconds = 0.0;
-    let mut score = |agent: &Agent| -> Result<f64, TrainError> {
+    // Per robot, in `robots`' order.
+    let mut per_robot = |c: &mut dyn crate::imitation::Controller| -> Result<Vec<f64>, TrainError> {
+        let each = |r| {
+            score_on(
+                &mut eval_sim,
+                std::slice::from_ref(r),
+                clip,
+                c,
+                &eval_reward,
+            )
+        };
+        robots.iter().map(each).collect()
+    };
+    let retarget = per_robot(&mut Retarget::new(&cfg.env.base))?;
+    let mut score = |agent: &Agent| -> Result<Vec<f64>, TrainError> {
         let t = Instant::now();
         let actor = |o: &[f32], a: &mut [f32]| agent.act_deterministic(o, a);
         let mut c =
             PolicyController::new(actor, &cfg.env, model, sim_config.physics_hz, duration, 0.0)?;
-        let s = score_on(&mut eval_sim, &robots, clip, &mut c, &eval_reward)?;
+        let s = per_robot(&mut c)?;
         eval_seconds += t.elapsed().as_secs_f64();
         Ok(s)
     };
@@ -302,7 +334,7 @@ pub fn train(
     let warm = collect(&mut workers, &agent)?;
     warm_start(&mut agent, &warm, cfg.ppo.gamma);
     let mut timesteps = per_update;
-    let initial_score = score(&agent)?;
+    let initial_score = mean(&score(&agent)?);
     let mut best = (initial_score, agent.clone(), 0usize);
     let mut adam = Adam::new(agent.policy.len() + agent.value.len() + act_n);
     let mut curve = Vec::new();
@@ -327,10 +359,10 @@ pub fn train(
         agent.normalizer.update(&data.obs_raw, rows);
         let eval_score = if update % cfg.eval_every == 0 || update == updates {
             let s = score(&agent)?;
-            if s > best.0 {
-                best = (s, agent.clone(), update);
+            if keeps(&s, &retarget, best.0) {
+                best = (mean(&s), agent.clone(), update);
             }
-            Some(s)
+            Some(mean(&s))
         } else {
             None
         };
@@ -529,6 +561,17 @@ mod tests {
     use super::*;
     use crate::config::{NetArch, PpoConfig};
     use crate::motion::demo;
+
+    #[test]
+    fn an_agent_is_kept_only_if_it_loses_to_retargeting_on_no_robot() {
+        let retarget = [1800.0, 1940.0, 1550.0, 1985.0];
+        // Better on the mean and on every robot.
+        assert!(keeps(&[1810.0, 1941.0, 1600.0, 1985.0], &retarget, 1818.0));
+        // Better on the mean by far, but behind on the stiffest robot.
+        assert!(!keeps(&[1900.0, 1930.0, 1750.0, 1985.0], &retarget, 1818.0));
+        // On every robot at least retargeting, but not better than the best so far.
+        assert!(!keeps(&[1800.0, 1940.0, 1560.0, 1985.0], &retarget, 1825.0));
+    }
 
     fn tiny(seed: u64) -> TrainConfig {
         TrainConfig {

@@ -8,7 +8,7 @@ body:
   sha256: 8b68c2333cf46fd3f0d78959e2d06bbe53a049803425c4860e0dc4b5bb25544c
 onnx:
   file: policy.onnx
-  sha256: 0d17305812c79ceabde73b6e073b084c0eafc89bb5e0bf50d6ed4e8b3544bd8d
+  sha256: 0ab47efd9f0941fd75447a9a4ee302e3ea4b1233c4f34df08093a5319c5604bf
   input: observation
   output: action
   opset: 17
@@ -135,6 +135,10 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
   total_timesteps: 1000000
@@ -157,25 +161,32 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
 results:
-  score: 1883.2292400748738
+  score: 1819.2005460575301
   retarget_score: 1801.895028566884
   robots:
   - robot: described
-    score: 1883.2292400748738
+    score: 1819.2005460575301
     retarget_score: 1801.895028566884
   - robot: stiff
-    score: 1925.9536478926948
+    score: 1946.850751708986
     retarget_score: 1940.0094736933045
   - robot: soft
-    score: 1710.523829936294
+    score: 1573.0506757621563
     retarget_score: 1548.382822000139
-  initial_score: 1763.4291080867758
-  final_score: 1819.0345554728412
+  - robot: lag
+    score: 1984.8435306572565
+    retarget_score: 1984.541891488357
+  initial_score: 1818.6701125788456
+  final_score: 1877.6775515879563
   steps: 2000
   samples: 999424
-  wall_s: 348.447245733
-  best_update: 175
+  wall_s: 91.173485192
+  best_update: 25
   seed: 0

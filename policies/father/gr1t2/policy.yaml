@@ -8,7 +8,7 @@ body:
   sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
 onnx:
   file: policy.onnx
-  sha256: 1a27164fda4fe448a3be2054ec0b084d934162044c07d9cc6bb62e121d944023
+  sha256: 52263b43a024291fa60cd43c588f929095958e8d0f0e0ba940af616878321d88
   input: observation
   output: action
   opset: 17
@@ -148,6 +148,10 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
   total_timesteps: 1000000
@@ -170,25 +174,32 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
 results:
-  score: 1653.2341038983309
+  score: 1641.4644514673084
   retarget_score: 1494.7840724068794
   robots:
   - robot: described
-    score: 1653.2341038983309
+    score: 1641.4644514673084
     retarget_score: 1494.7840724068794
   - robot: stiff
-    score: 1866.955306214613
+    score: 1877.9582736347988
     retarget_score: 1818.3533491266535
   - robot: soft
-    score: 1369.4607367393962
+    score: 1363.087198003315
     retarget_score: 1178.2560688635097
-  initial_score: 1497.1311634656806
-  final_score: 1620.781911477048
+  - robot: lag
+    score: 1912.3396582018945
+    retarget_score: 1891.777794132783
+  initial_score: 1595.8318357068233
+  final_score: 1698.4794527319139
   steps: 2000
   samples: 999424
-  wall_s: 282.752430783
-  best_update: 205
+  wall_s: 105.801626374
+  best_update: 243
   seed: 0

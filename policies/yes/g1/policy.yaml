@@ -8,7 +8,7 @@ body:
   sha256: 8b68c2333cf46fd3f0d78959e2d06bbe53a049803425c4860e0dc4b5bb25544c
 onnx:
   file: policy.onnx
-  sha256: 2f88284ba3f68aa4c1de3f78d7c982548e28a46ff0165bff94a55f08fbfe7203
+  sha256: 416fdd962e8226a9945a4c470f59b6714d6ff7bd5cd429edab5e752e9d7b3a9e
   input: observation
   output: action
   opset: 17
@@ -135,6 +135,10 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
   total_timesteps: 1000000
@@ -157,25 +161,32 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
 results:
-  score: 1790.8704888591321
+  score: 1699.3294961329482
   retarget_score: 1671.8852842374145
   robots:
   - robot: described
-    score: 1790.8704888591321
+    score: 1699.3294961329482
     retarget_score: 1671.8852842374145
   - robot: stiff
-    score: 1783.9641141478496
+    score: 1822.8126733507843
     retarget_score: 1815.4071653578014
   - robot: soft
-    score: 1602.9230550703173
+    score: 1396.4960458657408
     retarget_score: 1348.9167056252293
-  initial_score: 1612.069718406815
-  final_score: 1725.9932078449558
+  - robot: lag
+    score: 1978.5594267335118
+    retarget_score: 1978.0823826736857
+  initial_score: 1703.5714955507663
+  final_score: 1779.007119337745
   steps: 2000
   samples: 999424
-  wall_s: 490.263517461
-  best_update: 243
+  wall_s: 96.356036699
+  best_update: 55
   seed: 0

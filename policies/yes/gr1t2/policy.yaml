@@ -8,7 +8,7 @@ body:
   sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
 onnx:
   file: policy.onnx
-  sha256: 7f7ad3ba2f2d6c502b8f7a67c2cbb99afbcdab1f3e0353412140b40cc08fa95d
+  sha256: 64fb5f33acfb238bc5b6f2b18d4d743438319f3802b9ec5f168d1faad351d133
   input: observation
   output: action
   opset: 17
@@ -148,6 +148,10 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
   total_timesteps: 1000000
@@ -170,25 +174,32 @@ training:
       state_latency_s:
       - 0.0
       - 0.03
+      kinematic: 0.5
+      kinematic_lag_s:
+      - 0.0
+      - 0.03
       position_noise: 0.002
       velocity_noise: 0.05
 results:
-  score: 1289.4829733631989
+  score: 1258.508649629469
   retarget_score: 1205.1789968070677
   robots:
   - robot: described
-    score: 1289.4829733631989
+    score: 1258.508649629469
     retarget_score: 1205.1789968070677
   - robot: stiff
-    score: 1574.5318713372099
+    score: 1550.0478616430198
     retarget_score: 1501.9203289864508
   - robot: soft
-    score: 1066.9332906124964
+    score: 1052.880231335485
     retarget_score: 997.6052535052488
-  initial_score: 1234.9015264329225
-  final_score: 1310.7274097776374
+  - robot: lag
+    score: 1899.7043236537215
+    retarget_score: 1888.504978922739
+  initial_score: 1398.6813875077974
+  final_score: 1440.1542465357272
   steps: 2000
   samples: 999424
-  wall_s: 631.336444459
+  wall_s: 104.413538164
   best_update: 243
   seed: 0
