@@ -83,14 +83,19 @@ fn every_shipped_policy_scores_what_its_contract_and_readme_say() {
         .iter()
         .map(|p| format!("{}/{}", p.body, p.sign))
         .collect();
-    // The five signs and the two moving letters on signbot's body, FATHER and YES on both
-    // robots: a policy deleted or added without its README row fails here.
+    // The five signs and the two moving letters on signbot's body, the five on GR1T2, and
+    // on G1 the three a policy qualified for (ABOVE's and MOTHER's G1 runs kept none):
+    // a policy deleted or added without its README row fails here.
     assert_eq!(
         names,
         [
             "g1/father",
+            "g1/snow",
             "g1/yes",
+            "gr1t2/above",
             "gr1t2/father",
+            "gr1t2/mother",
+            "gr1t2/snow",
             "gr1t2/yes",
             "signbot/above",
             "signbot/father",
