@@ -723,25 +723,33 @@ fn robots_play_their_shipped_policies_when_use_policies_is_on() {
         "signbot:\n  ros__parameters:\n    robot:\n      use_policies: true\n",
     )
     .unwrap();
-    for (body, domain) in [("gr1t2", 27), ("g1", 28)] {
+    // G1 has no ABOVE policy (none of its runs beat retargeting on every robot: README), so
+    // it plays ABOVE by retargeting in the same sentence.
+    for (body, domain, signs, controllers) in [
+        (
+            "gr1t2",
+            27,
+            ["father", "yes", "snow"],
+            ["policy", "policy", "policy"],
+        ),
+        (
+            "g1",
+            28,
+            ["father", "yes", "above"],
+            ["policy", "policy", "retarget"],
+        ),
+    ] {
         let _robot = MockRobot::start_body(body, domain, &["--lag", "0.02"]);
         let node = Node::start(domain, &["--plant", "ros", "--body", body], Some(&config));
-        let r = node.perform_when_ready(&["father", "yes", "snow"]);
+        let r = node.perform_when_ready(&signs);
         assert!(r.success, "{body}: {r:?}");
         let played: Vec<(&str, &str)> = r
             .scores
             .iter()
             .map(|s| (s.sign.as_str(), s.controller.as_str()))
             .collect();
-        assert_eq!(
-            played,
-            [
-                ("father", "policy"),
-                ("yes", "policy"),
-                ("snow", "retarget")
-            ],
-            "{body}: {r:?}"
-        );
+        let expected: Vec<(&str, &str)> = signs.into_iter().zip(controllers).collect();
+        assert_eq!(played, expected, "{body}: {r:?}");
         for s in &r.scores {
             assert!(
                 s.steps > 300 && s.mean_reward.is_finite() && s.mean_reward > 0.0,
