@@ -129,11 +129,7 @@ impl MockJoints {
 
     /// Advances `dt` seconds: each joint moves toward its command with time constant `lag`.
     pub fn step(&mut self, dt: f64, lag: f64) {
-        let alpha = if lag > 0.0 {
-            1.0 - (-dt / lag).exp()
-        } else {
-            1.0
-        };
+        let alpha = crate::sim::lag_share(dt, lag);
         for i in 0..self.names.len() {
             let next = self.position[i] + alpha * (self.target[i] - self.position[i]);
             self.velocity[i] = (next - self.position[i]) / dt;

@@ -38,7 +38,7 @@ use nalgebra::{Isometry3, Matrix3, Vector3};
 use plan::Placement;
 use rapier::RapierWorld;
 use robot::RobotServo;
-pub use robot::Variation;
+pub use robot::{lag_share, Variation};
 use std::sync::Arc;
 
 /// Errors from the simulator.

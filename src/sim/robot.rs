@@ -232,9 +232,19 @@ impl RobotServo {
     }
 }
 
+/// The share of the way to its target that a first-order lag of time constant `lag` (s; 0
+/// follows at once) covers in `h` seconds: one discretisation for the kinematic robot here and
+/// the mock robot (`ros::mock_robot`), so that training's lag robot is the mock's plant.
+pub fn lag_share(h: f64, lag: f64) -> f64 {
+    if lag > 0.0 {
+        1.0 - (-h / lag).exp()
+    } else {
+        1.0
+    }
+}
+
 /// One servo update of `h` seconds on a kinematic robot: each joint moves toward its
-/// `target` by the share a first-order lag of time constant `lag` covers in `h`, within its
-/// limits; its velocity is the move over `h`.
+/// `target` by [`lag_share`], within its limits; its velocity is the move over `h`.
 pub(super) fn follow(
     q: &mut [f64],
     qd: &mut [f64],
@@ -243,11 +253,7 @@ pub(super) fn follow(
     h: f64,
     lag: f64,
 ) {
-    let share = if lag > 0.0 {
-        1.0 - (-h / lag).exp()
-    } else {
-        1.0
-    };
+    let share = lag_share(h, lag);
     for i in 0..q.len() {
         let next = (q[i] + share * (target[i] - q[i])).clamp(lower[i], upper[i]);
         qd[i] = (next - q[i]) / h;

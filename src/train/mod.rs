@@ -92,6 +92,9 @@ pub struct Trained {
     pub best_score: f64,
     /// Score of the untrained (initial) agent.
     pub initial_score: f64,
+    /// Ideal retargeting's score on each robot of [`eval_robots`], what the agent kept was
+    /// held to ([`keeps`]).
+    pub retarget_scores: Vec<f64>,
     /// Update where the best was found (0: the initial agent).
     pub best_update: usize,
     /// Score of the agent after the last update.
@@ -224,20 +227,19 @@ pub fn eval_robots(model: &Model) -> Vec<(&'static str, Variation)> {
     robots
 }
 
-/// The mean score of `controller` over `robots` (see [`eval_robots`]).
-pub fn score_on(
+/// The score of `controller` on each of `robots` (see [`eval_robots`]), in their order.
+pub fn scores_on(
     sim: &mut Sim,
     robots: &[(&str, Variation)],
     clip: &Clip,
     controller: &mut dyn crate::imitation::Controller,
     reward: &Reward,
-) -> Result<f64, TrainError> {
-    let mut total = 0.0;
-    for (_, v) in robots {
+) -> Result<Vec<f64>, TrainError> {
+    let each = |(_, v): &(&str, Variation)| -> Result<f64, TrainError> {
         sim.vary(v)?;
-        total += evaluate(sim, clip, controller, reward, EVAL_STEPS)?.score;
-    }
-    Ok(total / robots.len() as f64)
+        Ok(evaluate(sim, clip, controller, reward, EVAL_STEPS)?.score)
+    };
+    robots.iter().map(each).collect()
 }
 
 fn mean(xs: &[f64]) -> f64 {
@@ -292,26 +294,20 @@ pub fn train(
     let eval_reward = Reward::new(model, reward_config)?;
     let robots = eval_robots(model);
     let mut eval_seconds = 0.0;
-    // Per robot, in `robots`' order.
-    let mut per_robot = |c: &mut dyn crate::imitation::Controller| -> Result<Vec<f64>, TrainError> {
-        let each = |r| {
-            score_on(
-                &mut eval_sim,
-                std::slice::from_ref(r),
-                clip,
-                c,
-                &eval_reward,
-            )
-        };
-        robots.iter().map(each).collect()
-    };
-    let retarget = per_robot(&mut Retarget::new(&cfg.env.base))?;
+    let mut retarget_controller = Retarget::new(&cfg.env.base);
+    let retarget = scores_on(
+        &mut eval_sim,
+        &robots,
+        clip,
+        &mut retarget_controller,
+        &eval_reward,
+    )?;
     let mut score = |agent: &Agent| -> Result<Vec<f64>, TrainError> {
         let t = Instant::now();
         let actor = |o: &[f32], a: &mut [f32]| agent.act_deterministic(o, a);
         let mut c =
             PolicyController::new(actor, &cfg.env, model, sim_config.physics_hz, duration, 0.0)?;
-        let s = per_robot(&mut c)?;
+        let s = scores_on(&mut eval_sim, &robots, clip, &mut c, &eval_reward)?;
         eval_seconds += t.elapsed().as_secs_f64();
         Ok(s)
     };
@@ -385,6 +381,7 @@ pub fn train(
         agent: best.1,
         best_score: best.0,
         initial_score,
+        retarget_scores: retarget,
         best_update: best.2,
         final_score: curve
             .last()

@@ -5,7 +5,7 @@ use super::export::{export, RunFacts};
 use super::plot;
 use super::{train, CurvePoint, TrainError, Trained, EVAL_STEPS};
 use crate::config::TrainConfig;
-use crate::imitation::{Retarget, Reward, RewardConfig};
+use crate::imitation::{Reward, RewardConfig};
 use crate::model::Model;
 use crate::motion::library::{SignKind, SignSource};
 use crate::motion::Clip;
@@ -38,10 +38,7 @@ fn score(
 ) -> Result<Vec<f64>, TrainError> {
     let mut s = Sim::new(model, sim)?;
     let r = Reward::new(model, reward)?;
-    super::eval_robots(model)
-        .iter()
-        .map(|robot| super::score_on(&mut s, std::slice::from_ref(robot), clip, controller, &r))
-        .collect()
+    super::scores_on(&mut s, &super::eval_robots(model), clip, controller, &r)
 }
 
 /// The scores on each robot, for the contract (none for signbot's body).
@@ -73,7 +70,8 @@ pub fn learn_sign(
 ) -> Result<SignPolicy, TrainError> {
     let cfg = &super::for_body(cfg, model);
     let trained = train(model, sim, reward, clip, cfg, progress)?;
-    let retarget_scores = score(model, sim, reward, clip, &mut Retarget::new(&cfg.env.base))?;
+    // Retargeting was scored on the same robots by training, which held the policy to it.
+    let retarget_scores = trained.retarget_scores.clone();
     let retarget_score = retarget_scores[0];
     let facts = RunFacts {
         sign: &sign.name,
