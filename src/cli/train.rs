@@ -109,7 +109,10 @@ fn replot(out: &Path) -> Result<()> {
     let png = out.join("training.png");
     std::fs::write(
         &png,
-        signbot::train::plot::png(&curve, contract.results.retarget_score),
+        signbot::train::plot::png(
+            &curve,
+            &signbot::train::plot::Reference::of(&contract.results),
+        ),
     )?;
     println!("wrote {}", png.display());
     Ok(())

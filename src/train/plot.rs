@@ -1,8 +1,8 @@
 //! The learning curve as CSV and as a PNG chart drawn with [`plotters`].
 //!
 //! The chart has two panels against environment samples: on top the deterministic
-//! evaluation score (blue dots joined by a line) beside ideal retargeting's score (a red
-//! dashed line), and below it the rollouts' mean per-step reward × 2000 (grey: the
+//! evaluation score (blue dots joined by a line) beside ideal retargeting's score on the same
+//! robots (a red dashed line) and the evaluation kept (a ring), and below it the rollouts' mean per-step reward × 2000 (grey: the
 //! stochastic policy while it explores), each with a title, axis labels and, on top, a
 //! legend.
 //!
@@ -24,6 +24,36 @@ use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
 use super::{CurvePoint, EVAL_STEPS};
+use crate::policy::contract::Results;
+
+/// What the evaluation curve is measured against.
+#[derive(Clone, Copy, Debug)]
+pub struct Reference {
+    /// Ideal retargeting's score on the robots the evaluations score (their mean).
+    pub retarget: f64,
+    /// How many robots each evaluation scores (1 on signbot's body).
+    pub robots: usize,
+    /// The update whose agent was kept (0: the untrained one, which has no point).
+    pub kept_update: usize,
+}
+
+impl Reference {
+    /// From a contract's results: on a robot's body the evaluations are the mean over
+    /// `results.robots`, so retargeting's line is its mean over the same robots.
+    pub fn of(results: &Results) -> Self {
+        let robots = results.robots.len();
+        let retarget = if robots == 0 {
+            results.retarget_score
+        } else {
+            results.robots.iter().map(|r| r.retarget_score).sum::<f64>() / robots as f64
+        };
+        Reference {
+            retarget,
+            robots: robots.max(1),
+            kept_update: results.best_update,
+        }
+    }
+}
 
 /// The curve as CSV, one row per update.
 pub fn csv(curve: &[CurvePoint]) -> String {
@@ -162,8 +192,17 @@ fn panel<'a, 'b>(
 }
 
 /// Draws the chart into `rgb` (W × H, 3 bytes a pixel, row by row).
-fn draw(rgb: &mut [u8], curve: &[CurvePoint], retarget: f64) -> Result<(), DrawError> {
+fn draw(rgb: &mut [u8], curve: &[CurvePoint], reference: &Reference) -> Result<(), DrawError> {
     register_fonts();
+    let retarget = reference.retarget;
+    let mean_of = match reference.robots {
+        1 => String::new(),
+        n => format!(", mean of {n} robots"),
+    };
+    let kept = curve
+        .iter()
+        .find(|p| p.update == reference.kept_update)
+        .and_then(|p| p.eval_score.map(|s| (p.timesteps as f64, s)));
     let evals: Vec<(f64, f64)> = curve
         .iter()
         .filter_map(|p| p.eval_score.map(|s| (p.timesteps as f64, s)))
@@ -193,17 +232,24 @@ fn draw(rgb: &mut [u8], curve: &[CurvePoint], retarget: f64) -> Result<(), DrawE
             5,
             RED.stroke_width(2),
         ))?
-        .label(format!("ideal retargeting ({retarget:.1})"))
+        .label(format!("ideal retargeting{mean_of} ({retarget:.1})"))
         .legend(|(x, y)| DashedPathElement::new([(x, y), (x + 20, y)], 8, 5, RED.stroke_width(2)));
     chart.draw_series(LineSeries::new(evals.iter().copied(), BLUE))?;
     chart
         .draw_series(evals.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))?
-        .label("evaluation")
+        .label(format!("evaluation{mean_of}"))
         .legend(|(x, y)| {
             EmptyElement::at((x + 10, y))
                 + PathElement::new([(-10, 0), (10, 0)], BLUE)
                 + Circle::new((0, 0), 3, BLUE.filled())
         });
+    // Which evaluation's agent was exported: not always the last or the highest.
+    if let Some(p) = kept {
+        chart
+            .draw_series([Circle::new(p, 7, INK.stroke_width(2))])?
+            .label(format!("kept (update {})", reference.kept_update))
+            .legend(|(x, y)| Circle::new((x + 10, y), 6, INK.stroke_width(2)));
+    }
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
@@ -226,11 +272,11 @@ fn draw(rgb: &mut [u8], curve: &[CurvePoint], retarget: f64) -> Result<(), DrawE
     Ok(())
 }
 
-/// The plot as PNG bytes: the evaluation score beside retargeting's (top) and the rollouts'
-/// mean reward × 2000 (bottom), against samples.
-pub fn png(curve: &[CurvePoint], retarget: f64) -> Vec<u8> {
+/// The plot as PNG bytes: the evaluation score beside retargeting's and the one kept (top)
+/// and the rollouts' mean reward × 2000 (bottom), against samples.
+pub fn png(curve: &[CurvePoint], reference: &Reference) -> Vec<u8> {
     let mut rgb = vec![255; (W * H * 3) as usize];
-    draw(&mut rgb, curve, retarget).expect("plotting into memory");
+    draw(&mut rgb, curve, reference).expect("plotting into memory");
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, W, H);
@@ -290,6 +336,65 @@ mod tests {
         }
     }
 
+    fn on_one_robot(retarget: f64) -> Reference {
+        Reference {
+            retarget,
+            robots: 1,
+            kept_update: 0,
+        }
+    }
+
+    #[test]
+    fn on_a_robots_body_retargeting_is_drawn_as_its_mean_over_the_evaluated_robots() {
+        use crate::policy::contract::RobotScore;
+        let robot = |name: &str, score, retarget_score| RobotScore {
+            robot: name.into(),
+            score,
+            retarget_score,
+        };
+        let mut results = Results {
+            score: 1819.0,
+            retarget_score: 1800.0,
+            robots: vec![
+                robot("described", 1819.0, 1800.0),
+                robot("soft", 1600.0, 1500.0),
+            ],
+            initial_score: 1650.0,
+            final_score: 1700.0,
+            steps: EVAL_STEPS,
+            samples: 1000,
+            wall_s: 1.0,
+            best_update: 25,
+            seed: 0,
+        };
+        let r = Reference::of(&results);
+        assert_eq!((r.retarget, r.robots, r.kept_update), (1650.0, 2, 25));
+        results.robots.clear();
+        let r = Reference::of(&results);
+        assert_eq!((r.retarget, r.robots), (1800.0, 1));
+    }
+
+    #[test]
+    fn the_kept_evaluation_is_ringed() {
+        let curve: Vec<CurvePoint> = (1..=20)
+            .map(|u| point(u, Some(1990.0 + u as f64)))
+            .collect();
+        let ink = |kept_update| {
+            let r = Reference {
+                kept_update,
+                ..on_one_robot(1993.0)
+            };
+            let (_, _, rgb) = decode(&png(&curve, &r));
+            pixels(&rgb, INK)
+        };
+        let (plain, ringed) = (ink(0), ink(10));
+        // The ring, and its legend entry's ring and text, in the top panel only.
+        let plain: std::collections::HashSet<_> = plain.into_iter().collect();
+        let added: Vec<_> = ringed.iter().filter(|p| !plain.contains(p)).collect();
+        assert!(added.len() > 40, "{} pixels added", added.len());
+        assert!(added.iter().all(|p| p.1 < SPLIT));
+    }
+
     #[test]
     fn csv_has_a_row_per_update_and_blank_scores_where_not_evaluated() {
         let s = csv(&[point(1, None), point(2, Some(1995.5))]);
@@ -341,7 +446,7 @@ mod tests {
         let curve: Vec<CurvePoint> = (1..=20)
             .map(|u| point(u, Some(if u <= 10 { 1990.0 } else { 1996.0 })))
             .collect();
-        let (w, h, rgb) = decode(&png(&curve, 1993.0));
+        let (w, h, rgb) = decode(&png(&curve, &on_one_robot(1993.0)));
         assert_eq!((w, h), (W, H));
 
         let blue = pixels(&rgb, BLUE);
@@ -393,8 +498,9 @@ mod tests {
             point(2, Some(1995.5)),
             point(3, Some(1997.0)),
         ];
-        assert_eq!(png(&curve, 1996.0), png(&curve, 1996.0));
-        let (w, h, _) = decode(&png(&[], 1996.0));
+        let r = on_one_robot(1996.0);
+        assert_eq!(png(&curve, &r), png(&curve, &r));
+        let (w, h, _) = decode(&png(&[], &r));
         assert_eq!((w, h), (W, H), "an empty curve is still a chart");
     }
 

@@ -143,7 +143,10 @@ impl SignPolicy {
         put("training.csv", plot::csv(&self.trained.curve).as_bytes())?;
         put(
             "training.png",
-            &plot::png(&self.trained.curve, self.contract.results.retarget_score),
+            &plot::png(
+                &self.trained.curve,
+                &plot::Reference::of(&self.contract.results),
+            ),
         )?;
         // A body's policy folder inside the sign's folder (`father/gr1t2/`) uses the sign's file.
         let holds_sign = |d: &Path| {
