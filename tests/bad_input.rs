@@ -541,6 +541,57 @@ fn cases(dir: &Path) -> Vec<Case> {
             "{p}: key 1, right.location: unknown location `elbow`"
         )],
     );
+    add(
+        "command line",
+        "a word that names two signs",
+        args(&["perform", "eat"]),
+        &["`eat` could be `eat_1` (", "`eat_2` ("],
+    );
+    add(
+        "command line",
+        "a misspelt word",
+        args(&["perform", "thank", "watr"]),
+        &[
+            "sign 2 (`watr`): no sign `watr`",
+            "did you mean watch, water?",
+        ],
+    );
+    // ASL-LEX's CSV, broken three ways.
+    let header = "EntryID,LemmaID,SignFrequency(M),SignDuration(ms),Handshape.2.0,SignType.2.0,MinorLocation.2.0,MajorLocation.2.0";
+    for (file, text, what, says) in [
+        (
+            "nocol.csv",
+            "EntryID,LemmaID\nwater,water\n".to_owned(),
+            "a CSV that is not ASL-LEX's",
+            ":1: no column `SignFrequency(M)`",
+        ),
+        (
+            "short.csv",
+            format!("{header}\nwater,water,6.9,367,w,OneHanded,Chin,Head\nyou,you,6.9\n"),
+            "a row with fields missing",
+            ":3: 3 fields, the header has 8",
+        ),
+        (
+            "shape.csv",
+            format!("{header}\nwater,water,6.9,367,w2,OneHanded,Chin,Head\n"),
+            "an unknown handshape code",
+            ":2: entry `water`, column Handshape.2.0: `w2` is not a handshape of the library",
+        ),
+    ] {
+        let p = write(dir, file, &text);
+        add(
+            "ASL-LEX",
+            what,
+            args(&[
+                "import",
+                "asl-lex",
+                &p,
+                "-o",
+                &format!("{}/lex", dir.display()),
+            ]),
+            &[&format!("{p}{says}")],
+        );
+    }
     let p = write(dir, "toml.toml", "gloss = \"T\"\n[[key]\n");
     add(
         "sign file",

@@ -106,8 +106,26 @@ fn model_lists_the_robots_joints_with_their_classes() {
             "{out}"
         );
         lines.next();
-        let rows: Vec<Vec<&str>> = lines.map(|l| l.split_whitespace().collect()).collect();
+        // The joints, then after a blank line the body's places.
+        let rows: Vec<Vec<&str>> = lines
+            .by_ref()
+            .take_while(|l| !l.is_empty())
+            .map(|l| l.split_whitespace().collect())
+            .collect();
         assert_eq!(rows.len(), joints, "{out}");
+        let places: Vec<&str> = lines
+            .skip(1)
+            .filter_map(|l| l.split_whitespace().next())
+            .collect();
+        for p in [
+            "forehead",
+            "right_eye",
+            "under_chin",
+            "left_shoulder_top",
+            "waist",
+        ] {
+            assert!(places.contains(&p), "{body}: no place {p} in {places:?}");
+        }
         let urdf = BODIES.iter().find(|b| b.name == body).unwrap().urdf.0;
         for (row, name) in rows.iter().zip(revolutes(urdf)) {
             assert_eq!(row[0], name);

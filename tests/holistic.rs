@@ -447,9 +447,11 @@ fn letters_named_after_handshapes_take_those_handshapes() {
     // At the middle of the letter, fingertips in the hand frame against the authored shape on
     // the zero pose. Measured: means 1.5 (O) to 4.3 cm (C), worst tip 6.4 cm (L's thumb: the
     // signer's thumb is not signbot's); bounds 4.5 and 7.5 cm. The thumb is the worst tip of
-    // every letter.
+    // every letter. The nearest shape is sought among the chart's 13 (the library's first):
+    // of ASL-LEX's finer classes added after them, T is as near a signer's A as A is (2.3
+    // against 2.7 cm), closer than these recordings tell shapes apart.
     let model = std::sync::Arc::new(Model::signbot());
-    let authored: Vec<(&str, Vec<Vector3<f64>>)> = HANDSHAPES
+    let authored: Vec<(&str, Vec<Vector3<f64>>)> = HANDSHAPES[..13]
         .iter()
         .map(|h| {
             let mut q = model.zero_pose();

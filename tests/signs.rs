@@ -234,8 +234,8 @@ fn bad_sign_files_name_the_key_and_field() {
     let father = std::fs::read_to_string(root().join("policies/father/sign.toml")).unwrap();
     let cases = [
         (
-            father.replace("\"5\"", "\"W\""),
-            "key 1 (\"approach\") (pass 1), right.handshape: unknown handshape `W`",
+            father.replace("\"5\"", "\"Q7\""),
+            "key 1 (\"approach\") (pass 1), right.handshape: unknown handshape `Q7`",
         ),
         (
             father.replace("after = 0.2", "after = 0"),

@@ -43,6 +43,28 @@ locations:
   chin: {link: chin}
   chest: {link: sternum}
   neutral: {link: neutral_space}
+  # ASL-LEX's other places (its minor locations), for the lexicon. The face points lie on
+  # the head's sphere (centre 0.01 0 0.16 in head_link, radius 0.10) in the direction of each (eye 20° to the side and 10° up, cheek
+  # 35° and 15° down, under the chin 60° down, the top 75° up); the torso's in front of it.
+  right_eye: {link: head_link, offset: [0.1025, -0.0337, 0.1774]}
+  left_eye: {link: head_link, offset: [0.1025, 0.0337, 0.1774]}
+  right_cheek: {link: head_link, offset: [0.089, -0.055, 0.134]}
+  left_cheek: {link: head_link, offset: [0.089, 0.055, 0.134]}
+  head_top: {link: head_link, offset: [0.036, 0.0, 0.257]}
+  upper_lip: {link: head_link, offset: [0.11, 0.0, 0.092]}
+  under_chin: {link: head_link, offset: [0.06, 0.0, 0.03]}
+  # The torso is a box 0.2 deep and 0.3 wide, from 0.01 below torso_link to 0.27 above.
+  neck: {link: torso_link, offset: [0.04, 0.0, 0.27]}
+  right_clavicle: {link: torso_link, offset: [0.1, -0.08, 0.24]}
+  left_clavicle: {link: torso_link, offset: [0.1, 0.08, 0.24]}
+  torso_mid: {link: torso_link, offset: [0.1, 0.0, 0.09]}
+  torso_bottom: {link: torso_link, offset: [0.1, 0.0, 0.03]}
+  waist: {link: torso_link, offset: [0.09, 0.0, -0.02]}
+  right_hip: {link: torso_link, offset: [0.06, -0.13, -0.05]}
+  left_hip: {link: torso_link, offset: [0.06, 0.13, -0.05]}
+  # The top of the shoulder, where a hand rests on it (the shoulder location is its joint).
+  right_shoulder_top: {link: torso_link, offset: [0.03, -0.15, 0.27]}
+  left_shoulder_top: {link: torso_link, offset: [0.03, 0.15, 0.27]}
   "{side}_shoulder": {link: "{side}_shoulder_flexion_link"}
 hands:
   "{side}":

@@ -5,7 +5,7 @@ version: 1
 sign: mother
 body:
   name: signbot
-  sha256: 88330d3876ec976a47eac3b34e2b3249b484c39c542f626b9fdc37fbd3c83947
+  sha256: 6f94f7f0ecaa503727c50406f870391725716b1b36544e11ae5dd55dc4743763
 onnx:
   file: policy.onnx
   sha256: 458125f10da04258df70e6b3cbc5037316db29e4a437e7bcc357af9429c59bef

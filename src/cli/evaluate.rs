@@ -113,7 +113,7 @@ impl EvaluateArgs {
                     RewardTiming::BeforeStep => 0.0,
                     RewardTiming::AfterStep => 1.0,
                 };
-                let mut write_row = |k: usize, r: &StepReward| {
+                let mut write_row = |k: usize, r: &StepReward, _: &Sim| {
                     let values = |t: &Terms| t.named().map(|(_, v)| v.to_string()).join(",");
                     let (f, e) = (values(&r.rewards), values(&r.errors));
                     rows += &format!("{k},{},{},{f},{e}\n", (k as f64 + lag) * dt, r.total);

@@ -7,7 +7,7 @@ use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use signbot::model::Model;
 use signbot::motion::holistic::{Hands, Placement};
-use signbot::motion::{deepmimic, frankmocap, holistic, LoopMode};
+use signbot::motion::{asllex, deepmimic, frankmocap, holistic, LoopMode};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -25,6 +25,24 @@ enum ImportFormat {
     Pose(Pose),
     /// A DeepMimic motion file (44-value body or the authors' 76-value whole body).
     Deepmimic(Deepmimic),
+    /// ASL-LEX 2.0's signs.csv: one sign file per entry, compiled from its phonology
+    /// (`DIR/<name>/sign.toml`, with the licence notice), each checked on the body.
+    AslLex(AslLex),
+}
+
+#[derive(Args)]
+struct AslLex {
+    /// ASL-LEX 2.0's signs.csv.
+    file: PathBuf,
+    /// Output folder (a lexicon: one folder per sign).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Only the N most frequent entries.
+    #[arg(long)]
+    top: Option<usize>,
+    /// Only entries whose frequency rating (1–7) is at least this.
+    #[arg(long)]
+    min_frequency: Option<f64>,
 }
 
 #[derive(Args)]
@@ -104,6 +122,7 @@ impl ImportArgs {
             ImportFormat::Frankmocap(a) => a.run(&ctx.model),
             ImportFormat::Pose(a) => a.run(&ctx.model),
             ImportFormat::Deepmimic(a) => a.run(&ctx.model),
+            ImportFormat::AslLex(a) => a.run(&ctx.model),
         }
     }
 }
@@ -209,4 +228,81 @@ impl Deepmimic {
         );
         Ok(())
     }
+}
+
+impl AslLex {
+    fn run(self, model: &Model) -> Result<()> {
+        if let Some(f) = self.min_frequency {
+            if !(1.0..=7.0).contains(&f) {
+                bail!("--min-frequency must be between 1 and 7 (ASL-LEX's rating scale)");
+            }
+        }
+        let entries = asllex::read(&self.file)?;
+        let chosen = asllex::select(&entries, self.top, self.min_frequency);
+        let progress = indicatif::ProgressBar::new(chosen.len() as u64);
+        let mut failed = Vec::new();
+        let mut names = std::collections::BTreeMap::new();
+        for entry in &chosen {
+            progress.inc(1);
+            let compiled = asllex::compile(entry)?;
+            if let Some(other) = names.insert(compiled.name.clone(), entry.id().to_owned()) {
+                bail!(
+                    "entries `{other}` and `{}` both make the sign name `{}`",
+                    entry.id(),
+                    compiled.name
+                );
+            }
+            let dir = self.output.join(&compiled.name);
+            signbot::file::create_dir(&dir)?;
+            let path = dir.join("sign.toml");
+            signbot::file::write(&path, &compiled.toml)?;
+            // Checked as the node will load it: compiled on this body.
+            let origin = path.display().to_string();
+            let sign = signbot::motion::sign::Sign::from_toml(&compiled.toml, &origin)?;
+            if let Err(e) = sign.compile(model, &origin) {
+                failed.push(e.to_string());
+            }
+        }
+        progress.finish_and_clear();
+        signbot::file::write(
+            &self.output.join("NOTICE.md"),
+            notice(&self.file, chosen.len()),
+        )?;
+        println!(
+            "{}: {} of {} entries -> {} ({} compile on {})",
+            self.file.display(),
+            chosen.len(),
+            entries.len(),
+            self.output.display(),
+            chosen.len() - failed.len(),
+            model.name
+        );
+        for f in &failed {
+            println!("  does not compile: {f}");
+        }
+        if !failed.is_empty() {
+            bail!("{} sign(s) do not compile on {}", failed.len(), model.name);
+        }
+        Ok(())
+    }
+}
+
+/// The licence notice a folder of signs derived from ASL-LEX carries.
+fn notice(source: &std::path::Path, n: usize) -> String {
+    format!(
+        "# Signs compiled from ASL-LEX 2.0\n\n\
+         Each `*/sign.toml` here ({n} signs) was compiled by `signbot import asl-lex` from the\n\
+         phonological coding of one ASL-LEX 2.0 entry (`{}`); the file's `[asl_lex]` table\n\
+         holds the entry's codes and lists what the compiler chose where ASL-LEX codes nothing.\n\n\
+         Licence: Creative Commons Attribution-NonCommercial 4.0 International (CC BY-NC 4.0),\n\
+         <https://creativecommons.org/licenses/by-nc/4.0/>: these files may be shared and adapted\n\
+         with attribution, for non-commercial purposes; what is made from them keeps this notice\n\
+         and licence, apart from signbot's Apache-2.0 code.\n\n\
+         Attribution: Caselli, N., Sevcikova, Z., Cohen-Goldberg, A., Emmorey, K. (2017), ASL-LEX:\n\
+         A lexical database of American Sign Language, Behavior Research Methods 49(2). ASL-LEX\n\
+         2.0: Sehyr, Z. S., Caselli, N., Cohen-Goldberg, A. M., Emmorey, K. (2021), The ASL-LEX\n\
+         2.0 Project: A database of lexical and phonological properties for 2,723 signs in\n\
+         American Sign Language, Journal of Deaf Studies and Deaf Education 26(2).\n",
+        source.display()
+    )
 }

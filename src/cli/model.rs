@@ -16,6 +16,17 @@ pub struct ModelArgs {
 impl ModelArgs {
     pub fn run(self, ctx: &Ctx) -> Result<()> {
         let model = &ctx.model;
+        // Where each named place is with every joint at zero, in the base frame: what a
+        // new body description's locations are checked against.
+        let poses = model.link_poses(&model.zero_pose());
+        let locations: Vec<_> = model
+            .location_names()
+            .into_iter()
+            .map(|n| {
+                let site = model.location(n).expect("listed");
+                (n, model.site_position(site, &poses))
+            })
+            .collect();
         if self.json {
             let joints: Vec<_> = model
                 .dofs()
@@ -46,6 +57,10 @@ impl ModelArgs {
                 "mass_kg": model.mass(),
                 "servo": model.servo(),
                 "joints": joints,
+                "locations": locations
+                    .iter()
+                    .map(|(n, p)| json!({"name": n, "position": [p.x, p.y, p.z]}))
+                    .collect::<Vec<_>>(),
             });
             println!("{body}");
             return Ok(());
@@ -71,6 +86,13 @@ impl ModelArgs {
                 d.upper,
                 d.effort
             );
+        }
+        println!(
+            "\n{:<20} {:>7} {:>7} {:>7}",
+            "location (zero pose)", "x", "y", "z"
+        );
+        for (n, p) in &locations {
+            println!("{n:<20} {:>7.3} {:>7.3} {:>7.3}", p.x, p.y, p.z);
         }
         Ok(())
     }

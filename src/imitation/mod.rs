@@ -7,6 +7,7 @@
 //! sum of per-step rewards; with the paper's 2000 steps the best possible score is 2000.
 
 pub mod env;
+pub mod phonology;
 pub mod reward;
 
 pub use crate::config::RewardConfig;
@@ -32,6 +33,9 @@ pub enum ImitationError {
     /// The physics failed.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The reward does not fit the body.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
     /// The controller failed.
     #[error("controller `{controller}`: {source}")]
     Controller {
@@ -240,17 +244,18 @@ pub fn evaluate(
     reward: &Reward,
     steps: usize,
 ) -> Result<Evaluation, ImitationError> {
-    evaluate_traced(sim, clip, controller, reward, steps, &mut |_, _| {})
+    evaluate_traced(sim, clip, controller, reward, steps, &mut |_, _, _| {})
 }
 
-/// [`evaluate`], handing each step's index and reward to `on_step` as it is scored.
+/// [`evaluate`], handing each step's index, reward and the simulator after the step to
+/// `on_step` as it is scored.
 pub fn evaluate_traced(
     sim: &mut Sim,
     clip: &Clip,
     controller: &mut dyn Controller,
     reward: &Reward,
     steps: usize,
-    on_step: &mut dyn FnMut(usize, &StepReward),
+    on_step: &mut dyn FnMut(usize, &StepReward, &Sim),
 ) -> Result<Evaluation, ImitationError> {
     let model = std::sync::Arc::clone(sim.model());
     if steps == 0 {
@@ -300,7 +305,7 @@ pub fn evaluate_traced(
             Some(r) => r,
             None => score_at(sim, t_next),
         };
-        on_step(k, &r);
+        on_step(k, &r, sim);
         terms = terms.add(&r.rewards);
         errors = errors.add(&r.errors);
         score += r.total;

@@ -13,6 +13,7 @@
 pub mod body;
 pub mod ik;
 mod kinematics;
+pub mod places;
 pub mod trig;
 mod urdf;
 

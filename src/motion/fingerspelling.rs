@@ -1,12 +1,13 @@
 //! Fingerspelling in requests: ASL gloss tokens that spell a word with the manual alphabet.
 //!
-//! A request names signs by their lowercase names (`father`), or spells a word in either of
-//! the two ways ASL glosses write it: capital letters joined by dashes (`J-O-H-N`), or `fs-`
-//! followed by the letters (`fs-JOHN`). Each letter is the sign `fs-<letter>` of the
-//! alphabet in `policies/` (see `scripts/fingerspelling`); a lowercase `fs-j` names that
-//! letter's sign itself, played like any other sign. Sign names never contain capitals, so a
-//! token with a capital letter is always read as fingerspelling, and a malformed one is an
-//! error rather than an unknown sign.
+//! A request names signs by name or gloss (`father`, `FATHER`, `THANK-YOU`: the sign library
+//! resolves words), or spells a word in either of the two ways ASL glosses write it:
+//! single capital letters joined by dashes (`J-O-H-N`), or `fs-` followed by the letters
+//! (`fs-JOHN`). Each letter is the sign `fs-<letter>` of the alphabet in `policies/` (see
+//! `scripts/fingerspelling`); a lowercase `fs-j` names that letter's sign itself, played like
+//! any other sign. One capital letter alone is spelled (`A`). A token of one-character parts
+//! joined by dashes is read as spelling, so a malformed one (`J-3`) is an error rather than
+//! an unknown sign.
 
 /// One token of a request.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -41,6 +42,11 @@ pub fn parse(token: &str) -> Result<Token, String> {
         return Ok(Token::Spell(rest.chars().map(letter_sign).collect()));
     }
     if !token.bytes().any(|b| b.is_ascii_uppercase()) {
+        return Ok(Token::Sign(token.to_owned()));
+    }
+    // A gloss (HELLO, THANK-YOU): a word, not single letters.
+    let spelled = token.len() == 1 || token.split('-').all(|p| p.chars().count() <= 1);
+    if !spelled {
         return Ok(Token::Sign(token.to_owned()));
     }
     // Capital letters joined by single dashes.
@@ -90,6 +96,9 @@ mod tests {
         assert_eq!(parse("father").unwrap(), Token::Sign("father".into()));
         assert_eq!(parse("fs-j").unwrap(), Token::Sign("fs-j".into()));
         assert_eq!(parse("fs-J").unwrap(), spell("j"));
+        // Glosses are words for the library to resolve.
+        assert_eq!(parse("HELLO").unwrap(), Token::Sign("HELLO".into()));
+        assert_eq!(parse("THANK-YOU").unwrap(), Token::Sign("THANK-YOU".into()));
         // Not ours to judge: the sign library refuses bad names.
         assert_eq!(parse("../etc").unwrap(), Token::Sign("../etc".into()));
     }
@@ -105,8 +114,6 @@ mod tests {
             ("fs-J0HN", "`0` cannot be fingerspelled"),
             ("J-3", "`3` at position 2 is not a capital letter"),
             ("J-o", "`o` at position 2 is not a capital letter"),
-            ("JO-HN", "`JO` is not one letter"),
-            ("Father", "`Father` is not one letter"),
         ] {
             let e = parse(token).unwrap_err();
             assert!(e.contains(says), "{token}: {e}");

@@ -64,7 +64,7 @@ pub fn form(shape: &Handshape, model: &Model, side: &str) -> Formed {
         };
     }
     match model.hand(side) {
-        Some(hand) if !hand.fingers.is_empty() => fit(shape, model, side, hand),
+        Some(hand) if !hand.fingers.is_empty() => fitted(shape, model, side, hand),
         _ => Formed {
             joints: Vec::new(),
             tip_error: f64::INFINITY,
@@ -91,6 +91,12 @@ fn tips(model: &Model, hand: &Hand, q: &[f64]) -> Vec<Option<Vector3<f64>>> {
             Some(hand.frame.inverse_transform_vector(&local))
         })
         .collect()
+}
+
+/// The fingertips of `hand` in its hand frame (relative to the wrist site), in [`FINGERS`]
+/// order, `None` where the hand has none, with the body at `q`.
+pub fn hand_tips(model: &Model, hand: &Hand, q: &[f64]) -> Vec<Option<Vector3<f64>>> {
+    tips(model, hand, q)
 }
 
 /// Mean length of the non-thumb fingers both hands have, straight (zero pose).
@@ -128,6 +134,34 @@ pub fn follow(reference: &[f64], model: &Model, side: &str, start: Option<&Forme
         .copied()
         .collect();
     fit_to(model, side, hand, reference, start, missing)
+}
+
+/// [`fit`], remembered per body (by its digest), side and shape: a lexicon forms the same
+/// few dozen shapes thousands of times, and a fit takes about a millisecond.
+fn fitted(shape: &Handshape, model: &Model, side: &str, hand: &Hand) -> Formed {
+    type Key = (String, String, &'static str, [[u64; 4]; 5]);
+    static FITS: std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<Key, Formed>>> =
+        std::sync::OnceLock::new();
+    // The shape's values are part of the key: two shapes may share a name (a sign's own).
+    let values = shape
+        .fingers
+        .map(|f| [f.spread, f.prox, f.inter, f.dist].map(f64::to_bits));
+    let key = (
+        model.digest().to_owned(),
+        side.to_owned(),
+        shape.name,
+        values,
+    );
+    let cache = FITS.get_or_init(Default::default);
+    if let Some(f) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return f.clone();
+    }
+    let f = fit(shape, model, side, hand);
+    cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, f.clone());
+    f
 }
 
 /// The fit for a hand without signbot's joints.

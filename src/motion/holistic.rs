@@ -1725,7 +1725,8 @@ mod tests {
         let m = std::sync::Arc::new(Model::signbot());
         for side in ["right", "left"] {
             for arm in 0..3 {
-                // 13 handshapes, then 40 random hands, each frame far from the one before.
+                // Every handshape of the library, then 40 random hands, each frame far from
+                // the one before.
                 let (poses, frames, depth) = scene(&m, side, arm, 40);
                 let (clip, report) = import(
                     &m,
@@ -1736,7 +1737,10 @@ mod tests {
                 )
                 .unwrap();
                 let h = &report.hands[0];
-                assert_eq!((report.hands.len(), h.side, h.detected), (1, side, 53));
+                assert_eq!(
+                    (report.hands.len(), h.side, h.detected),
+                    (1, side, HANDSHAPES.len() + 40)
+                );
                 // Exact landmarks: the fit is limited only by the solvers' tolerances.
                 // Measured: factor within 3e-7 (relative) of 600, finger joints within
                 // 0.0004°, hand orientation within 1e-4°, wrist and tips within 0.001 mm.

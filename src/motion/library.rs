@@ -1,7 +1,12 @@
 //! Finding signs by name. A sign is a folder `<dir>/<name>/` holding either a sign file
 //! (`sign.toml`, compiled from its phonology) or a recorded clip (`clip.json`, for example
-//! made by an importer), never both; else the copy built into the binary (the paper's five
-//! signs and the fingerspelled alphabet, from `policies/`).
+//! made by an importer), never both; else the copy built into the binary: the paper's five
+//! signs and the fingerspelled alphabet from `policies/`, then the 300 most frequent signs of
+//! ASL-LEX from `lexicon/asl-lex/` (a hand-written sign overrides a compiled one of its name).
+//!
+//! A request may also name a sign by a word ([`Index::resolve`]): `THANK-YOU`, `thank you`,
+//! ASL-LEX's entry ID (`this/it`) or an English translation of a compiled sign (`thanks`);
+//! a word that names several signs is refused with the candidates.
 
 use super::sign::{CompileReport, Sign, SignError};
 use super::{Clip, MotionError};
@@ -189,6 +194,10 @@ pub const BUILTIN: &[(&str, SignKind, &str)] = &[
     ),
 ];
 
+/// The ASL-LEX lexicon built in: (name, sign file), from `lexicon/asl-lex/` (CC BY-NC 4.0,
+/// see its NOTICE.md; made by `scripts/lexicon`).
+pub const LEXICON: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/lexicon.rs"));
+
 /// Errors finding a sign.
 #[derive(Debug, thiserror::Error)]
 pub enum LibraryError {
@@ -196,14 +205,24 @@ pub enum LibraryError {
     #[error("`{0}` is not a sign name: use 1 to 64 lowercase letters, digits, `-` or `_`")]
     BadName(String),
     /// No such sign.
-    #[error("no sign `{name}` in {dir} or built in; known: {known}")]
+    #[error("no sign `{name}` in {dir} or built in ({count} signs: `signbot sign list`){}", near_list(.near))]
     Unknown {
         /// The name asked for.
         name: String,
         /// The folder searched.
         dir: String,
-        /// Signs available.
-        known: String,
+        /// How many signs there are.
+        count: usize,
+        /// Signs with a name or translation like it.
+        near: Vec<String>,
+    },
+    /// A word names more than one sign.
+    #[error("`{word}` could be {}: name one", candidates.join(", "))]
+    AmbiguousWord {
+        /// The word asked for.
+        word: String,
+        /// Each sign it names, with its translations.
+        candidates: Vec<String>,
     },
     /// A folder holds both kinds of sign file, so which one is meant is unclear.
     #[error("{dir}: holds both sign.toml and clip.json; a sign folder holds one of them")]
@@ -309,15 +328,173 @@ pub fn source(dir: &Path, name: &str) -> Result<SignSource, LibraryError> {
             origin: format!("built-in policies/{name}/{}", kind.file_name()),
         });
     }
+    if let Some((_, text)) = LEXICON.iter().find(|(n, _)| *n == name) {
+        return Ok(SignSource {
+            name: name.into(),
+            kind: SignKind::Toml,
+            text: text.to_string(),
+            origin: format!("built-in lexicon/asl-lex/{name}/sign.toml"),
+        });
+    }
+    let names = list(dir);
     Err(LibraryError::Unknown {
         name: name.into(),
         dir: dir.display().to_string(),
-        known: list(dir)
-            .into_iter()
-            .map(|(n, _)| n)
-            .collect::<Vec<_>>()
-            .join(", "),
+        count: names.len(),
+        near: near(name, names.iter().map(|(n, _)| n.as_str())),
     })
+}
+
+fn near_list(near: &[String]) -> String {
+    if near.is_empty() {
+        String::new()
+    } else {
+        format!("; did you mean {}?", near.join(", "))
+    }
+}
+
+/// Up to 8 of `names` that look like `word`: sharing its first three letters, or holding it.
+fn near<'a>(word: &str, names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let w = normal(word).replace(' ', "_");
+    let head: String = w.chars().take(3).collect();
+    let mut out: Vec<String> = names
+        .filter(|n| !head.is_empty() && (n.starts_with(&head) || (w.len() >= 3 && n.contains(&w))))
+        .map(str::to_owned)
+        .collect();
+    out.sort();
+    out.dedup();
+    out.truncate(8);
+    out
+}
+
+/// A word as compared with translations: lowercase, `_`, `-` and runs of spaces as one space.
+fn normal(word: &str) -> String {
+    word.to_lowercase()
+        .replace(['_', '-'], " ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// What names each sign: its name, and for a sign compiled from ASL-LEX its entry ID and
+/// English translations.
+#[derive(Clone, Debug, Default)]
+pub struct Index {
+    dir: std::path::PathBuf,
+    /// Sorted by name.
+    signs: Vec<Named>,
+}
+
+/// The words for one sign.
+#[derive(Clone, Debug)]
+struct Named {
+    name: String,
+    entry: Option<String>,
+    words: Vec<String>,
+    translations: Vec<String>,
+}
+
+impl Index {
+    /// The index of every sign [`list`] finds. Sign files that do not parse are indexed by
+    /// name only (loading them reports why).
+    pub fn of(dir: &Path) -> Self {
+        let signs = list(dir)
+            .into_iter()
+            .map(|(name, _)| {
+                let from = source(dir, &name)
+                    .ok()
+                    .filter(|s| s.kind == SignKind::Toml)
+                    .and_then(|s| Sign::from_toml(&s.text, &s.origin).ok())
+                    .and_then(|s| s.asl_lex);
+                match from {
+                    Some(a) => Named {
+                        name,
+                        entry: Some(a.entry),
+                        words: a.words,
+                        translations: a.translations,
+                    },
+                    None => Named {
+                        name,
+                        entry: None,
+                        words: Vec::new(),
+                        translations: Vec::new(),
+                    },
+                }
+            })
+            .collect();
+        Index {
+            dir: dir.to_owned(),
+            signs,
+        }
+    }
+
+    /// The sign a word names: a sign name as it is; else, compared in lowercase with `-`, `_`
+    /// and spaces alike, and in this order, a sign name (`THANK-YOU` → `thank_you`), an
+    /// ASL-LEX entry ID, an entry's own words (its ID's and dominant translation: `eat` for
+    /// `eat_1` and `eat_2`), or one of its other translations. The first of these that names
+    /// any sign decides; several signs: an error listing them.
+    pub fn resolve(&self, word: &str) -> Result<String, LibraryError> {
+        if self.signs.iter().any(|s| s.name == word) {
+            return Ok(word.to_owned());
+        }
+        let w = normal(word);
+        // Rules in order of precedence: the first that names any sign decides.
+        let rules: [fn(&Named, &str) -> bool; 4] = [
+            |s, w| normal(&s.name) == w,
+            |s, w| s.entry.as_deref().is_some_and(|e| normal(e) == w),
+            |s, w| s.words.iter().any(|t| normal(t) == w),
+            |s, w| s.translations.iter().any(|t| normal(t) == w),
+        ];
+        for rule in rules {
+            let found: Vec<&str> = self
+                .signs
+                .iter()
+                .filter(|s| rule(s, &w))
+                .map(|s| s.name.as_str())
+                .collect();
+            match found.as_slice() {
+                [] => continue,
+                [one] => return Ok((*one).to_owned()),
+                many => {
+                    return Err(LibraryError::AmbiguousWord {
+                        word: word.to_owned(),
+                        candidates: many.iter().map(|n| self.describe(n)).collect(),
+                    })
+                }
+            }
+        }
+        // Words are letters, digits, spaces, `-` and `_`: anything else (a path) is refused
+        // as a name.
+        if !word
+            .chars()
+            .all(|c| c.is_alphanumeric() || matches!(c, ' ' | '-' | '_'))
+        {
+            return Err(LibraryError::BadName(word.into()));
+        }
+        Err(LibraryError::Unknown {
+            name: word.into(),
+            dir: self.dir.display().to_string(),
+            count: self.signs.len(),
+            near: near(word, self.signs.iter().map(|s| s.name.as_str())),
+        })
+    }
+
+    /// `name ("translation", ...)`.
+    fn describe(&self, name: &str) -> String {
+        match self.signs.iter().find(|s| s.name == name) {
+            Some(s) if !(s.words.is_empty() && s.translations.is_empty()) => {
+                let all: Vec<&str> = s
+                    .words
+                    .iter()
+                    .chain(&s.translations)
+                    .map(String::as_str)
+                    .take(4)
+                    .collect();
+                format!("`{name}` ({})", all.join(", "))
+            }
+            _ => format!("`{name}`"),
+        }
+    }
 }
 
 /// The reference clip of the sign `name` for `model`, and the compile report of a sign file.
@@ -351,6 +528,11 @@ pub fn list(dir: &Path) -> Vec<(String, String)> {
     for &(name, _, _) in BUILTIN {
         if !out.iter().any(|(n, _)| n == name) {
             out.push((name.into(), "built in".into()));
+        }
+    }
+    for &(name, _) in LEXICON {
+        if !out.iter().any(|(n, _)| n == name) {
+            out.push((name.into(), "built in (ASL-LEX)".into()));
         }
     }
     out.sort();
@@ -394,8 +576,11 @@ mod tests {
             assert!(clip.matches(&m), "{name}");
             assert_eq!(report.is_some(), kind == SignKind::Toml);
         }
-        let e = source(nowhere, "hello").unwrap_err().to_string();
-        assert!(e.contains("no sign `hello`") && e.contains("father"), "{e}");
+        let e = source(nowhere, "fathr").unwrap_err().to_string();
+        assert!(
+            e.contains("no sign `fathr`") && e.contains("did you mean father"),
+            "{e}"
+        );
     }
 
     #[test]

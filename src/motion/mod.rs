@@ -6,6 +6,7 @@
 //! interpolates from its last frame back to its first, so the pose is continuous across the
 //! seam.
 
+pub mod asllex;
 pub mod deepmimic;
 pub mod demo;
 pub mod fingerspelling;

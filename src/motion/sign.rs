@@ -39,6 +39,7 @@ use super::handform;
 use super::handshape::{self, Handshape};
 use super::{Clip, LoopMode, MotionError};
 use crate::model::ik::{self, IkGoal, IkOptions};
+use crate::model::places;
 use crate::model::{Hand, Model};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
@@ -190,6 +191,33 @@ pub struct Sign {
     /// Repeated spans.
     #[serde(rename = "repeat", default)]
     pub repeats: Vec<Repeat>,
+    /// For a sign compiled from ASL-LEX ([`super::asllex`]): the entry and its codes.
+    pub asl_lex: Option<AslLexSource>,
+}
+
+/// The ASL-LEX 2.0 entry a sign file was compiled from: what names it, what it codes, and
+/// what the compiler chose where ASL-LEX codes nothing.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AslLexSource {
+    /// `EntryID`, e.g. `thank_you`, `eat_1`, `this/it`.
+    pub entry: String,
+    /// `LemmaID`.
+    pub lemma: String,
+    /// The words it is named by: its entry ID's and its dominant English translation.
+    pub words: Vec<String>,
+    /// Its other English translations.
+    pub translations: Vec<String>,
+    /// Mean frequency rating by deaf signers, 1–7.
+    pub frequency: f64,
+    /// `SignDuration(ms)`, if coded.
+    pub duration_ms: Option<f64>,
+    /// Per morpheme (one, or several for a compound): the codes, column name without its
+    /// morpheme suffix and version (`Handshape`, `MinorLocation`, ...) to value as written.
+    pub morpheme: Vec<BTreeMap<String, String>>,
+    /// The parameters the compiler chose by rule, not coded (palm orientation, movement
+    /// direction and size, ...), each with the rule's outcome.
+    pub chosen: Vec<String>,
 }
 
 fn default_fps() -> f64 {
@@ -263,23 +291,7 @@ pub fn rest_pose(model: &Model) -> Vec<f64> {
 
 /// A relaxed, slightly curled hand.
 fn relaxed_hand() -> Handshape {
-    let f = |spread, prox, inter, dist| handshape::Finger {
-        spread,
-        prox,
-        inter,
-        dist,
-    };
-    Handshape {
-        name: "rest",
-        description: "relaxed",
-        fingers: [
-            f(0.4, 0.1, 0.2, 0.2),
-            f(0.05, 0.25, 0.35, 0.2),
-            f(0.0, 0.3, 0.4, 0.2),
-            f(0.05, 0.35, 0.45, 0.2),
-            f(0.1, 0.4, 0.45, 0.2),
-        ],
-    }
+    *handshape::find("lax").expect("the library has the relaxed hand")
 }
 
 /// A hand's accumulated target.
@@ -449,7 +461,9 @@ impl Sign {
             let key = &self.keys[*k];
             let mut pose = waypoints.last().expect("rest first").pose.clone();
             let mut wiggle = [None, None];
-            for (s, side) in ["right", "left"].iter().enumerate() {
+            let mut checks = Vec::with_capacity(2);
+            for s in solve_order(key, &hands) {
+                let side = ["right", "left"][s];
                 let entry = if s == 0 { &key.right } else { &key.left };
                 let fail = |(field, problem): (&str, String)| {
                     self.invalid(origin, &format!("{label}, {side}.{field}"), problem)
@@ -461,8 +475,10 @@ impl Sign {
                 }
                 let mut check = reach(model, side, &hands[s], &rest, &mut pose).map_err(fail)?;
                 check.key = label.clone();
-                report.hands.push(check);
+                checks.push((s, check));
             }
+            checks.sort_by_key(|c| c.0);
+            report.hands.extend(checks.into_iter().map(|c| c.1));
             t += key.after;
             let arrive = t;
             t += key.hold;
@@ -503,6 +519,22 @@ impl Sign {
             place: place.into(),
             problem,
         }
+    }
+}
+
+/// Which hand is posed first in `key` (0 right, 1 left): the one the other is placed on
+/// (`other_palm`, ...) goes first, since the other's target moves with it.
+fn solve_order(key: &Key, hands: &[HandState; 2]) -> [usize; 2] {
+    let location = |s: usize, entry: &Option<HandKey>| {
+        entry
+            .as_ref()
+            .and_then(|e| e.location.clone())
+            .unwrap_or_else(|| hands[s].location.clone())
+    };
+    if location(0, &key.right).starts_with("other_") {
+        [1, 0]
+    } else {
+        [0, 1]
     }
 }
 
@@ -761,27 +793,10 @@ fn ik_goal(
     hand: &HandState,
     pose: &[f64],
 ) -> Result<IkGoal, (&'static str, String)> {
-    // Body places and hand points come from the body description.
-    let location = match hand.location.as_str() {
-        "shoulder" => format!("{side}_shoulder"),
-        other => other.to_owned(),
-    };
-    let anchor = model.location(&location).ok_or_else(|| {
-        (
-            "location",
-            format!(
-                "unknown location `{}`; this body has {}, shoulder or rest",
-                hand.location,
-                model
-                    .location_names()
-                    .iter()
-                    .filter(|n| !n.ends_with("_shoulder"))
-                    .copied()
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        )
-    })?;
+    // Body places and hand points come from the body description; points on the other
+    // arm from its pose (model::places).
+    let poses = model.link_poses(pose);
+    let anchor = places::place(model, &hand.location, side, &poses).map_err(|e| ("location", e))?;
     let hand_sites = model
         .hand(side)
         .ok_or_else(|| ("location", format!("this body has no {side} hand")))?;
@@ -800,8 +815,7 @@ fn ik_goal(
             ),
         )
     })?;
-    let poses = model.link_poses(pose);
-    let position = model.site_position(anchor, &poses) + Vector3::from(hand.offset);
+    let position = anchor + Vector3::from(hand.offset);
     if !position.iter().all(|v| v.is_finite()) {
         return Err(("offset", "must be finite".into()));
     }
@@ -842,9 +856,40 @@ fn goal_orientation(
 
 /// Solves the arm for `goal`, position first; returns the position error (m).
 fn solve_position_first(model: &Model, pose: &mut [f64], chain: &[usize], goal: &IkGoal) -> f64 {
+    let pos_err = solve_weighted(model, pose, chain, goal);
+    if pos_err <= MAX_POSITION_ERROR {
+        return pos_err;
+    }
+    // Out of reach with the orientation asked for, from where the arm was: try the point
+    // alone, from there and from the arm hanging down, and keep the closest. (Only where
+    // compiling would otherwise fail, so signs that compile are unchanged by it.)
+    let mut best = (pos_err, pose.to_vec());
+    let free = IkGoal {
+        orientation: None,
+        ..goal.clone()
+    };
+    let mut hanging = pose.to_vec();
+    for &d in chain {
+        hanging[d] = model.dofs()[d].clamp(0.0);
+    }
+    for (start, g) in [
+        (pose.to_vec(), &free),
+        (hanging.clone(), goal),
+        (hanging, &free),
+    ] {
+        let mut q = start;
+        let e = solve_weighted(model, &mut q, chain, g);
+        if e < best.0 - 1e-4 {
+            best = (e, q);
+        }
+    }
+    pose.copy_from_slice(&best.1);
+    best.0
+}
+
+/// Solves with less and less weight on orientation until the point lands.
+fn solve_weighted(model: &Model, pose: &mut [f64], chain: &[usize], goal: &IkGoal) -> f64 {
     let mut pos_err = 0.0;
-    // Position first: if the orientation cannot be met exactly (joint limits), give it
-    // less weight until the point lands.
     for weight in [0.1, 0.03, 0.01, 0.003] {
         let opts = IkOptions {
             orientation_weight: weight,

@@ -31,6 +31,8 @@ pub struct Entry {
 pub struct Lexicon {
     dir: PathBuf,
     entries: BTreeMap<String, Entry>,
+    /// What names each sign (entry IDs and translations of compiled ones).
+    index: library::Index,
 }
 
 impl Lexicon {
@@ -64,7 +66,17 @@ impl Lexicon {
         Lexicon {
             dir: dir.to_owned(),
             entries,
+            index: library::Index::of(dir),
         }
+    }
+
+    /// The sign a word names (a name, `THANK-YOU`, `thank you`, an ASL-LEX entry ID or
+    /// translation: [`library::Index::resolve`]), or why none or several do.
+    pub fn resolve(&self, word: &str) -> Result<String, String> {
+        if self.entries.contains_key(word) {
+            return Ok(word.to_owned());
+        }
+        self.index.resolve(word).map_err(|e| e.to_string())
     }
 
     /// The sign `name`: its clip and policy, or why it cannot be played (an unknown or bad

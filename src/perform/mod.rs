@@ -454,10 +454,17 @@ impl Performer {
         self.lexicon.list()
     }
 
-    /// The clip and (if policies are in use) policy of a sign, or why it cannot be played.
-    fn sign(&self, name: &str) -> Result<(Arc<Clip>, Option<Arc<Policy>>), String> {
-        let (clip, policy) = self.lexicon.get(name)?;
-        Ok((clip, policy.filter(|_| self.config.use_policies)))
+    /// The sign a word names, as an item to play with its clip and (if policies are in
+    /// use) policy, or why it cannot be played.
+    fn sign(&self, word: &str) -> Result<Item, String> {
+        let name = self.lexicon.resolve(word)?;
+        let (clip, policy) = self.lexicon.get(&name)?;
+        Ok(Item {
+            name,
+            clip,
+            policy: policy.filter(|_| self.config.use_policies),
+            word: None,
+        })
     }
 
     /// Starts a request; refused (and nothing changes) if it is malformed or the performer is
@@ -537,27 +544,18 @@ impl Performer {
                 reason,
             };
             match fingerspelling::parse(token).map_err(reject)? {
-                Token::Sign(name) => {
-                    let (clip, policy) = self.sign(&name).map_err(reject)?;
-                    items.push(Item {
-                        name,
-                        clip,
-                        policy,
-                        word: None,
-                    });
-                }
+                Token::Sign(word) => items.push(self.sign(&word).map_err(reject)?),
                 Token::Spell(letters) => {
                     for name in letters {
-                        let (clip, _) = self
+                        let item = self
                             .sign(&name)
                             .map_err(|e| reject(format!("letter `{name}`: {e}")))?;
                         // A letter in a word plays at the spelling rate, not its own timing,
                         // so no policy plays it.
                         items.push(Item {
-                            name,
-                            clip,
                             policy: None,
                             word: Some(i),
+                            ..item
                         });
                     }
                 }

@@ -73,6 +73,29 @@ locations:
   chin: {link: head_link, offset: [0.075, 0.0, 0.39]}
   chest: {link: torso_link, offset: [0.1, 0.0, 0.2]}
   neutral: {link: torso_link, offset: [0.33, 0.0, 0.15]}
+  # ASL-LEX's other places (its minor locations), for the lexicon. The face points lie on
+  # the head's sphere (centre 0.005 0 0.45 in head_link, radius 0.095: the nose's distance from it) in the direction of each (eye 20° to the side and 10° up, cheek
+  # 35° and 15° down, under the chin 60° down, the top 75° up); the torso's in front of it.
+  right_eye: {link: head_link, offset: [0.093, -0.032, 0.467]}
+  left_eye: {link: head_link, offset: [0.093, 0.032, 0.467]}
+  right_cheek: {link: head_link, offset: [0.080, -0.053, 0.425]}
+  left_cheek: {link: head_link, offset: [0.080, 0.053, 0.425]}
+  head_top: {link: head_link, offset: [0.030, 0.0, 0.542]}
+  upper_lip: {link: head_link, offset: [0.095, 0.0, 0.435]}
+  under_chin: {link: head_link, offset: [0.053, 0.0, 0.368]}
+  # The torso is a mesh: estimated from the chest above and the shoulders (0.248 above
+  # torso_link).
+  neck: {link: torso_link, offset: [0.04, 0.0, 0.31]}
+  right_clavicle: {link: torso_link, offset: [0.07, -0.06, 0.27]}
+  left_clavicle: {link: torso_link, offset: [0.07, 0.06, 0.27]}
+  torso_mid: {link: torso_link, offset: [0.1, 0.0, 0.1]}
+  torso_bottom: {link: torso_link, offset: [0.1, 0.0, 0.04]}
+  waist: {link: torso_link, offset: [0.09, 0.0, 0.0]}
+  right_hip: {link: torso_link, offset: [0.05, -0.11, -0.06]}
+  left_hip: {link: torso_link, offset: [0.05, 0.11, -0.06]}
+  # The top of the shoulder, 4 cm above its joint (estimated).
+  right_shoulder_top: {link: torso_link, offset: [0.03, -0.11, 0.29]}
+  left_shoulder_top: {link: torso_link, offset: [0.03, 0.11, 0.29]}
   "{side}_shoulder": {link: "{side}_shoulder_pitch_link"}
 # Fingertips: the distal phalanges are meshes; each tip is put 0.05 m along the phalanx
 # (twice its centre of mass, which lies mid-phalanx).

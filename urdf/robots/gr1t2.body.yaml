@@ -72,6 +72,29 @@ locations:
   chin: {link: head_yaw_link, offset: [0.115, 0.0, 0.03]}
   chest: {link: torso_link, offset: [0.12, 0.0, 0.16]}
   neutral: {link: torso_link, offset: [0.35, 0.0, 0.12]}
+  # ASL-LEX's other places (its minor locations), for the lexicon. The face points lie on
+  # the head's sphere (its collision sphere above) in the direction of each (eye 20° to the side and 10° up, cheek
+  # 35° and 15° down, under the chin 60° down, the top 75° up); the torso's in front of it.
+  right_eye: {link: head_yaw_link, offset: [0.128, -0.040, 0.115]}
+  left_eye: {link: head_yaw_link, offset: [0.128, 0.040, 0.115]}
+  right_cheek: {link: head_yaw_link, offset: [0.112, -0.066, 0.063]}
+  left_cheek: {link: head_yaw_link, offset: [0.112, 0.066, 0.063]}
+  head_top: {link: head_yaw_link, offset: [0.049, 0.0, 0.209]}
+  upper_lip: {link: head_yaw_link, offset: [0.133, 0.0, 0.077]}
+  under_chin: {link: head_yaw_link, offset: [0.078, 0.0, -0.01]}
+  # The torso has no collision surface in the URDF: estimated from the chest above and the
+  # head's base (head_yaw_link 0.196 above torso_link).
+  neck: {link: torso_link, offset: [0.06, 0.0, 0.175]}
+  right_clavicle: {link: torso_link, offset: [0.10, -0.07, 0.14]}
+  left_clavicle: {link: torso_link, offset: [0.10, 0.07, 0.14]}
+  torso_mid: {link: torso_link, offset: [0.13, 0.0, 0.06]}
+  torso_bottom: {link: torso_link, offset: [0.13, 0.0, -0.01]}
+  waist: {link: torso_link, offset: [0.12, 0.0, -0.06]}
+  right_hip: {link: torso_link, offset: [0.07, -0.12, -0.14]}
+  left_hip: {link: torso_link, offset: [0.07, 0.12, -0.14]}
+  # The top of the shoulder, 7 cm above its joint (estimated).
+  right_shoulder_top: {link: torso_link, offset: [0.05, -0.12, 0.10]}
+  left_shoulder_top: {link: torso_link, offset: [0.05, 0.12, 0.10]}
   "{side}_shoulder": {link: "{side}_upper_arm_pitch_link"}
 hands:
   "{side}":

@@ -5,7 +5,7 @@ version: 1
 sign: above
 body:
   name: gr1t2
-  sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
+  sha256: 5d70f8ca6eefe16172853dc5c50cc82d29bc8c115c2dfe1b7283a37d1fd710d8
 onnx:
   file: policy.onnx
   sha256: a68acddb120f3d5620d6ab6a536df4df9d4b26f493db16725e29ca31ca8ac543

@@ -5,7 +5,7 @@ version: 1
 sign: father
 body:
   name: gr1t2
-  sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
+  sha256: 5d70f8ca6eefe16172853dc5c50cc82d29bc8c115c2dfe1b7283a37d1fd710d8
 onnx:
   file: policy.onnx
   sha256: 52263b43a024291fa60cd43c588f929095958e8d0f0e0ba940af616878321d88

@@ -5,7 +5,7 @@ version: 1
 sign: mother
 body:
   name: gr1t2
-  sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
+  sha256: 5d70f8ca6eefe16172853dc5c50cc82d29bc8c115c2dfe1b7283a37d1fd710d8
 onnx:
   file: policy.onnx
   sha256: c664df02d87ad381d498a4d7710b991af95ea828d3a850d38fff0009a93be977

@@ -5,7 +5,7 @@ version: 1
 sign: snow
 body:
   name: g1
-  sha256: 8b68c2333cf46fd3f0d78959e2d06bbe53a049803425c4860e0dc4b5bb25544c
+  sha256: 0ecc775b047dcf250fb97a7d151318768630cf61eff2479a9b9de87c3c47a94c
 onnx:
   file: policy.onnx
   sha256: 2f5d283c595a09b42c99fb832e3579be78a45fbacbfa7809f372b10b86f2b740

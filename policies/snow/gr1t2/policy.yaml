@@ -5,7 +5,7 @@ version: 1
 sign: snow
 body:
   name: gr1t2
-  sha256: ecec8c46f0339efac2a879aa2c5bf5679757390aff2199deca341dcf298d286f
+  sha256: 5d70f8ca6eefe16172853dc5c50cc82d29bc8c115c2dfe1b7283a37d1fd710d8
 onnx:
   file: policy.onnx
   sha256: ddb7f60c6c8f923d182a4078c75dc250f53f1530c5d0e877df485cc4f920fc38

@@ -5,7 +5,7 @@ version: 1
 sign: yes
 body:
   name: g1
-  sha256: 8b68c2333cf46fd3f0d78959e2d06bbe53a049803425c4860e0dc4b5bb25544c
+  sha256: 0ecc775b047dcf250fb97a7d151318768630cf61eff2479a9b9de87c3c47a94c
 onnx:
   file: policy.onnx
   sha256: 416fdd962e8226a9945a4c470f59b6714d6ff7bd5cd429edab5e752e9d7b3a9e
