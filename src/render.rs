@@ -321,6 +321,83 @@ impl Renderer {
     }
 }
 
+/// DejaVu Sans, printable ASCII and "×" (see `scripts/font-subset`): the labels here and
+/// the learning curves' text.
+pub static DEJAVU_SANS: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+
+/// Height (px) of a label under a sheet's picture.
+const LABEL: usize = 16;
+
+impl Renderer {
+    /// Writes a PNG sheet of labelled pictures, `columns` per row: each pose of `items` seen
+    /// from the front at half size, its label under it.
+    pub fn write_labelled_sheet(
+        &self,
+        items: &[(String, Vec<f64>)],
+        path: &Path,
+        columns: usize,
+    ) -> Result<(), RenderError> {
+        let err = |e: &dyn std::fmt::Display| RenderError::Write {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let font = ab_glyph::FontRef::try_from_slice(DEJAVU_SANS).map_err(|e| err(&e))?;
+        let count = items.len().max(1);
+        let columns = columns.clamp(1, count);
+        let rows = count.div_ceil(columns);
+        // The front panel, without the progress bar, every other pixel.
+        let (tw, th) = (self.front_w / 2, (self.height - BAR - 2) / 2);
+        let (cw, ch) = (tw + GAP, th + LABEL + GAP);
+        let (w, h) = (columns * cw, rows * ch);
+        let mut indexed = vec![BACKGROUND; w * h];
+        for (i, (label, q)) in items.iter().enumerate() {
+            let f = self.draw(q, 0.0);
+            let (ox, oy) = ((i % columns) * cw, (i / columns) * ch);
+            for y in 0..th {
+                for x in 0..tw {
+                    indexed[(oy + y) * w + ox + x] = f.pixels[(2 * y) * f.width + 2 * x];
+                }
+            }
+            draw_text(&font, &mut indexed, w, ox, oy + th + 1, tw, label);
+        }
+        write_png(path, w, h, &indexed).map_err(|e| err(&e))
+    }
+}
+
+/// Draws `text` in ink at (`x`, `y`) (its top left), 12 px high, clipped to `width`.
+fn draw_text(
+    font: &ab_glyph::FontRef,
+    indexed: &mut [u8],
+    w: usize,
+    x: usize,
+    y: usize,
+    width: usize,
+    text: &str,
+) {
+    use ab_glyph::{Font, ScaleFont};
+    let scaled = font.as_scaled(ab_glyph::PxScale::from(12.0));
+    let mut pen = 0.0_f32;
+    let height = indexed.len() / w;
+    for c in text.chars() {
+        let id = scaled.glyph_id(c);
+        let glyph = id.with_scale_and_position(12.0, ab_glyph::point(pen, scaled.ascent()));
+        pen += scaled.h_advance(id);
+        let Some(outline) = font.outline_glyph(glyph) else {
+            continue;
+        };
+        let b = outline.px_bounds();
+        outline.draw(|gx, gy, coverage| {
+            let (px, py) = (b.min.x as i64 + gx as i64, b.min.y as i64 + gy as i64);
+            if coverage > 0.5 && px >= 0 && (px as usize) < width && py >= 0 {
+                let (px, py) = (x + px as usize, y + py as usize);
+                if py < height {
+                    indexed[py * w + px] = INK;
+                }
+            }
+        });
+    }
+}
+
 /// Pixels per metre of a hand close-up.
 const HAND_SCALE: f64 = 1400.0;
 /// Side of a hand close-up (m).

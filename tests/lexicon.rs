@@ -316,3 +316,16 @@ fn sign_check_against_asl_lex_reads_common_signs_back_whole() {
         "{err}"
     );
 }
+
+#[test]
+fn the_lexicon_draws_as_one_labelled_sheet() {
+    let dir = scratch("lexicon-sheet");
+    let png = dir.join("lexicon.png");
+    let out = signbot_ok(&["render", "--lexicon", "--sheet", s(&png), "--columns", "20"]);
+    assert!(out.contains("300 lexicon signs on signbot"), "{out}");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // 20 columns by 15 rows of 203 × 199 px tiles.
+    let size = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!((size(16), size(20)), (4060, 2985));
+}

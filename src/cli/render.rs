@@ -37,6 +37,10 @@ pub struct RenderArgs {
     /// Pictures on the contact sheet.
     #[arg(long, default_value_t = 8)]
     frames: usize,
+    /// Instead of one motion: every sign of the ASL-LEX lexicon on one labelled --sheet,
+    /// each at its first hold (where its first key is reached), from the front.
+    #[arg(long, conflicts_with_all = ["clip", "sign", "close_up"])]
+    lexicon: bool,
 }
 
 /// The hand of a close-up (the renderer takes the side's link-name prefix).
@@ -57,6 +61,9 @@ impl RenderArgs {
             bail!("--fps must be in (0, 100]");
         }
         let r = Renderer::new(&ctx.model);
+        if self.lexicon {
+            return self.lexicon_sheet(ctx, &r);
+        }
         if let Some(side) = self.close_up {
             return self.close_ups(ctx, &r, side);
         }
@@ -80,6 +87,48 @@ impl RenderArgs {
                 self.frames,
                 path.display()
             );
+        }
+        Ok(())
+    }
+
+    /// Every lexicon sign at its first hold, labelled with its gloss, on the sheet.
+    fn lexicon_sheet(&self, ctx: &Ctx, r: &Renderer) -> Result<()> {
+        use signbot::motion::library;
+        let Some(path) = &self.sheet else {
+            bail!("--lexicon draws a --sheet FILE.png");
+        };
+        let progress = indicatif::ProgressBar::new(library::LEXICON.len() as u64);
+        let mut items = Vec::new();
+        let mut skipped = Vec::new();
+        for (name, _) in library::LEXICON {
+            progress.inc(1);
+            // The folder's or the hand-written sign of that name first, as the node plays it.
+            let source = library::source(&self.signs.signs, name)?;
+            match source.clip(&ctx.model) {
+                Ok((clip, report)) => {
+                    let t = report
+                        .as_ref()
+                        .and_then(|r| r.keys.first())
+                        .map_or(clip.duration() / 2.0, |k| (k.1 + k.2) / 2.0);
+                    let gloss =
+                        signbot::motion::sign::Sign::from_toml(&source.text, &source.origin)
+                            .map(|s| s.gloss)
+                            .unwrap_or_else(|_| name.to_uppercase());
+                    items.push((gloss, clip.pose(t)));
+                }
+                Err(e) => skipped.push(format!("{name}: {e}")),
+            }
+        }
+        progress.finish_and_clear();
+        r.write_labelled_sheet(&items, path, self.columns)?;
+        println!(
+            "{} lexicon signs on {} -> {}",
+            items.len(),
+            ctx.model.name,
+            path.display()
+        );
+        for s in &skipped {
+            println!("  not drawn: {s}");
         }
         Ok(())
     }

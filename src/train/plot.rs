@@ -86,8 +86,7 @@ const SPLIT: u32 = 330;
 
 /// The font family every text of the chart asks for ("sans-serif" is plotters' default).
 const FONT: &str = "sans-serif";
-/// DejaVu Sans, printable ASCII and "×" (see `scripts/font-subset`).
-static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+use crate::render::DEJAVU_SANS;
 
 const BLUE: RGBColor = RGBColor(31, 90, 200);
 const RED: RGBColor = RGBColor(210, 40, 40);
