@@ -256,10 +256,7 @@ impl Renderer {
 
     /// Writes `clip` as an animated GIF at `fps` frames per second (one pass of the clip).
     pub fn write_gif(&self, clip: &Clip, path: &Path, fps: f64) -> Result<usize, RenderError> {
-        let err = |e: &dyn std::fmt::Display| RenderError::Write {
-            path: path.to_owned(),
-            message: e.to_string(),
-        };
+        let err = write_error(path);
         let file = std::fs::File::create(path).map_err(|e| err(&e))?;
         let palette = Self::palette();
         let mut enc = gif::Encoder::new(
@@ -296,13 +293,9 @@ impl Renderer {
         count: usize,
         columns: usize,
     ) -> Result<(), RenderError> {
-        let err = |e: &dyn std::fmt::Display| RenderError::Write {
-            path: path.to_owned(),
-            message: e.to_string(),
-        };
+        let err = write_error(path);
         let count = count.max(1);
-        let columns = columns.clamp(1, count);
-        let rows = count.div_ceil(columns);
+        let (columns, rows) = grid(count, columns);
         let (cw, ch) = (self.width + GAP, self.height + GAP);
         let (w, h) = (columns * cw, rows * ch);
         let mut indexed = vec![BACKGROUND; w * h];
@@ -311,11 +304,7 @@ impl Renderer {
             let t = duration * i as f64 / count as f64;
             let f = self.draw(&clip.pose(t), t / duration);
             let (ox, oy) = ((i % columns) * cw, (i / columns) * ch);
-            for y in 0..f.height {
-                let row = (oy + y) * w + ox;
-                indexed[row..row + f.width]
-                    .copy_from_slice(&f.pixels[y * f.width..(y + 1) * f.width]);
-            }
+            blit(&mut indexed, w, ox, oy, &f);
         }
         write_png(path, w, h, &indexed).map_err(|e| err(&e))
     }
@@ -337,14 +326,9 @@ impl Renderer {
         path: &Path,
         columns: usize,
     ) -> Result<(), RenderError> {
-        let err = |e: &dyn std::fmt::Display| RenderError::Write {
-            path: path.to_owned(),
-            message: e.to_string(),
-        };
+        let err = write_error(path);
         let font = ab_glyph::FontRef::try_from_slice(DEJAVU_SANS).map_err(|e| err(&e))?;
-        let count = items.len().max(1);
-        let columns = columns.clamp(1, count);
-        let rows = count.div_ceil(columns);
+        let (columns, rows) = grid(items.len(), columns);
         // The front panel, without the progress bar, every other pixel.
         let (tw, th) = (self.front_w / 2, (self.height - BAR - 2) / 2);
         let (cw, ch) = (tw + GAP, th + LABEL + GAP);
@@ -473,13 +457,8 @@ impl Renderer {
         path: &Path,
         columns: usize,
     ) -> Result<(), RenderError> {
-        let err = |e: &dyn std::fmt::Display| RenderError::Write {
-            path: path.to_owned(),
-            message: e.to_string(),
-        };
-        let count = clips.len().max(1);
-        let columns = columns.clamp(1, count);
-        let rows = count.div_ceil(columns);
+        let err = write_error(path);
+        let (columns, rows) = grid(clips.len(), columns);
         let n = (HAND_WINDOW * HAND_SCALE) as usize;
         let (cw, ch) = (n + GAP, n + GAP);
         let (w, h) = (columns * cw, rows * ch);
@@ -517,13 +496,32 @@ impl Renderer {
             }
             let f = self.draw_hand(&clip.pose(duration / 2.0), side, &trace);
             let (ox, oy) = ((i % columns) * cw, (i / columns) * ch);
-            for y in 0..f.height {
-                let row = (oy + y) * w + ox;
-                indexed[row..row + f.width]
-                    .copy_from_slice(&f.pixels[y * f.width..(y + 1) * f.width]);
-            }
+            blit(&mut indexed, w, ox, oy, &f);
         }
         write_png(path, w, h, &indexed).map_err(|e| err(&e))
+    }
+}
+
+/// The error of writing `path`, from any message.
+fn write_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> RenderError + '_ {
+    move |e| RenderError::Write {
+        path: path.to_owned(),
+        message: e.to_string(),
+    }
+}
+
+/// Columns and rows of a sheet of `count` pictures, at most `columns` per row.
+fn grid(count: usize, columns: usize) -> (usize, usize) {
+    let count = count.max(1);
+    let columns = columns.clamp(1, count);
+    (columns, count.div_ceil(columns))
+}
+
+/// Copies frame `f` into a sheet `w` pixels wide at (`ox`, `oy`).
+fn blit(indexed: &mut [u8], w: usize, ox: usize, oy: usize, f: &Frame) {
+    for y in 0..f.height {
+        let row = (oy + y) * w + ox;
+        indexed[row..row + f.width].copy_from_slice(&f.pixels[y * f.width..(y + 1) * f.width]);
     }
 }
 
