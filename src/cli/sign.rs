@@ -133,18 +133,6 @@ fn list(ctx: &Ctx, signs: &SignsArgs, check: bool) -> Result<()> {
     Ok(())
 }
 
-/// The ASL-LEX codes of sign `name`: its own, or the built-in lexicon's sign of that name.
-fn asl_lex_codes(source: &library::SignSource) -> Option<signbot::motion::sign::AslLexSource> {
-    let own = (source.kind == library::SignKind::Toml)
-        .then(|| Sign::from_toml(&source.text, &source.origin).ok())
-        .flatten()
-        .and_then(|s| s.asl_lex);
-    own.or_else(|| {
-        let (_, text) = library::LEXICON.iter().find(|(n, _)| *n == source.name)?;
-        Sign::from_toml(text, &source.name).ok()?.asl_lex
-    })
-}
-
 /// `sign check --against asl-lex`: one sign, or every sign ASL-LEX codes.
 fn check_against_asl_lex(
     ctx: &Ctx,
@@ -166,7 +154,7 @@ fn check_against_asl_lex(
     for name in &names {
         progress.inc(1);
         let source = library::source(&signs.signs, name)?;
-        let Some(codes) = asl_lex_codes(&source) else {
+        let Some(codes) = source.asl_lex() else {
             if word.is_some() {
                 anyhow::bail!("{}: ASL-LEX codes no sign `{name}`", source.origin);
             }

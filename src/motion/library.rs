@@ -281,6 +281,26 @@ impl SignSource {
     }
 }
 
+impl SignSource {
+    /// The ASL-LEX codes of a sign file compiled from ASL-LEX (its `[asl_lex]` table); `None`
+    /// for a clip, a hand-written sign or a file that does not parse.
+    pub fn own_asl_lex(&self) -> Option<super::sign::AslLexSource> {
+        (self.kind == SignKind::Toml)
+            .then(|| Sign::from_toml(&self.text, &self.origin).ok())
+            .flatten()
+            .and_then(|s| s.asl_lex)
+    }
+
+    /// Its ASL-LEX codes: its own, or for a sign that overrides a lexicon sign of its name
+    /// (a hand-written MOTHER), the lexicon sign's.
+    pub fn asl_lex(&self) -> Option<super::sign::AslLexSource> {
+        self.own_asl_lex().or_else(|| {
+            let (_, text) = LEXICON.iter().find(|(n, _)| *n == self.name)?;
+            Sign::from_toml(text, &self.name).ok()?.asl_lex
+        })
+    }
+}
+
 /// True for names made only of lowercase letters, digits, `-` and `_` (so a name is never a
 /// path).
 pub fn valid_name(name: &str) -> bool {
@@ -398,27 +418,27 @@ impl Index {
     /// The index of every sign [`list`] finds. Sign files that do not parse are indexed by
     /// name only (loading them reports why).
     pub fn of(dir: &Path) -> Self {
-        let signs = list(dir)
+        let sources: Vec<_> = list(dir)
             .into_iter()
-            .map(|(name, _)| {
-                let from = source(dir, &name)
-                    .ok()
-                    .filter(|s| s.kind == SignKind::Toml)
-                    .and_then(|s| Sign::from_toml(&s.text, &s.origin).ok())
-                    .and_then(|s| s.asl_lex);
-                match from {
-                    Some(a) => Named {
-                        name,
-                        entry: Some(a.entry),
-                        words: a.words,
-                        translations: a.translations,
-                    },
-                    None => Named {
-                        name,
-                        entry: None,
-                        words: Vec::new(),
-                        translations: Vec::new(),
-                    },
+            .map(|(name, _)| (name.clone(), source(dir, &name).ok()))
+            .collect();
+        Self::from_sources(dir, sources.iter().map(|(n, s)| (n.as_str(), s.as_ref())))
+    }
+
+    /// The index of the signs `sources` (name, its file if it was found) of folder `dir`,
+    /// for a caller that has read them already.
+    pub fn from_sources<'a>(
+        dir: &Path,
+        sources: impl Iterator<Item = (&'a str, Option<&'a SignSource>)>,
+    ) -> Self {
+        let signs = sources
+            .map(|(name, source)| {
+                let codes = source.and_then(SignSource::own_asl_lex);
+                Named {
+                    name: name.to_owned(),
+                    entry: codes.as_ref().map(|a| a.entry.clone()),
+                    words: codes.as_ref().map(|a| a.words.clone()).unwrap_or_default(),
+                    translations: codes.map(|a| a.translations).unwrap_or_default(),
                 }
             })
             .collect();

@@ -40,6 +40,7 @@ impl Lexicon {
     /// `use_policies` (checked against the physics rate `physics_hz`).
     pub fn load(dir: &Path, model: &Arc<Model>, physics_hz: f64, use_policies: bool) -> Self {
         let mut entries = BTreeMap::new();
+        let mut sources = Vec::new();
         for (name, origin) in library::list(dir) {
             let source = library::source(dir, &name);
             let clip = source
@@ -55,18 +56,24 @@ impl Lexicon {
                 _ => Ok(None),
             };
             entries.insert(
-                name,
+                name.clone(),
                 Entry {
                     origin,
                     clip,
                     policy,
                 },
             );
+            sources.push((name, source.ok()));
         }
+        // The words of each sign, from the files just read.
+        let index = library::Index::from_sources(
+            dir,
+            sources.iter().map(|(n, s)| (n.as_str(), s.as_ref())),
+        );
         Lexicon {
             dir: dir.to_owned(),
             entries,
-            index: library::Index::of(dir),
+            index,
         }
     }
 
