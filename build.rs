@@ -8,6 +8,12 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = root.join("lexicon/asl-lex");
     println!("cargo::rerun-if-changed={}", dir.display());
+    // Its parent too: a build that ran while the folder was missing (scripts/lexicon empties
+    // it) must run again once it is back.
+    println!(
+        "cargo::rerun-if-changed={}",
+        dir.parent().expect("a parent").display()
+    );
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .map(|entries| {
             entries

@@ -12,11 +12,9 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 /// The entries signbot's arm cannot reach as the compiler places them (each stays more than
-/// 1 cm from a target): four put a hand point on the other hand's fingertips, two the index
-/// tip on its own clavicle, one on its own shoulder. None is among the 300 shipped.
-const OUT_OF_SIGNBOTS_REACH: [&str; 7] = [
-    "junior", "next", "prince", "priority", "religion", "retire", "rope",
-];
+/// 1 cm from a target): three put a hand point on the other hand's fingertips. None is among
+/// the 300 shipped.
+const OUT_OF_SIGNBOTS_REACH: [&str; 3] = ["junior", "next", "priority"];
 
 #[test]
 fn every_asl_lex_entry_compiles_into_a_sign_file_and_nearly_all_onto_signbot() {
@@ -99,6 +97,7 @@ fn every_lexicon_sign_compiles_on_every_body_but_one_on_gr1t2() {
         let model = Model::body(body).unwrap();
         let mut failed = Vec::new();
         let mut cannot_form = BTreeSet::new();
+        let mut at_limit = BTreeSet::new();
         for (name, text) in LEXICON {
             let sign = Sign::from_toml(text, name).unwrap();
             match sign.compile(&model, name) {
@@ -106,6 +105,9 @@ fn every_lexicon_sign_compiles_on_every_body_but_one_on_gr1t2() {
                     assert!(clip.matches(&model), "{body} {name}");
                     for h in &report.hands {
                         cannot_form.extend(h.cannot_form.iter().cloned());
+                        if !h.at_limit.is_empty() {
+                            at_limit.insert(*name);
+                        }
                     }
                 }
                 Err(e) => failed.push(format!("{name}: {e}")),
@@ -122,6 +124,12 @@ fn every_lexicon_sign_compiles_on_every_body_but_one_on_gr1t2() {
             .map(|f| f.split(':').next().unwrap())
             .collect();
         assert_eq!(names, expected, "{body}: {failed:#?}");
+        // Key poses keep 3° inside the arm's limits (limit_margin_deg); on signbot only
+        // RESPONSIBILITY, whose palm reaches the top of its own shoulder only at them, does
+        // not (145 signs pressed a joint to a limit without the margin).
+        if body == "signbot" {
+            assert_eq!(at_limit.into_iter().collect::<Vec<_>>(), ["responsibility"]);
+        }
         // G1's Dex3 hand has no ring or little finger: the shapes that extend them are
         // reported, never faked.
         if body == "g1" {
@@ -271,17 +279,17 @@ fn agreement(body: &str) -> std::collections::BTreeMap<&'static str, f64> {
 
 #[test]
 fn the_lexicon_performed_on_signbot_reads_back_as_asl_lex_codes_it() {
-    // `signbot sign check --against asl-lex` measured 100, 100, 92.5, 96.3, 92.5 and 91.1%
+    // `signbot sign check --against asl-lex` measured 100, 100, 93.6, 97.7, 94.7 and 95.6%
     // (hands, handshape, location, contact, movement, repetition). These floors, a point
     // under, catch a compiler or checker that gets worse; the goal is 95% on each.
     let got = agreement("signbot");
     for (p, floor) in [
         ("hands", 100.0),
         ("handshape", 100.0),
-        ("location", 91.5),
-        ("contact", 95.3),
-        ("movement", 91.5),
-        ("repetition", 90.1),
+        ("location", 92.6),
+        ("contact", 96.7),
+        ("movement", 93.7),
+        ("repetition", 94.6),
     ] {
         assert!(
             got[p] >= floor,

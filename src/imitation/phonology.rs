@@ -14,8 +14,8 @@
 //!   shape, such as K and P, agree).
 //! - **Location**: of every body place and every place on the other arm
 //!   ([`crate::model::places`]; the other arm only while it holds still, as a base), the one
-//!   nearest any of the dominant hand's points (palm, thumb, index and middle tips) at any of
-//!   its holds; at the head and body, depth in front of the place counts only beyond 5 cm,
+//!   nearest any of the dominant hand's points (palm, thumb, index and middle tips) at the
+//!   first hold (ASL-LEX's minor location is where a sign begins); at the head and body, depth in front of the place counts only beyond 5 cm,
 //!   as a hand held in front of the chin is at the chin (a point behind it, inside the body,
 //!   which kinematics allow, counts in full), and sideways at the torso only
 //!   beyond 6 cm. Farther than 6 cm from every place: in neutral space within 25 cm of the
@@ -25,7 +25,10 @@
 //! - **Movement**, from the palm's path between the first and last holds. Repetition: the
 //!   path comes back to its start (within 1.5 cm, having left it by 2 cm; for a movement
 //!   smaller than that, 40% and 60% of its size) and what follows retraces the first loop
-//!   (every point within 1.5 cm of it). The shape is read from that loop, or the whole path:
+//!   (every point within 1.5 cm of it); or, in place, the handshape (the fingertips' mean
+//!   distance in the hand's frame from the first hold's: beyond 2 cm, back within 1 cm) or
+//!   the palm's direction (beyond 40°, back within 20°) changes and comes back and changes
+//!   again. The shape is read from that loop, or the whole path:
 //!   under 2 cm, none; closed (ending within 30% of its size from its start), round (radius
 //!   about its centre within 35%) and enclosing half a circle's area or more, circular; a
 //!   repeated closed loop is a stroke and its way back, read up to its farthest point; a
@@ -114,25 +117,69 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
     let holds = holds(&palm, &right_moved, dt);
     let first = holds.first().copied().unwrap_or(n / 2);
     let last = holds.last().copied().unwrap_or(first);
-    let handshape = nearest_handshape(model, &frames[first]);
+    // The handshape as the hand arrives at its first hold (within 1 cm of it), before any
+    // change in place (ASL-LEX codes the first shape), or at the hold itself, for fingers
+    // that lag behind the arm (a robot's servos): whichever is nearer a shape.
+    let arrival = (0..=first)
+        .find(|&k| (palm[k] - palm[first]).norm() < 0.01)
+        .unwrap_or(first);
+    let handshape = [arrival, first]
+        .map(|k| nearest_handshape(model, &frames[k]))
+        .into_iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("two frames");
     // The other hand is a place only while it holds still as a base; a hand that moves
     // with the dominant one (a symmetrical sign) is not where the sign is made.
     let left_palm: Vec<Vector3<f64>> = (first..=last)
         .filter_map(|k| point("left", "palm", k))
         .collect();
     let base = left_palm.iter().all(|p| (p - left_palm[0]).norm() < 0.02);
-    // The place nearest the hand at any of its holds.
-    let (near, at_hold) = holds
-        .iter()
-        .map(|&k| {
-            let dominant: Vec<(&str, Vector3<f64>)> = POINTS
+    // Contact (ASL-LEX: the hand touches the body or the other hand at some point): a
+    // frame of the sign (first to last hold) with a hand point on a place, or on the other
+    // hand (its places while it is a still base; any of its points while it moves too).
+    let touching = |k: usize, target: &str| -> Option<f64> {
+        let at = places::place(model, target, "right", &poses[k]).ok()?;
+        POINTS
+            .iter()
+            .filter_map(|p| point("right", p, k))
+            .map(|p| {
+                let d = p - at;
+                surface_distance(target, &d, d.x.abs())
+            })
+            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.min(d))))
+            .filter(|&d| d < 0.015)
+    };
+    let hands_touch = |k: usize| {
+        POINTS.iter().filter_map(|p| point("right", p, k)).any(|a| {
+            POINTS
                 .iter()
-                .filter_map(|p| Some((*p, point("right", p, k)?)))
-                .collect();
-            (nearest_place(model, &poses[k], &dominant, base), k)
+                .filter_map(|p| point("left", p, k))
+                .any(|b| (a - b).norm() < 0.015)
         })
-        .min_by(|a, b| a.0 .1.total_cmp(&b.0 .1))
-        .unwrap_or((("neutral".into(), f64::INFINITY), first));
+    };
+    let targets = candidate_places(model, true);
+    let touched = |k: usize| -> Option<(String, f64)> {
+        targets
+            .iter()
+            .filter_map(|t| Some((t.clone(), touching(k, t)?)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    };
+    let contact = (first..=last).any(|k| touched(k).is_some() || (!base && hands_touch(k)));
+    // A place on the other hand is where the sign is made only while that hand is a base.
+    let first_touch =
+        (first..=last).find_map(|k| touched(k).filter(|(p, _)| base || !p.starts_with("other_")));
+    // The place: where the hand first touches, else the one nearest it at its first hold
+    // (ASL-LEX's first minor location is where a sign begins; a second one, where it goes).
+    let at_hold = first;
+    let near = if let Some(t) = first_touch {
+        t
+    } else {
+        let dominant: Vec<(&str, Vector3<f64>)> = POINTS
+            .iter()
+            .filter_map(|p| Some((*p, point("right", p, first)?)))
+            .collect();
+        nearest_place(model, &poses[first], &dominant, base)
+    };
     let in_neutral = places::place(model, "neutral", "right", &poses[at_hold])
         .is_ok_and(|n| (palm[at_hold] - n).norm() < NEUTRAL_RADIUS);
     let place = if near.1 < AT_PLACE {
@@ -142,35 +189,33 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
     } else {
         (format!("away from {}", near.0), near.1)
     };
-    // Contact: a frame of the sign (first to last hold) with a hand point at the place, or,
-    // both hands moving, on the other hand.
-    let touching = |k: usize, target: &str| {
-        let Ok(at) = places::place(model, target, "right", &poses[k]) else {
-            return false;
-        };
-        POINTS.iter().filter_map(|p| point("right", p, k)).any(|p| {
-            let d = p - at;
-            surface_distance(target, &d, d.x.abs()) < 0.015
-        })
+    let (movement, path_repeats) = movement(&palm[first..=last], dt);
+    // What repeats in place: the handshape (the fingertips in the hand's frame) or the palm's
+    // direction (a wrist twist) going from the first hold's and back, and again.
+    let tips: Vec<Vec<Option<Vector3<f64>>>> = match model.hand("right") {
+        Some(hand) => (first..=last)
+            .map(|k| handform::hand_tips(model, hand, &frames[k]))
+            .collect(),
+        None => Vec::new(),
     };
-    // The hands touching each other: a point of one within 1.5 cm of a point of the other.
-    let hands_touch = |k: usize| {
-        POINTS.iter().filter_map(|p| point("right", p, k)).any(|a| {
-            POINTS
+    let shape_change: Vec<f64> = tips
+        .iter()
+        .map(|t| {
+            let d: Vec<f64> = t
                 .iter()
-                .filter_map(|p| point("left", p, k))
-                .any(|b| (a - b).norm() < 0.015)
+                .zip(&tips[0])
+                .filter_map(|(a, b)| Some((a.as_ref()? - b.as_ref()?).norm()))
+                .collect();
+            d.iter().sum::<f64>() / d.len().max(1) as f64
         })
-    };
-    let contact = (first..=last).any(|k| {
-        (place.1 < AT_PLACE && touching(k, &place.0))
-            || (!base
-                && (hands_touch(k)
-                    || ARM_PLACES
-                        .iter()
-                        .any(|a| touching(k, &format!("other_{a}")))))
-    });
-    let (movement, repeated) = movement(&palm[first..=last], dt);
+        .collect();
+    let palms: Vec<Vector3<f64>> = (first..=last)
+        .map(|k| crate::motion::sign::hand_directions(model, "right", &frames[k]).0)
+        .collect();
+    let turn: Vec<f64> = palms.iter().map(|p| p.angle(&palms[0])).collect();
+    let local_repeats = goes_and_comes_back_twice(&shape_change, LOCAL_SHAPE.0, LOCAL_SHAPE.1)
+        || goes_and_comes_back_twice(&turn, LOCAL_TURN.0, LOCAL_TURN.1);
+    let repeated = path_repeats || local_repeats;
     Observed {
         hands,
         handshape,
@@ -180,6 +225,29 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
         repeated,
         holds,
     }
+}
+
+/// A handshape change: the fingertips' mean distance (m) from the first hold's leaves by
+/// this much, and comes back within this.
+const LOCAL_SHAPE: (f64, f64) = (0.02, 0.01);
+
+/// A wrist twist: the palm turns from its direction at the first hold by this much (rad),
+/// and comes back within this.
+const LOCAL_TURN: (f64, f64) = (0.7, 0.35);
+
+/// Whether `x` (a distance from the start) goes beyond `leave`, comes back under `back`, and
+/// goes beyond `leave` again.
+fn goes_and_comes_back_twice(x: &[f64], leave: f64, back: f64) -> bool {
+    let mut phase = 0;
+    for &v in x {
+        match phase {
+            0 | 2 if v > leave => phase += 1,
+            1 if v < back => phase = 2,
+            3 => return true,
+            _ => {}
+        }
+    }
+    phase == 3
 }
 
 /// Frames where the palm (positions `p`, `dt` apart) stops while away from rest.
@@ -208,7 +276,8 @@ fn holds(p: &[Vector3<f64>], away: &[bool], dt: f64) -> Vec<usize> {
             k += 1;
             continue;
         }
-        // A local minimum, or the start of a flat run (a hold): take the run's middle.
+        // A local minimum, or the start of a flat run (a hold): take the run's first frame,
+        // where the hand has just arrived (a handshape may change in place after it).
         let mut end = k;
         while end + 1 < n && (speed[end + 1] - speed[k]).abs() < 1e-4 {
             end += 1;
@@ -225,7 +294,7 @@ fn holds(p: &[Vector3<f64>], away: &[bool], dt: f64) -> Vec<usize> {
                 .fold(0.0_f64, |m, &v| m.max(v));
             let right = speed[end..].iter().take(60).fold(0.0_f64, |m, &v| m.max(v));
             if speed[k] < left.min(right) / 3.0 || speed[k] < 0.01 {
-                out.push((k + end) / 2);
+                out.push(k);
             }
         }
         k = end + 1;
@@ -269,17 +338,8 @@ fn nearest_place(
     points: &[(&str, Vector3<f64>)],
     other_arm: bool,
 ) -> (String, f64) {
-    // Neutral space is a volume, not a place: a hand near no place is in it (or away from
-    // the place nearest, outside it).
-    let mut candidates: Vec<String> = places::names(model)
-        .into_iter()
-        .filter(|n| n != "shoulder" && n != "neutral")
-        .collect();
-    if other_arm && model.hand(other_side("right")).is_some() {
-        candidates.extend(ARM_PLACES.iter().map(|p| format!("other_{p}")));
-    }
     let mut best = ("neutral".to_owned(), f64::INFINITY);
-    for c in candidates {
+    for c in candidate_places(model, other_arm) {
         let Ok(at) = places::place(model, &c, "right", poses) else {
             continue;
         };
@@ -299,6 +359,20 @@ fn nearest_place(
         }
     }
     best
+}
+
+/// The places a hand may be at: the body's (neutral space is a volume, not a place: a hand
+/// near no place is in it, or away from the place nearest outside it), and those on the
+/// other arm if `other_arm`.
+fn candidate_places(model: &Model, other_arm: bool) -> Vec<String> {
+    let mut out: Vec<String> = places::names(model)
+        .into_iter()
+        .filter(|n| n != "shoulder" && n != "neutral")
+        .collect();
+    if other_arm && model.hand(other_side("right")).is_some() {
+        out.extend(ARM_PLACES.iter().map(|p| format!("other_{p}")));
+    }
+    out
 }
 
 /// Torso places this wide either side (m) count as one place: a hand on the chest is at the

@@ -39,6 +39,8 @@ pub struct IkOptions {
     pub max_step: f64,
     /// Stop when position error is below this (m) and orientation error below 10× this (rad).
     pub tolerance: f64,
+    /// Radians the chain's joints keep inside their limits ([`super::Dof::clamp_inside`]).
+    pub limit_margin: f64,
 }
 
 impl Default for IkOptions {
@@ -49,6 +51,7 @@ impl Default for IkOptions {
             orientation_weight: 0.1,
             max_step: 0.2,
             tolerance: 1e-4,
+            limit_margin: 0.0,
         }
     }
 }
@@ -140,8 +143,11 @@ pub fn solve(
             let mut more = false;
             for (c, &d) in chain.iter().enumerate() {
                 let dof = &model.dofs()[d];
-                let pushes =
-                    (q[d] <= dof.lower && dq[c] < 0.0) || (q[d] >= dof.upper && dq[c] > 0.0);
+                let (lo, hi) = (
+                    dof.clamp_inside(f64::NEG_INFINITY, opts.limit_margin),
+                    dof.clamp_inside(f64::INFINITY, opts.limit_margin),
+                );
+                let pushes = (q[d] <= lo && dq[c] < 0.0) || (q[d] >= hi && dq[c] > 0.0);
                 if !held[c] && pushes {
                     held[c] = true;
                     more = true;
@@ -159,7 +165,9 @@ pub fn solve(
         for _ in 0..12 {
             let trial: Vec<f64> = (0..q.len())
                 .map(|i| match chain.iter().position(|&d| d == i) {
-                    Some(c) => model.dofs()[i].clamp(q[i] + dq[c] * scale),
+                    Some(c) => {
+                        model.dofs()[i].clamp_inside(q[i] + dq[c] * scale, opts.limit_margin)
+                    }
                     None => q[i],
                 })
                 .collect();

@@ -322,6 +322,13 @@ impl Dof {
     pub fn clamp(&self, q: f64) -> f64 {
         q.clamp(self.lower, self.upper)
     }
+
+    /// Clamps a position into the joint limits narrowed by `margin` (rad) at each end (by a
+    /// quarter of the range at most, so a narrow joint keeps half of it).
+    pub fn clamp_inside(&self, q: f64, margin: f64) -> f64 {
+        let m = margin.clamp(0.0, (self.upper - self.lower).max(0.0) / 4.0);
+        q.clamp(self.lower + m, self.upper - m)
+    }
 }
 
 /// An anatomical joint: revolutes that meet at one point (1 to 3 DoF).

@@ -34,9 +34,18 @@
 //!   at least (up for a level one, else forward; 6 cm up and forward between two places). Circular: a 4 cm
 //!   circle in the frontal plane (the horizontal one above the other hand). Back and forth:
 //!   ±4 cm sideways. Z: three 8 cm strokes, each 4 cm lower. X: two crossing diagonals.
-//!   Other: a 6 cm forward stroke. None: a hold, or, repeated, a 1.5 cm nod in place (what
-//!   repeats, a wrist twist or a handshape change, is not played).
-//! - **Repetition**: a repeated movement is played twice.
+//!   Other: a 6 cm forward stroke. None: in place, for a local movement (below); a hold; or,
+//!   repeated with no local movement coded, a 1.5 cm nod.
+//! - **Local movement** in place (movement `None`), made about the palm (the hand point):
+//!   a flexion change takes the selected fingers to the other end of their flexion (a fully
+//!   open hand closes into S; any other opens, its selected fingers straight: 5, V or 1 by
+//!   how many; a thumb alone closes into S), a spread change spreads or closes them (5 and
+//!   B, V and H); a wrist twist turns the palm 90° about the fingers (palm × fingers).
+//!   Along a path they are not played: joined in joint space, a twist bends the path.
+//! - **Repetition**: a repeated movement is played twice (a closed path from its second key,
+//!   so that the hand does not stop where its first and last key meet).
+//! - **Joint limits**: every key pose keeps 3° inside each arm joint's limits
+//!   (`limit_margin_deg`), so that a servo's overshoot does not drive a joint into its stop.
 //! - **Timing**: the approach from rest takes 0.6 s and the return 0.6 s; the movement keys
 //!   share `SignDuration(ms)` (0.8 s where it is not coded) equally, at least 0.12 s each,
 //!   and a contact is held 0.1 s.
@@ -49,8 +58,8 @@
 //!   dominant hand goes to its back, facing the midline when to its side or forearm), with
 //!   its coded handshape (B for `B`, the dominant's for `DominanceViolation`).
 //! - **Compounds**: the morphemes in order, each with its share of the duration.
-//! - Not played: a change of flexion or spread within a morpheme (ASL-LEX does not code the
-//!   second shape) and the wrist twist; the file lists both where coded.
+//! - Not played: a handshape change or wrist twist along a path, and a spread change of a
+//!   shape no library shape differs from by spread alone; the file says so where coded.
 
 use super::handshape;
 use super::sign::Sign;
@@ -481,6 +490,44 @@ fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
+/// Degrees every compiled sign's key poses keep inside the arm joints' limits.
+const LIMIT_MARGIN_DEG: f64 = 3.0;
+
+/// `a × b`.
+fn cross(a: Dir, b: Dir) -> Dir {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The shape a handshape change goes to: a flexion change takes the selected fingers to the
+/// other end of their flexion (a fully open hand closes into S; any other opens, its
+/// selected fingers straight: 5 for three or four, V for two, 1 for one; a thumb alone
+/// closes into S), a spread change spreads or closes the fingers (5 and B, V and H).
+/// `None` where no library shape differs so.
+fn changed_shape(c: &Codes, flexion: bool) -> Option<&'static handshape::Handshape> {
+    let to = if flexion {
+        let fingers = c.selected.chars().filter(|f| "imrp".contains(*f)).count();
+        match (c.flexion.as_str(), fingers) {
+            ("FullyOpen", _) | (_, 0) => "s",
+            (_, 1) => "1",
+            (_, 2) => "v",
+            _ => "5",
+        }
+    } else {
+        match c.handshape.name.to_lowercase().as_str() {
+            "5" => "open_b",
+            "open_b" | "b" => "5",
+            "v" => "h",
+            "h" => "v",
+            _ => return None,
+        }
+    };
+    handshape::find(to).filter(|h| h.name != c.handshape.name)
+}
+
 /// One key as the compiler builds it.
 #[derive(Clone, Debug, Default)]
 struct KeyOut {
@@ -723,7 +770,12 @@ fn morpheme_keys(
     } else {
         format!("m{} ", m + 1)
     };
-    let site = c.site();
+    let flex = |col: &str| c.entry.get(&format!("{col}{}", c.suffix)) == "1";
+    let in_place = c.movement == "None";
+    // A local movement in place turns or reshapes the hand about its palm, which stays put.
+    let local_in_place =
+        in_place && (flex("FlexionChange") || flex("SpreadChange") || flex("UlnarRotation"));
+    let site = if local_in_place { "palm" } else { c.site() };
     let (palm, fingers) = c.orientation(site);
     let (place, region, away_offset) = c.first;
     chosen.push(format!(
@@ -745,21 +797,58 @@ fn morpheme_keys(
         offset: off,
     };
     let second = c.second.filter(|s| s.0 != place || s.2 != away_offset);
-    let (path, what) = path(c, &start, second, region);
+    // The local movement in place: a handshape change and a wrist twist.
+    let changed = if in_place && (flex("FlexionChange") || flex("SpreadChange")) {
+        let to = changed_shape(c, flex("FlexionChange"));
+        match to {
+            Some(h) => chosen.push(format!(
+                "{tag}handshape change: {} and {} (the other end of its selected fingers' {})",
+                c.handshape.name,
+                h.name,
+                if flex("FlexionChange") {
+                    "flexion"
+                } else {
+                    "spread"
+                }
+            )),
+            None => chosen.push(format!(
+                "{tag}not played: the spread change of {} (no shape of the library differs \
+                 from it by spread alone)",
+                c.handshape.name
+            )),
+        }
+        to
+    } else {
+        None
+    };
+    let twist = (in_place && flex("UlnarRotation")).then(|| cross(palm, fingers));
+    if !in_place && (flex("FlexionChange") || flex("SpreadChange")) {
+        chosen.push(format!(
+            "{tag}not played: the handshape change along the path"
+        ));
+    }
+    if !in_place && flex("UlnarRotation") {
+        chosen.push(format!("{tag}not played: the wrist twist along the path"));
+    }
+    if let Some(t) = twist {
+        chosen.push(format!(
+            "{tag}wrist twist: the palm turns from {} to {} about the fingers",
+            dir_words(palm),
+            dir_words(t)
+        ));
+    }
+    let local = changed.is_some() || twist.is_some();
+    let (path, what) = path(c, &start, second, region, local);
     chosen.push(format!("{tag}movement: {what}"));
     let passes = if c.repeated { 2 } else { 1 };
     if c.repeated {
         chosen.push(format!("{tag}repeated: twice"));
     }
-    let flex = |col: &str| c.entry.get(&format!("{col}{}", c.suffix)) == "1";
-    if flex("FlexionChange") || flex("SpreadChange") {
-        chosen.push(format!(
-            "{tag}not played: the handshape change (ASL-LEX does not code the second shape)"
-        ));
-    }
-    if flex("UlnarRotation") {
-        chosen.push(format!("{tag}not played: the wrist twist"));
-    }
+    // A closed path (a circle, back and forth) repeats from its second key: its first and
+    // last are one place, where the hand would stop twice.
+    let closed = path.len() > 2
+        && path[0].place == path[path.len() - 1].place
+        && (0..3).all(|i| (path[0].offset[i] - path[path.len() - 1].offset[i]).abs() < 1e-9);
     let moves = path.len().saturating_sub(1).max(1) * passes;
     let step = (duration / moves as f64).max(0.12);
     // The other hand.
@@ -833,12 +922,23 @@ fn morpheme_keys(
     let first_key = keys.len();
     for (i, t) in path.iter().enumerate() {
         let t = shift_right(t);
+        // The handshape and palm this key sets, if any: the coded ones first, the changed
+        // ones of a local movement at the second (in place, the path has two keys).
+        let at_change = i == 1;
+        let shape_here = match changed {
+            Some(h) if at_change => Some(h.name),
+            _ => (i == 0).then_some(c.handshape.name),
+        };
+        let palm_here = match twist {
+            Some(p) if at_change => Some(p),
+            _ => (i == 0).then_some(palm),
+        };
         let right = HandOut {
-            handshape: (i == 0).then(|| c.handshape.name.to_owned()),
+            handshape: shape_here.map(str::to_owned),
             site: (i == 0).then(|| site.to_owned()),
             target: Some(t.clone()),
-            palm: (i == 0).then_some(palm),
-            fingers: (i == 0).then_some(fingers),
+            palm: palm_here,
+            fingers: palm_here.map(|_| fingers),
         };
         let left = match role {
             None if i == 0 && m > 0 => Some(HandOut {
@@ -850,11 +950,11 @@ fn morpheme_keys(
             }),
             None => None,
             Some(false) => Some(HandOut {
-                handshape: (i == 0).then(|| c.handshape.name.to_owned()),
+                handshape: shape_here.map(str::to_owned),
                 site: (i == 0).then(|| site.to_owned()),
                 target: Some(mirror(&t)),
-                palm: (i == 0).then(|| mirror_direction(palm)),
-                fingers: (i == 0).then(|| mirror_direction(fingers)),
+                palm: palm_here.map(mirror_direction),
+                fingers: palm_here.map(|_| mirror_direction(fingers)),
             }),
             Some(true) if i == 0 => {
                 let (b, palm, fingers) = base(&t);
@@ -878,8 +978,9 @@ fn morpheme_keys(
         });
     }
     if passes > 1 && keys.len() > first_key + 1 {
+        let from = first_key + usize::from(closed);
         repeats.push((
-            keys[first_key].name.clone(),
+            keys[from].name.clone(),
             keys.last().expect("pushed").name.clone(),
         ));
     }
@@ -947,6 +1048,7 @@ fn path(
     start: &Target,
     second: Option<(&'static str, Region, [f64; 3])>,
     region: Region,
+    local: bool,
 ) -> (Vec<Target>, String) {
     let at = |d: [f64; 3]| Target {
         place: start.place.clone(),
@@ -1084,12 +1186,16 @@ fn path(
             ],
             "an X: two crossing 11 cm diagonals".into(),
         ),
-        // No path, but something repeats (a wrist twist or handshape change, which ASL-LEX
-        // codes with the path's repetition): a small nod in place, repeated.
+        // No path: the local movement in place, or, where something repeats that ASL-LEX
+        // does not say (no twist or handshape change coded), a small nod, repeated.
+        ("None", _) if local => (
+            vec![start.clone(), start.clone()],
+            "in place (the local movement)".into(),
+        ),
         ("None", _) if c.repeated => (
             vec![start.clone(), at(away(region, 0.015))],
-            "a local movement: a 1.5 cm nod away and back (the wrist twist or handshape \
-             change repeated is not played)"
+            "a local movement: a 1.5 cm nod away and back (neither a wrist twist nor a \
+             handshape change is coded)"
                 .into(),
         ),
         ("None", _) => (vec![start.clone()], "a hold (no movement coded)".into()),
@@ -1199,6 +1305,7 @@ fn write_toml(
             codes["SignType"]
         ))
     );
+    let _ = writeln!(t, "limit_margin_deg = {}", toml_num(LIMIT_MARGIN_DEG));
     for k in keys {
         let _ = writeln!(t, "\n[[key]]");
         let _ = writeln!(t, "name = {}", toml_str(&k.name));

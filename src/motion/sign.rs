@@ -33,7 +33,11 @@
 //! timing (`10τ³ − 15τ⁴ + 6τ⁵`), solves each key's arm pose by [`crate::model::ik`] from the
 //! previous one, and samples the result into a looping [`Clip`]. Offsets are metres in body
 //! axes (x forward, y to the signer's left, z up); directions are `up`, `down`, `left`,
-//! `right`, `forward`, `back` (the signer's) or a vector.
+//! `right`, `forward`, `back` (the signer's) or a vector. A key with `pass = true` is moved
+//! through without stopping: a run of them is one minimum-jerk move from the key before to
+//! the key after, along a Catmull-Rom curve through their poses. `limit_margin_deg` (top
+//! level) keeps every key's arm joints that far inside their limits where the key can be
+//! reached so.
 
 use super::handform;
 use super::handshape::{self, Handshape};
@@ -150,6 +154,11 @@ pub struct Key {
     /// Seconds to stay in this pose.
     #[serde(default)]
     pub hold: f64,
+    /// The hands move through this key without stopping (a via point, as round a
+    /// circle); it takes no hold. A run of passing keys is one move from the key before
+    /// the run to the key after it.
+    #[serde(default)]
+    pub pass: bool,
     /// Dominant (right) hand.
     pub right: Option<HandKey>,
     /// Left hand.
@@ -191,6 +200,11 @@ pub struct Sign {
     /// Repeated spans.
     #[serde(rename = "repeat", default)]
     pub repeats: Vec<Repeat>,
+    /// Degrees every arm joint's key poses keep inside its limits (0: up to the limit), so
+    /// that a servo's overshoot does not drive the joint into its stop; a key out of reach
+    /// so is posed up to the limits.
+    #[serde(default)]
+    pub limit_margin_deg: f64,
     /// For a sign compiled from ASL-LEX ([`super::asllex`]): the entry and its codes.
     pub asl_lex: Option<AslLexSource>,
 }
@@ -350,6 +364,18 @@ impl Sign {
                     format!("{} must be in [0, 60] s", k.hold),
                 ));
             }
+            if k.pass && k.hold > 0.0 {
+                return Err(bad(
+                    &format!("{label}, hold"),
+                    format!("{} s: a passing key (pass = true) is not held", k.hold),
+                ));
+            }
+        }
+        if !(sign.limit_margin_deg.is_finite() && (0.0..=10.0).contains(&sign.limit_margin_deg)) {
+            return Err(bad(
+                "limit_margin_deg",
+                format!("{} is not between 0 and 10", sign.limit_margin_deg),
+            ));
         }
         for r in &sign.repeats {
             let find = |n: &str| sign.keys.iter().position(|k| k.name.as_deref() == Some(n));
@@ -454,6 +480,7 @@ impl Sign {
             leave: 0.0,
             pose: rest.clone(),
             wiggle: [None, None],
+            pass: false,
         }];
         let mut report = CompileReport::default();
         let mut t = 0.0;
@@ -473,7 +500,9 @@ impl Sign {
                     wiggle[s] = e.wiggle;
                     check_wiggle(e.wiggle).map_err(fail)?;
                 }
-                let mut check = reach(model, side, &hands[s], &rest, &mut pose).map_err(fail)?;
+                let margin = self.limit_margin_deg.to_radians();
+                let mut check =
+                    reach(model, side, &hands[s], &rest, margin, &mut pose).map_err(fail)?;
                 check.key = label.clone();
                 checks.push((s, check));
             }
@@ -488,6 +517,7 @@ impl Sign {
                 leave: t,
                 pose,
                 wiggle,
+                pass: key.pass,
             });
         }
         t += self.return_after;
@@ -496,6 +526,7 @@ impl Sign {
             leave: t,
             pose: rest,
             wiggle: [None, None],
+            pass: false,
         });
         report.duration = t;
         Ok((waypoints, report))
@@ -582,6 +613,8 @@ struct Waypoint {
     pose: Vec<f64>,
     /// Per hand (right, left): the wiggle during the move to this pose and its hold.
     wiggle: [Option<Wiggle>; 2],
+    /// Passed through without stopping (a via point).
+    pass: bool,
 }
 
 /// Refuses a wiggle outside ±1 rad or (0, 20] Hz; errors are (field, problem).
@@ -608,9 +641,17 @@ fn reach(
     side: &str,
     hand: &HandState,
     rest: &[f64],
+    margin: f64,
     pose: &mut [f64],
 ) -> Result<HandCheck, (&'static str, String)> {
-    let check = pose_hand(model, side, hand, rest, pose)?;
+    let start = pose.to_vec();
+    let mut check = pose_hand(model, side, hand, rest, margin, pose)?;
+    if check.location_error > MAX_POSITION_ERROR && margin > 0.0 {
+        // Out of reach inside the margin: the limits themselves, rather than no sign (the
+        // check then lists the joints at a limit).
+        pose.copy_from_slice(&start);
+        check = pose_hand(model, side, hand, rest, 0.0, pose)?;
+    }
     if check.location_error > MAX_POSITION_ERROR {
         return Err((
             "location",
@@ -668,17 +709,26 @@ fn frame_at(
         .unwrap_or(waypoints.len() - 1)
         .max(1);
     let (prev, next) = (&waypoints[w - 1], &waypoints[w]);
-    let s = if time >= next.arrive {
-        1.0
+    let mut q = if time < next.arrive && (prev.pass || next.pass) {
+        let mut q = glide(waypoints, w, time);
+        // The curve may swing past a pose it passes; never past a limit.
+        for (d, v) in q.iter_mut().enumerate() {
+            *v = model.dofs()[d].clamp(*v);
+        }
+        q
     } else {
-        minimum_jerk((time - prev.leave) / (next.arrive - prev.leave))
+        // Held at `next` from its arrival (a + (b − a)·1, as every shipped clip was made).
+        let s = if time >= next.arrive {
+            1.0
+        } else {
+            minimum_jerk((time - prev.leave) / (next.arrive - prev.leave))
+        };
+        prev.pose
+            .iter()
+            .zip(&next.pose)
+            .map(|(a, b)| a + (b - a) * s)
+            .collect()
     };
-    let mut q: Vec<f64> = prev
-        .pose
-        .iter()
-        .zip(&next.pose)
-        .map(|(a, b)| a + (b - a) * s)
-        .collect();
     for (dofs, wiggle) in wiggle_dofs.iter().zip(&next.wiggle) {
         if let Some(wg) = wiggle {
             // Fade in and out over the key's span so the clip stays smooth.
@@ -697,13 +747,50 @@ fn frame_at(
     q
 }
 
-/// Poses one arm and hand into `pose`; returns how well it got there, or the failing field
-/// and why.
+/// The pose at `time` on the move into waypoint `w`, which passes through waypoints: one
+/// move from the last stop before them to the first stop after, a Catmull-Rom curve through
+/// the passing poses in joint space whose parameter eases in and out (minimum jerk) over the
+/// whole run, so the hands slow down only at its ends.
+fn glide(waypoints: &[Waypoint], w: usize, time: f64) -> Vec<f64> {
+    let mut a = w - 1;
+    while a > 0 && waypoints[a].pass {
+        a -= 1;
+    }
+    let mut b = w;
+    while b + 1 < waypoints.len() && waypoints[b].pass {
+        b += 1;
+    }
+    let (t0, t1) = (waypoints[a].leave, waypoints[b].arrive);
+    let u = minimum_jerk((time - t0) / (t1 - t0).max(1e-9)) * (b - a) as f64;
+    let i = (u.floor() as usize).min(b - a - 1);
+    let s = u - i as f64;
+    let (k0, k1) = (a + i, a + i + 1);
+    let pose = |k: usize| &waypoints[k].pose;
+    // Tangents per unit of the parameter: central at a passing pose, one-sided at a stop.
+    let tangent = |k: usize, d: usize| {
+        let (lo, hi) = (if k > a { k - 1 } else { k }, if k < b { k + 1 } else { k });
+        (pose(hi)[d] - pose(lo)[d]) / (hi - lo) as f64
+    };
+    let (h00, h10) = (
+        2.0 * s * s * s - 3.0 * s * s + 1.0,
+        s * s * s - 2.0 * s * s + s,
+    );
+    let (h01, h11) = (-2.0 * s * s * s + 3.0 * s * s, s * s * s - s * s);
+    (0..pose(k0).len())
+        .map(|d| {
+            h00 * pose(k0)[d] + h10 * tangent(k0, d) + h01 * pose(k1)[d] + h11 * tangent(k1, d)
+        })
+        .collect()
+}
+
+/// Poses one arm and hand into `pose`, its arm joints `margin` (rad) inside their limits;
+/// returns how well it got there, or the failing field and why.
 fn pose_hand(
     model: &Model,
     side: &str,
     hand: &HandState,
     rest: &[f64],
+    margin: f64,
     pose: &mut [f64],
 ) -> Result<HandCheck, (&'static str, String)> {
     let chain = ik::arm_chain(model, side);
@@ -731,7 +818,7 @@ fn pose_hand(
         }
     } else {
         let goal = ik_goal(model, side, hand, pose)?;
-        check.location_error = solve_position_first(model, pose, &chain, &goal);
+        check.location_error = solve_position_first(model, pose, &chain, &goal, margin);
         if let (Some(p), Some(f)) = (&hand.palm, &hand.fingers) {
             let (palm, fingers) = hand_directions(model, side, pose);
             let angle = |a: Vector3<f64>, b: Vector3<f64>| a.angle(&b).to_degrees();
@@ -855,8 +942,14 @@ fn goal_orientation(
 }
 
 /// Solves the arm for `goal`, position first; returns the position error (m).
-fn solve_position_first(model: &Model, pose: &mut [f64], chain: &[usize], goal: &IkGoal) -> f64 {
-    let pos_err = solve_weighted(model, pose, chain, goal);
+fn solve_position_first(
+    model: &Model,
+    pose: &mut [f64],
+    chain: &[usize],
+    goal: &IkGoal,
+    margin: f64,
+) -> f64 {
+    let pos_err = solve_weighted(model, pose, chain, goal, margin);
     if pos_err <= MAX_POSITION_ERROR {
         return pos_err;
     }
@@ -870,7 +963,7 @@ fn solve_position_first(model: &Model, pose: &mut [f64], chain: &[usize], goal: 
     };
     let mut hanging = pose.to_vec();
     for &d in chain {
-        hanging[d] = model.dofs()[d].clamp(0.0);
+        hanging[d] = model.dofs()[d].clamp_inside(0.0, margin);
     }
     for (start, g) in [
         (pose.to_vec(), &free),
@@ -878,7 +971,7 @@ fn solve_position_first(model: &Model, pose: &mut [f64], chain: &[usize], goal: 
         (hanging, &free),
     ] {
         let mut q = start;
-        let e = solve_weighted(model, &mut q, chain, g);
+        let e = solve_weighted(model, &mut q, chain, g, margin);
         if e < best.0 - 1e-4 {
             best = (e, q);
         }
@@ -888,11 +981,18 @@ fn solve_position_first(model: &Model, pose: &mut [f64], chain: &[usize], goal: 
 }
 
 /// Solves with less and less weight on orientation until the point lands.
-fn solve_weighted(model: &Model, pose: &mut [f64], chain: &[usize], goal: &IkGoal) -> f64 {
+fn solve_weighted(
+    model: &Model,
+    pose: &mut [f64],
+    chain: &[usize],
+    goal: &IkGoal,
+    margin: f64,
+) -> f64 {
     let mut pos_err = 0.0;
     for weight in [0.1, 0.03, 0.01, 0.003] {
         let opts = IkOptions {
             orientation_weight: weight,
+            limit_margin: margin,
             ..IkOptions::default()
         };
         let r = ik::solve(model, pose, chain, goal, &opts);
@@ -993,6 +1093,98 @@ times = 2
             - poses[m.link("chin").unwrap()].translation.vector)
             .norm();
         assert!(gap < 0.01, "thumb {gap} m from the chin");
+    }
+
+    /// A 4 cm circle in front of the chest: a start, five keys round it, and back.
+    fn circle(pass: bool) -> String {
+        let mut t = String::from("gloss = \"CIRCLE\"\n");
+        for k in 0..=6 {
+            let a = std::f64::consts::TAU * k as f64 / 6.0;
+            let first = if k == 0 {
+                r#"handshape = "B", site = "palm", palm = "left", fingers = "forward", "#
+            } else {
+                ""
+            };
+            t += &format!(
+                "[[key]]\nname = \"{k}\"\nafter = {}\npass = {}\nright = {{ {first}location = \"neutral\", offset = [0.0, {}, {}] }}\n",
+                if k == 0 { 0.6 } else { 0.12 },
+                pass && k > 0 && k < 6,
+                0.04 * a.sin(),
+                0.04 * (a.cos() - 1.0)
+            );
+        }
+        t
+    }
+
+    #[test]
+    fn passing_keys_are_moved_through_without_stopping() {
+        let m = std::sync::Arc::new(Model::signbot());
+        let palm = m.hand("right").unwrap().sites["palm"];
+        // The palm's slowest speed round the circle (from 0.6 s to 1.32 s), away from
+        // its ends, where both ease in and out.
+        let slowest = |text: &str| {
+            let sign = Sign::from_toml(text, "c.toml").unwrap();
+            let (clip, report) = sign.compile(&m, "c.toml").unwrap();
+            let at = |t: f64| m.site_position(&palm, &m.link_poses(&clip.pose(t)));
+            let dt = 1.0 / 60.0;
+            let speeds: Vec<f64> = (45..70)
+                .map(|i| (at((i + 1) as f64 * dt) - at(i as f64 * dt)).norm() / dt)
+                .collect();
+            // Every key still reached, passing or not.
+            for h in report.hands.iter().filter(|h| h.side == "right") {
+                assert!(h.location_error < 1e-3, "{}: {}", h.key, h.location_error);
+            }
+            speeds.into_iter().fold(f64::INFINITY, f64::min)
+        };
+        let (stops, passes) = (slowest(&circle(false)), slowest(&circle(true)));
+        assert!(stops < 0.02, "stopping at each key: {stops} m/s");
+        assert!(passes > 0.1, "passing: slowest {passes} m/s");
+        // The pose at a passing key's time is that key's pose.
+        let sign = Sign::from_toml(&circle(true), "c.toml").unwrap();
+        let (clip, report) = sign.compile(&m, "c.toml").unwrap();
+        let (_, arrive, _) = &report.keys[3];
+        let third = Sign::from_toml(&circle(false), "c.toml")
+            .unwrap()
+            .compile(&m, "c.toml")
+            .unwrap()
+            .0
+            .pose(*arrive);
+        let here = clip.pose(*arrive);
+        let gap = (m.site_position(&palm, &m.link_poses(&here))
+            - m.site_position(&palm, &m.link_poses(&third)))
+        .norm();
+        assert!(gap < 0.01, "{gap} m off the key the run is halfway through");
+        // A passing key cannot be held.
+        let held = circle(true).replacen("pass = true", "pass = true\nhold = 0.1", 1);
+        let e = Sign::from_toml(&held, "c.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("key 2 (\"1\"), hold: 0.1 s: a passing key"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_limit_margin_keeps_key_poses_off_the_stops() {
+        let m = std::sync::Arc::new(Model::signbot());
+        // ABOVE's and SNOW's keys press arm joints to their limits (sign check lists them).
+        let text = crate::motion::library::source(std::path::Path::new("/nonexistent"), "above")
+            .unwrap()
+            .text;
+        let at_limit = |text: &str| {
+            let sign = Sign::from_toml(text, "a.toml").unwrap();
+            let (_, report) = sign.compile(&m, "a.toml").unwrap();
+            report.hands.iter().map(|h| h.at_limit.len()).sum::<usize>()
+        };
+        assert!(at_limit(&text) > 0);
+        let kept = format!("limit_margin_deg = 3.0\n{text}");
+        assert_eq!(at_limit(&kept), 0);
+        let e = Sign::from_toml(&format!("limit_margin_deg = 20.0\n{text}"), "a.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("limit_margin_deg: 20 is not between 0 and 10"),
+            "{e}"
+        );
     }
 
     #[test]
