@@ -146,7 +146,7 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
                 let d = p - at;
                 surface_distance(target, &d, d.x.abs())
             })
-            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.min(d))))
+            .reduce(f64::min)
             .filter(|&d| d < 0.015)
     };
     let hands_touch = |k: usize| {
@@ -170,7 +170,6 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
         (first..=last).find_map(|k| touched(k).filter(|(p, _)| base || !p.starts_with("other_")));
     // The place: where the hand first touches, else the one nearest it at its first hold
     // (ASL-LEX's first minor location is where a sign begins; a second one, where it goes).
-    let at_hold = first;
     let near = if let Some(t) = first_touch {
         t
     } else {
@@ -180,8 +179,8 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
             .collect();
         nearest_place(model, &poses[first], &dominant, base)
     };
-    let in_neutral = places::place(model, "neutral", "right", &poses[at_hold])
-        .is_ok_and(|n| (palm[at_hold] - n).norm() < NEUTRAL_RADIUS);
+    let in_neutral = places::place(model, "neutral", "right", &poses[first])
+        .is_ok_and(|n| (palm[first] - n).norm() < NEUTRAL_RADIUS);
     let place = if near.1 < AT_PLACE {
         near
     } else if in_neutral {
