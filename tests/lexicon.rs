@@ -279,17 +279,17 @@ fn agreement(body: &str) -> std::collections::BTreeMap<&'static str, f64> {
 
 #[test]
 fn the_lexicon_performed_on_signbot_reads_back_as_asl_lex_codes_it() {
-    // `signbot sign check --against asl-lex` measured 100, 100, 93.6, 97.7, 94.7 and 95.6%
-    // (hands, handshape, location, contact, movement, repetition). These floors, a point
-    // under, catch a compiler or checker that gets worse; the goal is 95% on each.
+    // `signbot sign check --against asl-lex` measured 100, 100, 95.9, 97.7, 96.6 and 95.9%
+    // (hands, handshape, location, contact, movement, repetition). The floors are the
+    // issue's goal, 95% on each: a compiler or checker that falls below it fails here.
     let got = agreement("signbot");
     for (p, floor) in [
         ("hands", 100.0),
         ("handshape", 100.0),
-        ("location", 92.6),
-        ("contact", 96.7),
-        ("movement", 93.7),
-        ("repetition", 94.6),
+        ("location", 95.0),
+        ("contact", 95.0),
+        ("movement", 95.0),
+        ("repetition", 95.0),
     ] {
         assert!(
             got[p] >= floor,

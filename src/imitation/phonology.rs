@@ -52,8 +52,12 @@ pub struct Observed {
     /// The library handshape nearest the dominant hand at the first hold, and the mean
     /// fingertip distance (m) from it.
     pub handshape: (String, f64),
-    /// The place nearest the dominant hand at the first hold, and its distance (m).
+    /// Where the dominant hand first touches, with its distance (m); if it touches nothing,
+    /// [`Observed::start`].
     pub place: (String, f64),
+    /// The place nearest the dominant hand at the first hold and its distance (m), or
+    /// `neutral`, or `away from` the place nearest.
+    pub start: (String, f64),
     /// Whether a dominant hand point touched that place.
     pub contact: bool,
     /// `None`, `Straight`, `Curved`, `Circular`, `BackAndForth`, `Z-shaped`, `Other`.
@@ -166,28 +170,45 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
     };
     let contact = (first..=last).any(|k| touched(k).is_some() || (!base && hands_touch(k)));
     // A place on the other hand is where the sign is made only while that hand is a base.
-    let first_touch =
-        (first..=last).find_map(|k| touched(k).filter(|(p, _)| base || !p.starts_with("other_")));
-    // The place: where the hand first touches, else the one nearest it at its first hold
-    // (ASL-LEX's first minor location is where a sign begins; a second one, where it goes).
-    let near = if let Some(t) = first_touch {
-        t
-    } else {
+    let touched_place = |k: usize| touched(k).filter(|(p, _)| base || !p.starts_with("other_"));
+    // The first touch, read where it settles: from the first frame in contact on while the
+    // hand comes closer. A hand coming in touches first with whichever point leads (the
+    // index tip above the lips), and settles on the place it was aimed at; one that then
+    // slides on (TELL, from under the chin out past the chest) has already been read.
+    let first_touch = (first..=last)
+        .find(|&k| touched_place(k).is_some())
+        .map(|k0| {
+            let mut at = (k0, touched_place(k0).expect("in contact"));
+            for (k, next) in (k0 + 1..=last).zip((k0 + 1..=last).map_while(touched_place)) {
+                if next.1 > at.1 .1 {
+                    break;
+                }
+                at = (k, next);
+            }
+            at
+        });
+    // Where the hand begins: the place nearest it at its first hold, or neutral space, or
+    // away from the place nearest (ASL-LEX's `…Away` codes: a sign begins off the head,
+    // body or hand, and may then go to touch it).
+    let start = {
         let dominant: Vec<(&str, Vector3<f64>)> = POINTS
             .iter()
             .filter_map(|p| Some((*p, point("right", p, first)?)))
             .collect();
-        nearest_place(model, &poses[first], &dominant, base)
+        let near = nearest_place(model, &poses[first], &dominant, base);
+        let in_neutral = places::place(model, "neutral", "right", &poses[first])
+            .is_ok_and(|n| (palm[first] - n).norm() < NEUTRAL_RADIUS);
+        if near.1 < AT_PLACE {
+            near
+        } else if in_neutral {
+            ("neutral".into(), near.1)
+        } else {
+            (format!("away from {}", near.0), near.1)
+        }
     };
-    let in_neutral = places::place(model, "neutral", "right", &poses[first])
-        .is_ok_and(|n| (palm[first] - n).norm() < NEUTRAL_RADIUS);
-    let place = if near.1 < AT_PLACE {
-        near
-    } else if in_neutral {
-        ("neutral".into(), near.1)
-    } else {
-        (format!("away from {}", near.0), near.1)
-    };
+    // The place: where the hand first touches, else where it begins (ASL-LEX's first minor
+    // location is where a sign is made; a second one, where it goes).
+    let place = first_touch.map_or_else(|| start.clone(), |(_, t)| t);
     let (movement, path_repeats) = movement(&palm[first..=last], dt);
     // What repeats in place: the handshape (the fingertips in the hand's frame) or the palm's
     // direction (a wrist twist) going from the first hold's and back, and again.
@@ -219,6 +240,7 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
         hands,
         handshape,
         place,
+        start,
         contact,
         movement,
         repeated,
@@ -645,7 +667,13 @@ pub fn compare(observed: &Observed, codes: &AslLexSource, model: &Model) -> Vec<
             Some((place, away)) => (place.to_owned(), away),
             None => (String::new(), false),
         };
-    let seen = &observed.place;
+    // An `…Away` code says where the sign begins (off the head, body or hand; it may then
+    // touch its second location); any other, where the hand is or first touches.
+    let seen = if coded_region {
+        &observed.start
+    } else {
+        &observed.place
+    };
     let loc_agrees = if minor == "Other" {
         None
     } else if coded_region {

@@ -43,7 +43,8 @@
 //!   B, V and H); a wrist twist turns the palm 90° about the fingers (palm × fingers).
 //!   Along a path they are not played: joined in joint space, a twist bends the path.
 //! - **Repetition**: a repeated movement is played twice (a closed path from its second key,
-//!   so that the hand does not stop where its first and last key meet).
+//!   so that the hand does not stop where its first and last key meet; an open path of three
+//!   keys or more, a stroke or an arc, comes back along itself between the two).
 //! - **Joint limits**: every key pose keeps 3° inside each arm joint's limits
 //!   (`limit_margin_deg`), so that a servo's overshoot does not drive a joint into its stop.
 //! - **Timing**: the approach from rest takes 0.6 s and the return 0.6 s; the movement keys
@@ -841,15 +842,22 @@ fn morpheme_keys(
     let (path, what) = path(c, &start, second, region, local);
     chosen.push(format!("{tag}movement: {what}"));
     let passes = if c.repeated { 2 } else { 1 };
-    if c.repeated {
-        chosen.push(format!("{tag}repeated: twice"));
-    }
     // A closed path (a circle, back and forth) repeats from its second key: its first and
     // last are one place, where the hand would stop twice.
     let closed = path.len() > 2
         && path[0].place == path[path.len() - 1].place
         && (0..3).all(|i| (path[0].offset[i] - path[path.len() - 1].offset[i]).abs() < 1e-9);
-    let moves = path.len().saturating_sub(1).max(1) * passes;
+    // An open path of three keys or more (a stroke, an arc) repeats by coming back the way
+    // it went, as a signer does: played from its last key to its first it would return by
+    // another way (an arc and its chord make a loop, read as a circle).
+    let retrace = passes > 1 && !closed && path.len() > 2;
+    if retrace {
+        chosen.push(format!("{tag}repeated: twice, coming back along the path"));
+    } else if c.repeated {
+        chosen.push(format!("{tag}repeated: twice"));
+    }
+    let legs = path.len().saturating_sub(1).max(1);
+    let moves = if retrace { 3 * legs } else { legs * passes };
     let step = (duration / moves as f64).max(0.12);
     // The other hand.
     let role = c.other_hand_role();
@@ -920,28 +928,40 @@ fn morpheme_keys(
         )),
     }
     let first_key = keys.len();
-    for (i, t) in path.iter().enumerate() {
-        let t = shift_right(t);
+    let n = path.len();
+    let visits: Vec<(usize, &str)> = if retrace {
+        (0..n)
+            .map(|i| (i, ""))
+            .chain((0..n - 1).rev().map(|i| (i, "-back")))
+            .chain((1..n).map(|i| (i, "-again")))
+            .collect()
+    } else {
+        (0..n).map(|i| (i, "")).collect()
+    };
+    for (i, suffix) in visits {
+        let t = shift_right(&path[i]);
+        // Only the first visit sets handshapes, palms and the base; they hold after it.
+        let (first, second) = (i == 0 && suffix.is_empty(), i == 1 && suffix.is_empty());
         // The handshape and palm this key sets, if any: the coded ones first, the changed
         // ones of a local movement at the second (in place, the path has two keys).
-        let at_change = i == 1;
+        let at_change = second;
         let shape_here = match changed {
             Some(h) if at_change => Some(h.name),
-            _ => (i == 0).then_some(c.handshape.name),
+            _ => first.then_some(c.handshape.name),
         };
         let palm_here = match twist {
             Some(p) if at_change => Some(p),
-            _ => (i == 0).then_some(palm),
+            _ => first.then_some(palm),
         };
         let right = HandOut {
             handshape: shape_here.map(str::to_owned),
-            site: (i == 0).then(|| site.to_owned()),
+            site: first.then(|| site.to_owned()),
             target: Some(t.clone()),
             palm: palm_here,
             fingers: palm_here.map(|_| fingers),
         };
         let left = match role {
-            None if i == 0 && m > 0 => Some(HandOut {
+            None if first && m > 0 => Some(HandOut {
                 target: Some(Target {
                     place: "rest".into(),
                     offset: [0.0; 3],
@@ -951,12 +971,12 @@ fn morpheme_keys(
             None => None,
             Some(false) => Some(HandOut {
                 handshape: shape_here.map(str::to_owned),
-                site: (i == 0).then(|| site.to_owned()),
+                site: first.then(|| site.to_owned()),
                 target: Some(mirror(&t)),
                 palm: palm_here.map(mirror_direction),
                 fingers: palm_here.map(|_| mirror_direction(fingers)),
             }),
-            Some(true) if i == 0 => {
+            Some(true) if first => {
                 let (b, palm, fingers) = base(&t);
                 Some(HandOut {
                     handshape: Some(other_shape.to_owned()),
@@ -970,14 +990,14 @@ fn morpheme_keys(
         };
         let touching = c.contact && i == contact_index(&path, &start);
         keys.push(KeyOut {
-            name: format!("{tag}{}", i + 1).replace(' ', "-"),
-            after: if i == 0 && m == 0 { 0.6 } else { step },
+            name: format!("{tag}{}{suffix}", i + 1).replace(' ', "-"),
+            after: if first && m == 0 { 0.6 } else { step },
             hold: if touching { 0.1 } else { 0.0 },
             right: Some(right),
             left,
         });
     }
-    if passes > 1 && keys.len() > first_key + 1 {
+    if passes > 1 && !retrace && keys.len() > first_key + 1 {
         let from = first_key + usize::from(closed);
         repeats.push((
             keys[from].name.clone(),
