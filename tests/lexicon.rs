@@ -92,7 +92,7 @@ fn the_shipped_lexicon_is_what_the_compiler_makes_of_the_300_most_frequent() {
 }
 
 #[test]
-fn every_lexicon_sign_compiles_on_every_body_but_one_on_gr1t2() {
+fn every_lexicon_sign_compiles_on_every_body() {
     for body in ["signbot", "gr1t2", "g1"] {
         let model = Model::body(body).unwrap();
         let mut failed = Vec::new();
@@ -113,22 +113,16 @@ fn every_lexicon_sign_compiles_on_every_body_but_one_on_gr1t2() {
                 Err(e) => failed.push(format!("{name}: {e}")),
             }
         }
-        let expected: &[&str] = if body == "gr1t2" {
-            // Its palm stays 2.4 cm from the top of its own shoulder.
-            &["responsibility"]
-        } else {
-            &[]
-        };
         let names: Vec<&str> = failed
             .iter()
             .map(|f| f.split(':').next().unwrap())
             .collect();
-        assert_eq!(names, expected, "{body}: {failed:#?}");
-        // Key poses keep 3° inside the arm's limits (limit_margin_deg); on signbot only
-        // RESPONSIBILITY, whose palm reaches the top of its own shoulder only at them, does
-        // not (145 signs pressed a joint to a limit without the margin).
+        assert!(names.is_empty(), "{body}: {failed:#?}");
+        // Key poses keep 3° inside the arm's limits (limit_margin_deg): 145 signs pressed a
+        // joint to a limit on signbot without the margin; RESPONSIBILITY, the last, reached
+        // the top of its own shoulder with the palm only there, and now uses the fingertips.
         if body == "signbot" {
-            assert_eq!(at_limit.into_iter().collect::<Vec<_>>(), ["responsibility"]);
+            assert_eq!(at_limit.into_iter().collect::<Vec<_>>(), Vec::<&str>::new());
         }
         // G1's Dex3 hand has no ring or little finger: the shapes that extend them are
         // reported, never faked.
@@ -157,6 +151,9 @@ fn words_glosses_entry_ids_and_translations_name_signs() {
         ("HELLO", "hello"),
         ("fs-a", "fs-a"),
         ("MOTHER", "mother"),
+        // The hand-written MOTHER and YES answer to the lexicon's translations of theirs.
+        ("mom", "mother"),
+        ("yep", "yes"),
     ] {
         assert_eq!(index.resolve(word).unwrap(), sign, "{word}");
     }

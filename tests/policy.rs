@@ -122,6 +122,70 @@ fn evaluate_scores_the_file_as_the_contract_says() {
 }
 
 #[test]
+fn a_lexicon_signs_policy_folder_holds_the_policy_alone_and_the_node_plays_it() {
+    let dir = scratch("policy-lexicon-sign");
+    let config = quick_config(&dir);
+    let signs = dir.join("signs");
+    let run = |rest: &[&str]| {
+        let a: Vec<&str> = ["--config", s(&config)]
+            .into_iter()
+            .chain(rest.iter().copied())
+            .collect();
+        signbot_ok(&a)
+    };
+    // WATER is compiled from ASL-LEX and carried by the binary: its folder gets the policy
+    // and its curves, and no copy of the sign (the contract's hash pins the text).
+    let out = run(&["train", "--sign", "water", "--signs", s(&signs), "--quiet"]);
+    assert!(out.contains("water: policy"), "{out}");
+    let mut files: Vec<String> = std::fs::read_dir(signs.join("water"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        ["policy.onnx", "policy.yaml", "training.csv", "training.png"]
+    );
+    let contract: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(signs.join("water/policy.yaml")).unwrap())
+            .unwrap();
+    assert_eq!(
+        contract["reference"]["sign_file"].as_str(),
+        Some("built-in lexicon/asl-lex/water/sign.toml")
+    );
+    let builtin = library::source(&signs, "water").unwrap();
+    assert!(builtin.in_lexicon(), "{}", builtin.origin);
+    assert_eq!(
+        contract["reference"]["sign_sha256"].as_str(),
+        Some(signbot::policy::contract::sha256_hex(builtin.text.as_bytes()).as_str())
+    );
+    // The performer finds the policy beside the built-in sign, by any of its names.
+    let perform: Value = serde_json::from_str(&run(&["perform", "water", "--json"])).unwrap();
+    assert_eq!(perform["signs"][0]["sign"], "water");
+    assert_eq!(perform["signs"][0]["controller"], "policy");
+    // A hand-written WATER in the folder overrides the lexicon's, and the policy, trained
+    // on the lexicon's, is refused for it, naming the field.
+    std::fs::write(signs.join("water/sign.toml"), library::BUILTIN[0].2).unwrap();
+    let a = [
+        "--config",
+        s(&config),
+        "evaluate",
+        "--sign",
+        "water",
+        "--signs",
+        s(&signs),
+        "--controller",
+        "policy",
+    ];
+    let out = signbot(&a);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("reference.sign_sha256"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_sign_folder_with_only_a_recorded_clip_trains_evaluates_and_performs() {
     let dir = scratch("policy-clip-sign");
     let config = quick_config(&dir);

@@ -406,7 +406,7 @@ fn surface_distance(place: &str, d: &Vector3<f64>, depth: f64) -> f64 {
     if place.starts_with("other_") || place == "neutral" {
         return d.norm();
     }
-    let side = if matches!(place, "chest" | "torso_mid" | "torso_bottom" | "waist") {
+    let side = if places::region(place) == places::Region::Torso && places::on_midline(place) {
         (d.y.abs() - TORSO_HALF_WIDTH).max(0.0)
     } else {
         d.y
@@ -579,18 +579,6 @@ fn turns(x: &[f64], min: f64) -> usize {
     count
 }
 
-/// The region (head, body, other arm, neutral) of a place, for the `…Away` codes.
-fn region(place: &str) -> &'static str {
-    match place {
-        p if p.starts_with("other_") => "Hand",
-        "neutral" => "Neutral",
-        "chest" | "torso_mid" | "torso_bottom" | "waist" | "hip" | "clavicle" | "shoulder_top" => {
-            "Body"
-        }
-        _ => "Head",
-    }
-}
-
 /// Compares what was observed with the codes of the sign's first morpheme.
 pub fn compare(observed: &Observed, codes: &AslLexSource, model: &Model) -> Vec<Agreement> {
     let Some(m) = codes.morpheme.first() else {
@@ -680,7 +668,10 @@ pub fn compare(observed: &Observed, codes: &AslLexSource, model: &Model) -> Vec<
         // In front of the head, body or other hand: off every place, in that region or
         // in neutral space.
         let away_from = seen.0.strip_prefix("away from ");
-        Some(seen.0 == "neutral" || away_from.is_some_and(|p| region(p) == region(&coded_place)))
+        Some(
+            seen.0 == "neutral"
+                || away_from.is_some_and(|p| places::region(p) == places::region(&coded_place)),
+        )
     } else {
         Some(seen.0 == coded_place)
     };

@@ -34,6 +34,52 @@ pub const ARM_PLACES: [&str; 17] = [
     "upper_arm",
 ];
 
+/// Where on the body a place is: it sets how a hand is turned there and what "away" from it
+/// means (ASL-LEX's major locations, with the other hand and arm as one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Region {
+    /// The head, face and neck.
+    Head,
+    /// The torso, hips and shoulders.
+    Torso,
+    /// Neutral space in front of the body.
+    Neutral,
+    /// On the other hand or arm (`other_…`).
+    OtherArm,
+}
+
+/// The region of place `name` (a body location without its side, or `other_…`).
+pub fn region(name: &str) -> Region {
+    match name {
+        n if n.starts_with("other_") => Region::OtherArm,
+        "neutral" => Region::Neutral,
+        "chest" | "torso_mid" | "torso_bottom" | "waist" | "hip" | "clavicle" | "shoulder"
+        | "shoulder_top" => Region::Torso,
+        _ => Region::Head,
+    }
+}
+
+/// Whether place `name` lies on the midline, one place for both hands, rather than one per
+/// side (an eye, a cheek, a hip).
+pub fn on_midline(name: &str) -> bool {
+    matches!(
+        name,
+        "neutral"
+            | "chest"
+            | "torso_mid"
+            | "torso_bottom"
+            | "waist"
+            | "neck"
+            | "head_top"
+            | "forehead"
+            | "nose"
+            | "mouth"
+            | "upper_lip"
+            | "chin"
+            | "under_chin"
+    )
+}
+
 /// The hand length the surface offsets below are written for (m): signbot's palm site to
 /// its middle fingertip.
 const HAND_LENGTH: f64 = 0.12;

@@ -16,20 +16,22 @@
 //!   finger (A), the index tip for index-selected shapes (1, V, F...), the middle tip for
 //!   middle-selected ones (8, open 8, D), the palm for the little finger (I, Y: the library's
 //!   robots may lack it), for fists, and for the whole hand at the torso or on the other hand;
-//!   the middle fingertip for the whole hand at the head (THANK-YOU's fingertips at the mouth).
+//!   the middle fingertip for the whole hand at the head (THANK-YOU's fingertips at the mouth)
+//!   and on its own shoulder (RESPONSIBILITY: the palm reaches it only at the arm's limits).
 //! - **Location**: ASL-LEX's minor location as the body place of [`crate::model::places`]
 //!   (`CheekNose` is the cheek; `HeadAway`, `BodyAway`, `HandAway`, `ArmAway` are 15 cm in
 //!   front of the head, in front of the chest, above the other hand and above the forearm;
 //!   `Other` is the major location's usual place; a second location `Away`, or an `…Away`
 //!   in the first one's region, is 15 cm away from the first). No contact: the point stays 4 cm in front
-//!   of the place (above it on the other hand).
+//!   of the place (above it on the other hand, the shoulder and the top of the head).
 //! - **Palm and fingers**: at the head, fingers up, palm back for the whole hand and facing
 //!   left otherwise; at the torso, palm back with the fingers left for the palm, fingers
 //!   pointing back at the body otherwise; in neutral space, palm left and fingers forward; on
 //!   the other hand, palm down onto it (fingers forward), or fingers down onto it.
 //! - **Movement**: straight (through two points on the line: keys are joined in joint
 //!   space) or curved from the location to the second location where one is coded; else a
-//!   straight movement with contact is a tap (in from 4 cm, as FATHER), other straight and
+//!   straight movement with contact is a tap (in from 4 cm, as FATHER; from above onto the
+//!   shoulder, the top of the head and the other hand), other straight and
 //!   curved ones move 8 cm down. Curved paths bow across their chord by a third of it, 4 cm
 //!   at least (up for a level one, else forward; 6 cm up and forward between two places). Circular: a 4 cm
 //!   circle in the frontal plane (the horizontal one above the other hand). Back and forth:
@@ -64,6 +66,7 @@
 
 use super::handshape;
 use super::sign::Sign;
+use crate::model::places::{self, Region};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -408,69 +411,59 @@ struct Target {
     offset: [f64; 3],
 }
 
-/// The region a location is in, which sets the hand's orientation and the way "away" is.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Region {
-    Head,
-    Torso,
-    Neutral,
-    /// On the other hand or arm.
-    OtherArm,
-}
-
-/// ASL-LEX minor location → (place, region, offset of an `…Away` location).
+/// ASL-LEX minor location → (place, its region, offset of an `…Away` location).
 fn location(code: &str, major: &str) -> Option<(&'static str, Region, [f64; 3])> {
-    use Region::*;
     const NONE: [f64; 3] = [0.0; 3];
-    Some(match code {
-        "Neutral" => ("neutral", Neutral, NONE),
-        "HeadAway" => ("forehead", Head, [0.15, 0.0, -0.03]),
-        "BodyAway" => ("chest", Torso, [0.15, 0.0, 0.0]),
-        "HandAway" => ("other_palm", OtherArm, [0.0, 0.0, 0.15]),
-        "ArmAway" => ("other_forearm_back", OtherArm, [0.0, 0.0, 0.15]),
-        "OtherAway" => ("neutral", Neutral, [0.0, 0.0, 0.1]),
-        "Forehead" => ("forehead", Head, NONE),
-        "Eye" => ("eye", Head, NONE),
-        "CheekNose" => ("cheek", Head, NONE),
-        "Mouth" => ("mouth", Head, NONE),
-        "UpperLip" => ("upper_lip", Head, NONE),
-        "Chin" => ("chin", Head, NONE),
-        "UnderChin" => ("under_chin", Head, NONE),
-        "Neck" => ("neck", Head, NONE),
-        "HeadTop" => ("head_top", Head, NONE),
-        "TorsoTop" => ("chest", Torso, NONE),
-        "TorsoMid" => ("torso_mid", Torso, NONE),
-        "TorsoBottom" => ("torso_bottom", Torso, NONE),
-        "Waist" => ("waist", Torso, NONE),
-        "Hips" => ("hip", Torso, NONE),
-        "Clavicle" => ("clavicle", Torso, NONE),
-        "Shoulder" => ("shoulder_top", Torso, NONE),
-        "UpperArm" => ("other_upper_arm", OtherArm, NONE),
-        "ElbowBack" => ("other_elbow_back", OtherArm, NONE),
-        "ElbowFront" => ("other_elbow_front", OtherArm, NONE),
-        "ForearmBack" => ("other_forearm_back", OtherArm, NONE),
-        "ForearmFront" => ("other_forearm_front", OtherArm, NONE),
-        "ForearmUlnar" => ("other_forearm_ulnar", OtherArm, NONE),
-        "ForearmRadial" => ("other_forearm_radial", OtherArm, NONE),
-        "WristBack" => ("other_wrist_back", OtherArm, NONE),
-        "WristFront" => ("other_wrist_front", OtherArm, NONE),
-        "Palm" => ("other_palm", OtherArm, NONE),
-        "PalmBack" => ("other_palm_back", OtherArm, NONE),
-        "Heel" => ("other_heel", OtherArm, NONE),
-        "FingerTip" => ("other_finger_tip", OtherArm, NONE),
-        "FingerFront" => ("other_finger_front", OtherArm, NONE),
-        "FingerBack" => ("other_finger_back", OtherArm, NONE),
-        "FingerRadial" => ("other_finger_radial", OtherArm, NONE),
-        "FingerUlnar" => ("other_finger_ulnar", OtherArm, NONE),
+    let (place, offset) = match code {
+        "Neutral" => ("neutral", NONE),
+        "HeadAway" => ("forehead", [0.15, 0.0, -0.03]),
+        "BodyAway" => ("chest", [0.15, 0.0, 0.0]),
+        "HandAway" => ("other_palm", [0.0, 0.0, 0.15]),
+        "ArmAway" => ("other_forearm_back", [0.0, 0.0, 0.15]),
+        "OtherAway" => ("neutral", [0.0, 0.0, 0.1]),
+        "Forehead" => ("forehead", NONE),
+        "Eye" => ("eye", NONE),
+        "CheekNose" => ("cheek", NONE),
+        "Mouth" => ("mouth", NONE),
+        "UpperLip" => ("upper_lip", NONE),
+        "Chin" => ("chin", NONE),
+        "UnderChin" => ("under_chin", NONE),
+        "Neck" => ("neck", NONE),
+        "HeadTop" => ("head_top", NONE),
+        "TorsoTop" => ("chest", NONE),
+        "TorsoMid" => ("torso_mid", NONE),
+        "TorsoBottom" => ("torso_bottom", NONE),
+        "Waist" => ("waist", NONE),
+        "Hips" => ("hip", NONE),
+        "Clavicle" => ("clavicle", NONE),
+        "Shoulder" => ("shoulder_top", NONE),
+        "UpperArm" => ("other_upper_arm", NONE),
+        "ElbowBack" => ("other_elbow_back", NONE),
+        "ElbowFront" => ("other_elbow_front", NONE),
+        "ForearmBack" => ("other_forearm_back", NONE),
+        "ForearmFront" => ("other_forearm_front", NONE),
+        "ForearmUlnar" => ("other_forearm_ulnar", NONE),
+        "ForearmRadial" => ("other_forearm_radial", NONE),
+        "WristBack" => ("other_wrist_back", NONE),
+        "WristFront" => ("other_wrist_front", NONE),
+        "Palm" => ("other_palm", NONE),
+        "PalmBack" => ("other_palm_back", NONE),
+        "Heel" => ("other_heel", NONE),
+        "FingerTip" => ("other_finger_tip", NONE),
+        "FingerFront" => ("other_finger_front", NONE),
+        "FingerBack" => ("other_finger_back", NONE),
+        "FingerRadial" => ("other_finger_radial", NONE),
+        "FingerUlnar" => ("other_finger_ulnar", NONE),
         "Other" => match major {
-            "Head" => ("cheek", Head, NONE),
-            "Body" => ("chest", Torso, NONE),
-            "Arm" => ("other_forearm_back", OtherArm, NONE),
-            "Hand" => ("other_palm", OtherArm, NONE),
-            _ => ("neutral", Neutral, NONE),
+            "Head" => ("cheek", NONE),
+            "Body" => ("chest", NONE),
+            "Arm" => ("other_forearm_back", NONE),
+            "Hand" => ("other_palm", NONE),
+            _ => ("neutral", NONE),
         },
         _ => return None,
-    })
+    };
+    Some((place, places::region(place), offset))
 }
 
 /// The place the compiler puts an ASL-LEX minor location at (major location `major` for
@@ -479,10 +472,11 @@ pub fn place_of(code: &str, major: &str) -> Option<(&'static str, bool)> {
     location(code, major).map(|(place, _, off)| (place, off != [0.0; 3]))
 }
 
-/// "Away" from a place: in front of the body, above the other hand.
-fn away(region: Region, distance: f64) -> [f64; 3] {
-    match region {
-        Region::OtherArm => [0.0, 0.0, distance],
+/// "Away" from a place: above the other hand and above the places on top (the head's, a
+/// shoulder's), in front of the body elsewhere.
+fn away(place: &str, distance: f64) -> [f64; 3] {
+    match (place, places::region(place)) {
+        ("head_top" | "shoulder_top", _) | (_, Region::OtherArm) => [0.0, 0.0, distance],
         _ => [distance, 0.0, 0.0],
     }
 }
@@ -633,7 +627,7 @@ impl<'a> Codes<'a> {
                 || (c == "BodyAway" && first.1 == Region::Torso)
                 || ((c == "HandAway" || c == "ArmAway") && first.1 == Region::OtherArm) =>
             {
-                Some((first.0, first.1, add(first.2, away(first.1, 0.15))))
+                Some((first.0, first.1, add(first.2, away(first.0, 0.15))))
             }
             c => Some(location(c, &major).ok_or_else(|| {
                 entry.bad(
@@ -665,8 +659,10 @@ impl<'a> Codes<'a> {
             "t" => "thumb_tip",
             "p" => "palm",
             _ if fist => "palm",
-            "imrp" | "imr" => match self.first.1 {
-                Region::Head => "middle_tip",
+            // The whole hand at the head, or on its own shoulder (which the palm reaches
+            // only with the arm at its limits), touches with its fingertips.
+            "imrp" | "imr" => match self.first {
+                (_, Region::Head, _) | ("shoulder_top", _, _) => "middle_tip",
                 _ => "palm",
             },
             "m" | "mr" | "mrp" => "middle_tip",
@@ -787,7 +783,7 @@ fn morpheme_keys(
     let off = if c.contact {
         away_offset
     } else {
-        add(away_offset, away(region, 0.04))
+        add(away_offset, away(place, 0.04))
     };
     if !c.contact {
         chosen.push(format!("{tag}no contact: 4 cm off {place}"));
@@ -874,21 +870,7 @@ fn morpheme_keys(
     };
     let shift_right = |t: &Target| -> Target {
         let mut t = t.clone();
-        let central = matches!(
-            t.place.as_str(),
-            "neutral"
-                | "chest"
-                | "torso_mid"
-                | "torso_bottom"
-                | "waist"
-                | "neck"
-                | "head_top"
-                | "forehead"
-                | "mouth"
-                | "upper_lip"
-                | "chin"
-                | "under_chin"
-        );
+        let central = places::on_midline(&t.place);
         if central && role == Some(false) {
             t.offset[1] -= match region {
                 Region::Head => 0.06,
@@ -1084,7 +1066,7 @@ fn path(
                 if r == Region::Neutral {
                     [0.0; 3]
                 } else {
-                    away(r, 0.02)
+                    away(place, 0.02)
                 },
             )
         },
@@ -1147,7 +1129,7 @@ fn path(
             )
         }
         ("Straight", None) if c.contact => {
-            let off = at(away(region, 0.04));
+            let off = at(away(&start.place, 0.04));
             (
                 vec![off, start.clone()],
                 "a tap, in from 4 cm (no second location coded)".into(),
@@ -1213,7 +1195,7 @@ fn path(
             "in place (the local movement)".into(),
         ),
         ("None", _) if c.repeated => (
-            vec![start.clone(), at(away(region, 0.015))],
+            vec![start.clone(), at(away(&start.place, 0.015))],
             "a local movement: a 1.5 cm nod away and back (neither a wrist twist nor a \
              handshape change is coded)"
                 .into(),
@@ -1224,7 +1206,7 @@ fn path(
             format!("straight to {} (movement coded as other)", e.place),
         ),
         (_, None) => (
-            vec![start.clone(), at(away(region, 0.06))],
+            vec![start.clone(), at(away(&start.place, 0.06))],
             "a 6 cm stroke away (movement coded as other)".into(),
         ),
     }

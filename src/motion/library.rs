@@ -251,7 +251,16 @@ pub struct SignSource {
     pub origin: String,
 }
 
+/// How a built-in lexicon sign's origin begins (then `<name>/sign.toml`).
+const LEXICON_ORIGIN: &str = "built-in lexicon/asl-lex/";
+
 impl SignSource {
+    /// Whether the sign is the built-in lexicon's (compiled from ASL-LEX and carried by the
+    /// binary): its policy's folder holds no copy of it.
+    pub fn in_lexicon(&self) -> bool {
+        self.origin.starts_with(LEXICON_ORIGIN)
+    }
+
     /// The reference clip for `model`: a sign file compiled (with its report), or a clip
     /// checked and put into the model's joint order; a clip on signbot's body asked for on
     /// another body is carried onto it ([`super::transfer`], with its report).
@@ -353,7 +362,7 @@ pub fn source(dir: &Path, name: &str) -> Result<SignSource, LibraryError> {
             name: name.into(),
             kind: SignKind::Toml,
             text: text.to_string(),
-            origin: format!("built-in lexicon/asl-lex/{name}/sign.toml"),
+            origin: format!("{LEXICON_ORIGIN}{name}/sign.toml"),
         });
     }
     let names = list(dir);
@@ -396,8 +405,8 @@ fn normal(word: &str) -> String {
         .join(" ")
 }
 
-/// What names each sign: its name, and for a sign compiled from ASL-LEX its entry ID and
-/// English translations.
+/// What names each sign: its name, and for a sign compiled from ASL-LEX (or a hand-written
+/// one overriding it, MOTHER) its entry ID and English translations.
 #[derive(Clone, Debug, Default)]
 pub struct Index {
     dir: std::path::PathBuf,
@@ -433,7 +442,8 @@ impl Index {
     ) -> Self {
         let signs = sources
             .map(|(name, source)| {
-                let codes = source.and_then(SignSource::own_asl_lex);
+                // A hand-written sign that overrides a lexicon sign answers to its words.
+                let codes = source.and_then(SignSource::asl_lex);
                 Named {
                     name: name.to_owned(),
                     entry: codes.as_ref().map(|a| a.entry.clone()),

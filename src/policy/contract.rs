@@ -167,7 +167,8 @@ pub struct Rates {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSpec {
-    /// Sign file, relative to the contract.
+    /// Sign file, relative to the contract, or a built-in lexicon sign's origin
+    /// (`built-in lexicon/asl-lex/<name>/sign.toml`).
     pub sign_file: String,
     /// SHA-256 of the sign file's text when the policy was trained.
     pub sign_sha256: String,

@@ -76,7 +76,13 @@ pub fn learn_sign(
     let facts = RunFacts {
         sign: &sign.name,
         sign_text: &sign.text,
-        sign_file: sign.kind.file_name(),
+        // A lexicon sign's file is the binary's (its hash pins the text); others sit beside
+        // the contract.
+        sign_file: if sign.in_lexicon() {
+            &sign.origin
+        } else {
+            sign.kind.file_name()
+        },
         clip,
         env: &cfg.env,
         physics_hz: sim.physics_hz,
@@ -120,7 +126,7 @@ pub fn learn_sign(
 impl SignPolicy {
     /// Writes `policy.onnx`, `policy.yaml`, `training.csv` and `training.png` into `dir`
     /// (created if needed), and the sign's file (`sign.toml` or `clip.json`) if neither the
-    /// folder nor its parent has one.
+    /// folder nor its parent has one and the sign is not the built-in lexicon's.
     pub fn save(&self, dir: &Path, sign: &SignSource) -> Result<Vec<PathBuf>, TrainError> {
         crate::file::create_dir(dir)?;
         let mut written = Vec::new();
@@ -155,7 +161,7 @@ impl SignPolicy {
                 .any(|k| d.join(k.file_name()).exists())
         };
         let has_one = holds_sign(dir) || dir.parent().is_some_and(holds_sign);
-        if !has_one {
+        if !has_one && !sign.in_lexicon() {
             put(sign.kind.file_name(), sign.text.as_bytes())?;
         }
         Ok(written)
