@@ -286,11 +286,26 @@ fn every_shipped_sweep_file_plans() {
     assert!(files.len() >= 2, "{files:?}");
     let work = scratch("sweep-shipped");
     for (k, f) in files.iter().enumerate() {
+        // Signs × seeds × bodies, as the file lists them (none of them has a grid).
+        let y: serde_yaml::Value =
+            serde_yaml::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+        let count = |v: &serde_yaml::Value| v.as_sequence().map_or(1, |l| l.len());
+        let seeds = y["seeds"]
+            .as_u64()
+            .map_or_else(|| count(&y["seeds"]), |n| n as usize);
+        let runs = count(&y["signs"]) * seeds * count(&y["bodies"]);
         let dir = work.join(k.to_string());
         let out = signbot_ok(&["sweep", s(f), "--dir", s(&dir)]);
-        assert!(out.contains("15 runs"), "{}: {out}", f.display());
+        assert!(
+            out.contains(&format!("{runs} runs")),
+            "{}: {out}",
+            f.display()
+        );
         let script = std::fs::read_to_string(dir.join("sweep.sbatch")).unwrap();
-        assert!(script.contains("#SBATCH --array=0-14\n"), "{script}");
-        assert_eq!(script.matches(" train --sign ").count(), 15);
+        assert!(
+            script.contains(&format!("#SBATCH --array=0-{}\n", runs - 1)),
+            "{script}"
+        );
+        assert_eq!(script.matches(" train --sign ").count(), runs);
     }
 }
