@@ -89,6 +89,8 @@ def main():
     ap.add_argument("--signbot", default=str(ROOT / "target/debug/signbot"))
     ap.add_argument("--domain", type=int, default=70)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--no-servo-lead", action="store_true",
+                    help="retarget without commanding each joint ahead by its servo's lag (retarget.servo_lead: false)")
     args = ap.parse_args()
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain))
     signs = args.signs.split(",")
@@ -96,7 +98,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for use in (False, True):
             Path(tmp, f"policies-{use}.yaml").write_text(
-                f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n")
+                f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n"
+                f"    retarget:\n      servo_lead: {str(not args.no_servo_lead).lower()}\n")
         for body in args.bodies.split(","):
             for robot in args.robots.split(","):
                 if robot == "yours":

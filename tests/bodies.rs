@@ -426,6 +426,68 @@ fn the_simulator_holds_each_robot_in_its_zero_pose() {
 }
 
 #[test]
+fn servo_leads_are_each_robots_latency_and_damping_over_stiffness() {
+    use signbot::imitation::servo_leads;
+    assert!(servo_leads(&Model::body("signbot").unwrap()).is_empty());
+    for name in ["gr1t2", "g1"] {
+        let model = Model::body(name).unwrap();
+        let servo = model.servo().unwrap().clone();
+        let leads = servo_leads(&model);
+        assert_eq!(leads.len(), model.ndofs());
+        for (d, lead) in leads.iter().enumerate() {
+            let pd = model.pd(d);
+            // Neither robot's forward position controller carries a velocity, so its servo
+            // damps toward zero velocity: the damping counts.
+            assert!(!servo.velocity_feedforward);
+            let want = servo.command_latency_s + (pd.kd + pd.viscous_friction) / pd.kp;
+            assert!(
+                (lead - want).abs() < 1e-12,
+                "{name} {}",
+                model.dofs()[d].name
+            );
+        }
+    }
+}
+
+#[test]
+fn a_robot_retargeted_ahead_by_its_servo_lag_follows_the_sign_closer() {
+    // The same sign on each robot's simulated servo, retargeted with and without the lead:
+    // commanding each joint ahead by its servo's lag must bring the robot nearer the
+    // reference, by a margin (measured: GR1T2's FATHER 1494.8 -> 1804.7, G1's 1801.9 ->
+    // 1860.7 of 2000), and change nothing on signbot's body, which has no servo.
+    let dir = scratch("servo-lead");
+    let off = dir.join("no-lead.yaml");
+    std::fs::write(
+        &off,
+        "signbot:\n  ros__parameters:\n    retarget: {servo_lead: false}\n",
+    )
+    .unwrap();
+    let score = |body: &str, config: Option<&std::path::Path>| -> f64 {
+        let mut args = vec!["--body", body];
+        if let Some(c) = config {
+            args.extend(["--config", c.to_str().unwrap()]);
+        }
+        args.extend([
+            "evaluate",
+            "--sign",
+            "father",
+            "--controller",
+            "retarget",
+            "--json",
+        ]);
+        signbot_json(&args)["score"].as_f64().unwrap()
+    };
+    for (body, margin) in [("gr1t2", 200.0), ("g1", 30.0)] {
+        let (with, without) = (score(body, None), score(body, Some(&off)));
+        assert!(
+            with > without + margin,
+            "{body}: {with} with the lead, {without} without"
+        );
+    }
+    assert_eq!(score("signbot", None), score("signbot", Some(&off)));
+}
+
+#[test]
 fn sign_check_places_the_hand_on_each_robot_and_says_what_it_cannot_form() {
     for body in ["gr1t2", "g1"] {
         let v = signbot_json(&["sign", "check", "father", "--body", body, "--json"]);

@@ -723,20 +723,21 @@ fn robots_play_their_shipped_policies_when_use_policies_is_on() {
         "signbot:\n  ros__parameters:\n    robot:\n      use_policies: true\n",
     )
     .unwrap();
-    // G1 has no ABOVE policy (none of its runs beat retargeting on every robot: README), so
-    // it plays ABOVE by retargeting in the same sentence.
+    // GR1T2 has policies for FATHER and YES, none for SNOW, and G1 none at all (no run beat
+    // retargeting with the servo lead on every robot: README), so those play by
+    // retargeting in the same sentence.
     for (body, domain, signs, controllers) in [
         (
             "gr1t2",
             27,
             ["father", "yes", "snow"],
-            ["policy", "policy", "policy"],
+            ["policy", "policy", "retarget"],
         ),
         (
             "g1",
             28,
             ["father", "yes", "above"],
-            ["policy", "policy", "retarget"],
+            ["retarget", "retarget", "retarget"],
         ),
     ] {
         let _robot = MockRobot::start_body(body, domain, &["--lag", "0.02"]);

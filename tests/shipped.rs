@@ -8,10 +8,12 @@ use common::*;
 use serde_json::Value;
 use std::path::Path;
 
-/// A shipped policy: its sign, its body, its contract's results.
+/// A shipped policy: its sign, its body, whether the sign is the built-in lexicon's, its
+/// contract's results.
 struct Shipped {
     sign: String,
     body: String,
+    lexicon: bool,
     score: f64,
     retarget_score: f64,
 }
@@ -26,9 +28,11 @@ fn shipped() -> Vec<Shipped> {
         assert_eq!(c["sign"].as_str(), Some(sign), "{}", path.display());
         assert_eq!(c["body"]["name"].as_str(), Some(body), "{}", path.display());
         let r = &c["results"];
+        let sign_file = c["reference"]["sign_file"].as_str().unwrap();
         Shipped {
             sign: sign.to_owned(),
             body: body.to_owned(),
+            lexicon: sign_file.starts_with("built-in lexicon/"),
             score: r["score"].as_f64().unwrap(),
             retarget_score: r["retarget_score"].as_f64().unwrap(),
         }
@@ -83,27 +87,40 @@ fn every_shipped_policy_scores_what_its_contract_and_readme_say() {
         .iter()
         .map(|p| format!("{}/{}", p.body, p.sign))
         .collect();
-    // The five signs and the two moving letters on signbot's body, the five on GR1T2, and
-    // on G1 the three a policy qualified for (ABOVE's and MOTHER's G1 runs kept none):
-    // a policy deleted or added without its README row fails here.
+    // The five signs, the two moving letters and the lexicon's 20 most frequent (18 besides
+    // YES and MOTHER) on signbot's body, and on GR1T2 the two a policy qualified for on the
+    // servo-lead targets (the other runs, and every G1 run, kept none): a policy deleted or
+    // added without its README row fails here.
     assert_eq!(
         names,
         [
-            "g1/father",
-            "g1/snow",
-            "g1/yes",
-            "gr1t2/above",
             "gr1t2/father",
-            "gr1t2/mother",
-            "gr1t2/snow",
             "gr1t2/yes",
             "signbot/above",
+            "signbot/bathroom",
+            "signbot/book",
+            "signbot/car",
+            "signbot/deaf_1",
+            "signbot/eat_1",
+            "signbot/eat_2",
             "signbot/father",
             "signbot/fs-j",
             "signbot/fs-z",
+            "signbot/i_love_you",
+            "signbot/me",
+            "signbot/money_2",
             "signbot/mother",
+            "signbot/oh_i_see",
+            "signbot/parents",
+            "signbot/sleep",
             "signbot/snow",
+            "signbot/teach_2",
+            "signbot/thank_you",
+            "signbot/want_2",
+            "signbot/water",
+            "signbot/work",
             "signbot/yes",
+            "signbot/you",
         ]
     );
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
@@ -138,6 +155,7 @@ fn every_shipped_policy_scores_what_its_contract_and_readme_say() {
             p.retarget_score
         );
         let table = match p.body.as_str() {
+            "signbot" if p.lexicon => "lexicon sign",
             "signbot" => "sign",
             "gr1t2" => "sign on GR1T2",
             "g1" => "sign on G1",

@@ -82,7 +82,7 @@ impl EvaluateArgs {
             None => load_motion(model, self.motion.as_deref())?,
         };
         let mut ctl: Box<dyn Controller> = match self.controller {
-            ControllerKind::Retarget => Box::new(Retarget::new(&config.retarget)),
+            ControllerKind::Retarget => Box::new(Retarget::for_body(&config.retarget, model)),
             ControllerKind::Policy => {
                 let Some(name) = sign else {
                     bail!("--controller policy needs --sign NAME (policies belong to signs)");

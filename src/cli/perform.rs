@@ -6,6 +6,7 @@ use super::{print_sign_scores, Ctx};
 use anyhow::Result;
 use clap::Args;
 use signbot::config::Config;
+use signbot::imitation::Retarget;
 use signbot::interfaces::convert::{Fanout, MessageSink, TickMessages};
 use signbot::model::Model;
 use signbot::perform::run::{run, LoopOptions, Script};
@@ -84,6 +85,7 @@ fn perform_offline(
     epoch_ns: Option<u64>,
 ) -> Result<Outcome> {
     let mut p = Performer::new(model, &config.sim, &config.reward, &config.perform)?;
+    p.set_controller(Box::new(Retarget::for_body(&config.retarget, model)));
     p.set_measure_latency(record.is_some());
     let dt = p.dt();
     // The one reading of the wall clock: when the run is said to happen.

@@ -41,6 +41,21 @@ pub struct RetargetConfig {
     pub targets: Targets,
     /// Velocity targets.
     pub target_velocity: TargetVelocity,
+    /// On a robot's body (one with its own servo), each joint's position target is taken
+    /// ahead of the reference by the time its servo lags a moving target
+    /// ([`crate::imitation::servo_leads`]). No effect on signbot's body.
+    pub servo_lead: bool,
+}
+
+impl RetargetConfig {
+    /// The targets of policies trained before `servo_lead` existed: a contract that states
+    /// no base means these.
+    pub fn without_servo_lead() -> Self {
+        RetargetConfig {
+            servo_lead: false,
+            ..RetargetConfig::default()
+        }
+    }
 }
 
 impl Default for RetargetConfig {
@@ -48,6 +63,7 @@ impl Default for RetargetConfig {
         RetargetConfig {
             targets: Targets::Interpolated,
             target_velocity: TargetVelocity::Reference,
+            servo_lead: true,
         }
     }
 }

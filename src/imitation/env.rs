@@ -35,7 +35,7 @@
 use super::{
     Command, ControlError, Controller, Reference, ReferenceTable, Retarget, Reward, State,
 };
-use crate::config::{ActionMode, EnvConfig, Invalid, Randomise, RetargetConfig, RewardTiming};
+use crate::config::{ActionMode, EnvConfig, Invalid, Randomise, RewardTiming};
 use crate::model::Model;
 use crate::motion::Clip;
 use crate::rng::Rng;
@@ -315,8 +315,8 @@ impl Env {
         }
         let repeat = config.repeat(sim.config().physics_hz)?;
         clip.loop_mode = reward.loop_mode(clip.loop_mode);
-        let retarget = Retarget::new(&config.base);
         let model = sim.model().clone();
+        let retarget = Retarget::for_body(&config.base, &model);
         let n = model.ndofs();
         Ok(Env {
             sim,
@@ -519,7 +519,7 @@ impl Env {
     /// ideal retargeting's targets (`config.base`).
     fn targets(&mut self, t_start: f64) {
         let t = self.time();
-        if self.config.base != RetargetConfig::default() {
+        if !self.retarget.is_plain() {
             let state = State {
                 time: t_start,
                 dt: self.sim.dt(),
@@ -606,7 +606,7 @@ impl<A: Actor> PolicyController<A> {
             obs: vec![0.0; obs_size(n, config.history)],
             action: vec![0.0; n],
             held: vec![0.0; n],
-            retarget: Retarget::new(&config.base),
+            retarget: Retarget::for_body(&config.base, model),
             base: Command::zeros(n),
             history: History::new(config.history, n),
         })
@@ -839,6 +839,7 @@ mod tests {
         let harness = RetargetConfig {
             targets: Targets::NextKeyframe,
             target_velocity: TargetVelocity::Zero,
+            servo_lead: false,
         };
         // At 240 Hz and the wave's frame rate, one keyframe target per 240/fps steps.
         let per_frame = (240.0 / clip.fps).round() as usize;

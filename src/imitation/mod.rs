@@ -14,6 +14,7 @@ pub use crate::config::RewardConfig;
 use crate::config::{RetargetConfig, RewardTiming, TargetVelocity, Targets};
 pub use reward::{BodyState, ReferenceTable, Reward, StepReward, Terms};
 
+use crate::model::Model;
 use crate::motion::Clip;
 use crate::sim::{Sim, SimError};
 use serde::Serialize;
@@ -173,20 +174,74 @@ pub trait Controller {
 
 /// The paper's "ideal retargeting": the PD targets are the reference pose and velocity at the
 /// time the step ends (by default; [`RetargetConfig`] also gives the authors' harness: the next
-/// keyframe's pose with zero velocity).
+/// keyframe's pose with zero velocity). On a robot's body, with `servo_lead`, each joint's
+/// position target is taken that joint's [`servo_leads`] ahead.
 #[derive(Clone, Debug, Default)]
 pub struct Retarget {
     /// Where the targets come from.
     pub config: RetargetConfig,
+    /// Seconds ahead per joint (empty: none).
+    leads: Vec<f64>,
+    /// The distinct leads, and a pose for each.
+    ahead: Vec<(f64, Vec<f64>)>,
 }
 
 impl Retarget {
-    /// Retargeting as `config` says.
+    /// Retargeting as `config` says, with no servo lead (a body without a servo).
     pub fn new(config: &RetargetConfig) -> Self {
         Retarget {
             config: config.clone(),
+            leads: Vec::new(),
+            ahead: Vec::new(),
         }
     }
+
+    /// Retargeting as `config` says on `model`: on a robot's body, with `config.servo_lead`,
+    /// each joint commanded ahead by its servo's lag.
+    pub fn for_body(config: &RetargetConfig, model: &Model) -> Self {
+        let mut r = Retarget::new(config);
+        if config.servo_lead && config.targets == Targets::Interpolated {
+            r.leads = servo_leads(model);
+        }
+        let mut distinct: Vec<f64> = r.leads.iter().copied().filter(|&l| l > 0.0).collect();
+        distinct.sort_by(f64::total_cmp);
+        distinct.dedup();
+        let n = model.ndofs();
+        r.ahead = distinct.into_iter().map(|l| (l, vec![0.0; n])).collect();
+        r
+    }
+
+    /// Whether the position targets are the reference itself at the step's end (signbot's
+    /// ideal retargeting), so that a caller may read them from the reference directly.
+    pub fn is_plain(&self) -> bool {
+        self.config.targets == Targets::Interpolated
+            && self.config.target_velocity == TargetVelocity::Reference
+            && self.ahead.is_empty()
+    }
+}
+
+/// How far ahead of the reference (s) each joint of a robot's body is commanded so that its
+/// servo is on the reference, not behind it: the command's latency, and for a servo that
+/// damps toward zero velocity (no velocity feed-forward, as ros2_control's forward position
+/// controller drives it) its damping and viscous friction over its stiffness,
+/// `(kd + b) / kp`, which is how far a PD servo trails a target moving at constant speed.
+/// Empty for a body without a servo (signbot's own). Inertia and gravity are left to the
+/// servo (and a policy).
+pub fn servo_leads(model: &Model) -> Vec<f64> {
+    let Some(servo) = model.servo() else {
+        return Vec::new();
+    };
+    (0..model.ndofs())
+        .map(|d| {
+            let pd = model.pd(d);
+            let damping = if servo.velocity_feedforward {
+                0.0
+            } else {
+                pd.kd
+            };
+            servo.command_latency_s + (damping + pd.viscous_friction) / pd.kp
+        })
+        .collect()
 }
 
 impl Controller for Retarget {
@@ -209,6 +264,15 @@ impl Controller for Retarget {
         match self.config.target_velocity {
             TargetVelocity::Reference => reference.velocity_into(t_next, &mut out.velocities),
             TargetVelocity::Zero => out.velocities.iter_mut().for_each(|v| *v = 0.0),
+        }
+        // Each lead's pose once, then each joint from its own.
+        for (lead, pose) in &mut self.ahead {
+            reference.pose_into(t_next + *lead, pose);
+        }
+        for (d, lead) in self.leads.iter().enumerate() {
+            if let Some((_, pose)) = self.ahead.iter().find(|(l, _)| l == lead) {
+                out.positions[d] = pose[d];
+            }
         }
         Ok(())
     }

@@ -749,7 +749,7 @@ pub fn check(
     // The joints at 60 Hz (every 4th step at the default 240 Hz) are plenty for a path.
     let every = ((1.0 / 60.0) / sim.dt()).round().max(1.0) as usize;
     let mut frames = vec![clip.pose(0.0)];
-    let mut ctl = super::Retarget::new(&config.retarget);
+    let mut ctl = super::Retarget::for_body(&config.retarget, model);
     let eval = super::evaluate_traced(&mut sim, clip, &mut ctl, &reward, steps, &mut |k, _, s| {
         if (k + 1) % every == 0 {
             frames.push(s.positions().to_vec());

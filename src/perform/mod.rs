@@ -33,7 +33,7 @@ pub use lexicon::Lexicon;
 pub use plant::{Plant, PlantError, SimPlant};
 pub use robot::{JointReading, Outputs, RobotLink, RobotOptions, RobotPlant};
 
-use crate::config::PerformConfig;
+use crate::config::{PerformConfig, RetargetConfig};
 use crate::imitation::env::PolicyController;
 use crate::imitation::{BodyState, Command, Controller, Reference, Retarget, Reward, RewardConfig};
 use crate::model::Model;
@@ -385,7 +385,7 @@ impl Performer {
             plant,
             lexicon,
             reward,
-            controller: Box::new(Retarget::default()),
+            controller: Box::new(Retarget::for_body(&RetargetConfig::default(), model)),
             idle: idle.clone(),
             tick: 0,
             program: None,

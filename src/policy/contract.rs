@@ -144,13 +144,10 @@ pub struct ActionSpec {
     pub clip: f64,
     /// Joint names in action order.
     pub joints: Vec<String>,
-    /// The targets a residual action is added to (absent: signbot's ideal retargeting).
-    #[serde(default, skip_serializing_if = "is_signbot_base")]
+    /// The targets a residual action is added to (absent, as in contracts written before
+    /// `servo_lead`: ideal retargeting without it).
+    #[serde(default = "RetargetConfig::without_servo_lead")]
     pub base: RetargetConfig,
-}
-
-fn is_signbot_base(base: &RetargetConfig) -> bool {
-    *base == RetargetConfig::default()
 }
 
 /// Rates.

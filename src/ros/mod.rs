@@ -51,6 +51,7 @@ impl From<Mapping> for ServiceMapping {
 }
 
 use crate::config::{Config, NODE_NAME};
+use crate::imitation::Retarget;
 use crate::interfaces::convert::{Fanout, MessageSink, TickMessages};
 use crate::interfaces::signbot::*;
 use crate::interfaces::*;
@@ -231,6 +232,8 @@ pub fn serve(
         Performer::new(model, &config.sim, &config.reward, &config.perform)?
     };
     performer.set_measure_latency(true);
+    // Retargeting as the parameters say (`retarget.servo_lead` on a robot's body).
+    performer.set_controller(Box::new(Retarget::for_body(&config.retarget, model)));
     report_lexicon(&performer);
     let dt = performer.dt();
     let mut publishers =

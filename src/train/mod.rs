@@ -294,7 +294,7 @@ pub fn train(
     let eval_reward = Reward::new(model, reward_config)?;
     let robots = eval_robots(model);
     let mut eval_seconds = 0.0;
-    let mut retarget_controller = Retarget::new(&cfg.env.base);
+    let mut retarget_controller = Retarget::for_body(&cfg.env.base, model);
     let retarget = scores_on(
         &mut eval_sim,
         &robots,

@@ -8,7 +8,7 @@ body:
   sha256: 5d70f8ca6eefe16172853dc5c50cc82d29bc8c115c2dfe1b7283a37d1fd710d8
 onnx:
   file: policy.onnx
-  sha256: 52263b43a024291fa60cd43c588f929095958e8d0f0e0ba940af616878321d88
+  sha256: 46be4e6e843b85511f00dbd4bfbb37b6b82b32e50db8c7e32e1f231d5e03cf8f
   input: observation
   output: action
   opset: 17
@@ -93,6 +93,10 @@ action:
   - R_ring_intermediate_joint
   - R_pinky_proximal_joint
   - R_pinky_intermediate_joint
+  base:
+    targets: interpolated
+    target_velocity: reference
+    servo_lead: true
 rates:
   policy_hz: 30.0
   physics_hz: 240.0
@@ -134,6 +138,7 @@ training:
     base:
       targets: interpolated
       target_velocity: reference
+      servo_lead: true
     history: 3
     randomise:
       gains: 3.0
@@ -181,25 +186,25 @@ training:
       position_noise: 0.002
       velocity_noise: 0.05
 results:
-  score: 1641.4644514673084
-  retarget_score: 1494.7840724068794
+  score: 1851.9627422102237
+  retarget_score: 1804.6514873972442
   robots:
   - robot: described
-    score: 1641.4644514673084
-    retarget_score: 1494.7840724068794
+    score: 1851.9627422102237
+    retarget_score: 1804.6514873972442
   - robot: stiff
-    score: 1877.9582736347988
-    retarget_score: 1818.3533491266535
+    score: 1937.1875259579813
+    retarget_score: 1933.2739824461828
   - robot: soft
-    score: 1363.087198003315
-    retarget_score: 1178.2560688635097
+    score: 1567.376052791497
+    retarget_score: 1467.661761550485
   - robot: lag
-    score: 1912.3396582018945
-    retarget_score: 1891.777794132783
-  initial_score: 1595.8318357068233
-  final_score: 1698.4794527319139
+    score: 1856.742210037884
+    retarget_score: 1855.215514507595
+  initial_score: 1765.1009797907648
+  final_score: 1812.2476541884912
   steps: 2000
   samples: 999424
-  wall_s: 105.801626374
-  best_update: 243
+  wall_s: 160.408771289
+  best_update: 125
   seed: 0

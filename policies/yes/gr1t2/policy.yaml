@@ -8,7 +8,7 @@ body:
   sha256: 5d70f8ca6eefe16172853dc5c50cc82d29bc8c115c2dfe1b7283a37d1fd710d8
 onnx:
   file: policy.onnx
-  sha256: 64fb5f33acfb238bc5b6f2b18d4d743438319f3802b9ec5f168d1faad351d133
+  sha256: c7d2a76c4e09b371a527fa470e174c578ce78105f72b350bb3b4328361e64f91
   input: observation
   output: action
   opset: 17
@@ -93,6 +93,10 @@ action:
   - R_ring_intermediate_joint
   - R_pinky_proximal_joint
   - R_pinky_intermediate_joint
+  base:
+    targets: interpolated
+    target_velocity: reference
+    servo_lead: true
 rates:
   policy_hz: 30.0
   physics_hz: 240.0
@@ -134,6 +138,7 @@ training:
     base:
       targets: interpolated
       target_velocity: reference
+      servo_lead: true
     history: 3
     randomise:
       gains: 3.0
@@ -181,25 +186,25 @@ training:
       position_noise: 0.002
       velocity_noise: 0.05
 results:
-  score: 1258.508649629469
-  retarget_score: 1205.1789968070677
+  score: 1794.7307796300906
+  retarget_score: 1791.928332310877
   robots:
   - robot: described
-    score: 1258.508649629469
-    retarget_score: 1205.1789968070677
+    score: 1794.7307796300906
+    retarget_score: 1791.928332310877
   - robot: stiff
-    score: 1550.0478616430198
-    retarget_score: 1501.9203289864508
+    score: 1668.5466739751744
+    retarget_score: 1668.3900119475725
   - robot: soft
-    score: 1052.880231335485
-    retarget_score: 997.6052535052488
+    score: 1545.9791513361897
+    retarget_score: 1545.0638108900766
   - robot: lag
-    score: 1899.7043236537215
-    retarget_score: 1888.504978922739
-  initial_score: 1398.6813875077974
-  final_score: 1440.1542465357272
+    score: 1114.6065999798636
+    retarget_score: 1114.4092929901724
+  initial_score: 1529.836116292671
+  final_score: 1563.5729764137395
   steps: 2000
   samples: 999424
-  wall_s: 104.413538164
-  best_update: 243
+  wall_s: 140.900641407
+  best_update: 10
   seed: 0
