@@ -180,10 +180,10 @@ pub trait Controller {
 pub struct Retarget {
     /// Where the targets come from.
     pub config: RetargetConfig,
-    /// Seconds ahead per joint (empty: none).
-    leads: Vec<f64>,
-    /// The distinct leads, and a pose for each.
+    /// The distinct leads (s), and the reference pose that far ahead.
     ahead: Vec<(f64, Vec<f64>)>,
+    /// Per joint, which of `ahead` its target is taken from (empty: none is).
+    from: Vec<Option<usize>>,
 }
 
 impl Retarget {
@@ -191,8 +191,8 @@ impl Retarget {
     pub fn new(config: &RetargetConfig) -> Self {
         Retarget {
             config: config.clone(),
-            leads: Vec::new(),
             ahead: Vec::new(),
+            from: Vec::new(),
         }
     }
 
@@ -200,12 +200,17 @@ impl Retarget {
     /// each joint commanded ahead by its servo's lag.
     pub fn for_body(config: &RetargetConfig, model: &Model) -> Self {
         let mut r = Retarget::new(config);
-        if config.servo_lead && config.targets == Targets::Interpolated {
-            r.leads = servo_leads(model);
+        if !(config.servo_lead && config.targets == Targets::Interpolated) {
+            return r;
         }
-        let mut distinct: Vec<f64> = r.leads.iter().copied().filter(|&l| l > 0.0).collect();
+        let leads = servo_leads(model);
+        let mut distinct: Vec<f64> = leads.iter().copied().filter(|&l| l > 0.0).collect();
         distinct.sort_by(f64::total_cmp);
         distinct.dedup();
+        r.from = leads
+            .iter()
+            .map(|l| distinct.iter().position(|d| d == l))
+            .collect();
         let n = model.ndofs();
         r.ahead = distinct.into_iter().map(|l| (l, vec![0.0; n])).collect();
         r
@@ -269,9 +274,9 @@ impl Controller for Retarget {
         for (lead, pose) in &mut self.ahead {
             reference.pose_into(t_next + *lead, pose);
         }
-        for (d, lead) in self.leads.iter().enumerate() {
-            if let Some((_, pose)) = self.ahead.iter().find(|(l, _)| l == lead) {
-                out.positions[d] = pose[d];
+        for (d, from) in self.from.iter().enumerate() {
+            if let Some(k) = *from {
+                out.positions[d] = self.ahead[k].1[d];
             }
         }
         Ok(())

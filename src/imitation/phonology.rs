@@ -176,14 +176,13 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
     // index tip above the lips), and settles on the place it was aimed at; one that then
     // slides on (TELL, from under the chin out past the chest) has already been read.
     let first_touch = (first..=last)
-        .find(|&k| touched_place(k).is_some())
-        .map(|k0| {
-            let mut at = (k0, touched_place(k0).expect("in contact"));
-            for (k, next) in (k0 + 1..=last).zip((k0 + 1..=last).map_while(touched_place)) {
-                if next.1 > at.1 .1 {
+        .find_map(|k| Some((k, touched_place(k)?)))
+        .map(|(k0, mut at)| {
+            for next in (k0 + 1..=last).map_while(touched_place) {
+                if next.1 > at.1 {
                     break;
                 }
-                at = (k, next);
+                at = next;
             }
             at
         });
@@ -208,7 +207,7 @@ pub fn observe(model: &Model, frames: &[Vec<f64>], dt: f64) -> Observed {
     };
     // The place: where the hand first touches, else where it begins (ASL-LEX's first minor
     // location is where a sign is made; a second one, where it goes).
-    let place = first_touch.map_or_else(|| start.clone(), |(_, t)| t);
+    let place = first_touch.unwrap_or_else(|| start.clone());
     let (movement, path_repeats) = movement(&palm[first..=last], dt);
     // What repeats in place: the handshape (the fingertips in the hand's frame) or the palm's
     // direction (a wrist twist) going from the first hold's and back, and again.
