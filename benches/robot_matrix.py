@@ -91,6 +91,8 @@ def main():
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--no-servo-lead", action="store_true",
                     help="retarget without commanding each joint ahead by its servo's lag (retarget.servo_lead: false)")
+    ap.add_argument("--no-inverse-dynamics", action="store_true",
+                    help="retarget with the servo lead alone, not through the servo's inverse (retarget.inverse_dynamics: false)")
     args = ap.parse_args()
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain))
     signs = args.signs.split(",")
@@ -99,7 +101,8 @@ def main():
         for use in (False, True):
             Path(tmp, f"policies-{use}.yaml").write_text(
                 f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n"
-                f"    retarget:\n      servo_lead: {str(not args.no_servo_lead).lower()}\n")
+                f"    retarget:\n      servo_lead: {str(not args.no_servo_lead).lower()}\n"
+                f"      inverse_dynamics: {str(not args.no_inverse_dynamics).lower()}\n")
         for body in args.bodies.split(","):
             for robot in args.robots.split(","):
                 if robot == "yours":

@@ -28,6 +28,7 @@ signbot:
       targets: interpolated        # interpolated (the reference at the step's end) or next_keyframe (the next keyframe's pose, held)
       target_velocity: reference   # reference (its velocity then) or zero
       servo_lead: true             # on a robot's body: each joint commanded ahead by its servo's lag, latency + (kd + viscous) / kp
+      inverse_dynamics: true       # with servo_lead: through the servo's inverse instead, q + ((kd + viscous) q' + torque) / kp, the torque its links and rotor need (inertia, gravity)
     # Performing signs: blends into, between and out of signs, and request limits.
     perform:
       signs_dir: policies          # one folder per sign; the five built-in signs otherwise
@@ -72,7 +73,7 @@ signbot:
         action_scale: 0.05         # rad per unit action (residual mode)
         episode_steps: 2000        # physics steps per training episode
         termination_reward: 0.3    # a per-step reward below this ends the episode early
-        base: {targets: interpolated, target_velocity: reference, servo_lead: true}   # the targets a residual action is added to (as `retarget`)
+        base: {targets: interpolated, target_velocity: reference, servo_lead: true, inverse_dynamics: true}   # the targets a residual action is added to (as `retarget`)
       ppo:
         learning_rate: 0.0001
         n_steps: 2048              # per environment per rollout

@@ -450,18 +450,23 @@ fn servo_leads_are_each_robots_latency_and_damping_over_stiffness() {
 }
 
 #[test]
-fn a_robot_retargeted_ahead_by_its_servo_lag_follows_the_sign_closer() {
-    // The same sign on each robot's simulated servo, retargeted with and without the lead:
-    // commanding each joint ahead by its servo's lag must bring the robot nearer the
-    // reference, by a margin (measured: GR1T2's FATHER 1494.8 -> 1804.7, G1's 1801.9 ->
-    // 1860.7 of 2000), and change nothing on signbot's body, which has no servo.
+fn a_robot_retargeted_ahead_by_its_servo_lag_and_through_its_inverse_follows_the_sign_closer() {
+    // The same sign on each robot's simulated servo, retargeted plainly, with the lead, and
+    // through the servo's inverse: each must bring the robot nearer the reference, by a
+    // margin (measured: GR1T2's FATHER 1494.8 -> 1804.7 -> 1998.4, G1's 1801.9 -> 1860.7
+    // -> 1999.7 of 2000), and change nothing on signbot's body, which has no servo.
     let dir = scratch("servo-lead");
-    let off = dir.join("no-lead.yaml");
-    std::fs::write(
-        &off,
-        "signbot:\n  ros__parameters:\n    retarget: {servo_lead: false}\n",
-    )
-    .unwrap();
+    let config = |name: &str, retarget: &str| {
+        let path = dir.join(name);
+        std::fs::write(
+            &path,
+            format!("signbot:\n  ros__parameters:\n    retarget: {retarget}\n"),
+        )
+        .unwrap();
+        path
+    };
+    let plain = config("plain.yaml", "{servo_lead: false}");
+    let lead = config("lead.yaml", "{inverse_dynamics: false}");
     let score = |body: &str, config: Option<&std::path::Path>| -> f64 {
         let mut args = vec!["--body", body];
         if let Some(c) = config {
@@ -477,14 +482,97 @@ fn a_robot_retargeted_ahead_by_its_servo_lag_follows_the_sign_closer() {
         ]);
         signbot_json(&args)["score"].as_f64().unwrap()
     };
-    for (body, margin) in [("gr1t2", 200.0), ("g1", 30.0)] {
-        let (with, without) = (score(body, None), score(body, Some(&off)));
+    for (body, by_lead, by_inverse) in [("gr1t2", 200.0, 100.0), ("g1", 30.0, 50.0)] {
+        let (without, with_lead) = (score(body, Some(&plain)), score(body, Some(&lead)));
+        let inverse = score(body, None);
         assert!(
-            with > without + margin,
-            "{body}: {with} with the lead, {without} without"
+            with_lead > without + by_lead && inverse > with_lead + by_inverse,
+            "{body}: {without} plain, {with_lead} with the lead, {inverse} through the inverse"
         );
     }
-    assert_eq!(score("signbot", None), score("signbot", Some(&off)));
+    let own = score("signbot", None);
+    assert_eq!(own, score("signbot", Some(&plain)));
+    assert_eq!(own, score("signbot", Some(&lead)));
+}
+
+#[test]
+fn a_robot_commanded_through_its_servos_inverse_holds_its_arms_up_against_gravity() {
+    // Both arms held forward and bent, on each robot's simulated servo: with the lead alone
+    // a PD servo sags until its error carries the arm's weight (a held pose has no lag to
+    // lead); through the servo's inverse the target sits the weight over kp above the
+    // pose and the joints stay on it. Every target stays within its joint's limits.
+    use signbot::config::{RetargetConfig, SimConfig};
+    use signbot::imitation::{Command, Controller, Retarget};
+    use signbot::motion::{Clip, LoopMode};
+    use signbot::sim::Sim;
+    for name in ["gr1t2", "g1"] {
+        let model = std::sync::Arc::new(Model::body(name).unwrap());
+        let pose: Vec<f64> = model
+            .dofs()
+            .iter()
+            .map(|d| {
+                let q = if d.name.contains("shoulder_pitch") {
+                    -1.2
+                } else if d.name.contains("elbow") {
+                    0.8
+                } else {
+                    0.0
+                };
+                d.clamp(q)
+            })
+            .collect();
+        let joints = model.dofs().iter().map(|d| d.name.clone()).collect();
+        let held = Clip::new(
+            "held",
+            60.0,
+            LoopMode::None,
+            joints,
+            vec![pose.clone(); 2],
+            "test",
+        )
+        .unwrap();
+        let worst_sag = |config: &RetargetConfig| -> f64 {
+            let mut sim = Sim::new(&model, &SimConfig::default()).unwrap();
+            sim.set_state(&pose, &vec![0.0; model.ndofs()]).unwrap();
+            let mut ctl = Retarget::for_body(config, &model);
+            let mut cmd = Command::zeros(model.ndofs());
+            for k in 0..480 {
+                let t_next = (k + 1) as f64 * sim.dt();
+                ctl.command(&sim.measured_state(), &held, t_next, &mut cmd)
+                    .unwrap();
+                for (d, c) in model.dofs().iter().zip(&cmd.positions) {
+                    assert!(
+                        *c >= d.lower && *c <= d.upper,
+                        "{name}: target {c} for {} outside [{}, {}]",
+                        d.name,
+                        d.lower,
+                        d.upper
+                    );
+                }
+                sim.set_targets(&cmd.positions).unwrap();
+                sim.step().unwrap();
+            }
+            let (worst, joint) = sim
+                .positions()
+                .iter()
+                .zip(&pose)
+                .zip(model.dofs())
+                .map(|((q, p), d)| ((q - p).abs(), d.name.as_str()))
+                .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a });
+            eprintln!("{name}: worst joint {joint}, {worst:.4} rad off");
+            worst
+        };
+        let lead_only = RetargetConfig {
+            inverse_dynamics: false,
+            ..RetargetConfig::default()
+        };
+        let (inverse, lead) = (worst_sag(&RetargetConfig::default()), worst_sag(&lead_only));
+        eprintln!("{name}: worst joint {lead:.4} rad off the held pose by the lead, {inverse:.4} through the inverse");
+        assert!(
+            inverse < 0.2 * lead && inverse < 0.01,
+            "{name}: {inverse} rad through the inverse, {lead} by the lead alone"
+        );
+    }
 }
 
 #[test]

@@ -709,29 +709,44 @@ fn serving_a_robot_performs_a_sentence_and_its_watchdog_stops_a_dead_one() {
     );
 }
 
-/// With `robot.use_policies: true` the node plays the policies shipped for a robot's body
-/// (`policies/{father,yes}/{gr1t2,g1}`) on that robot; signs without one are retargeted.
+/// With `robot.use_policies: true` the node plays a robot body's policy
+/// (`<signs>/<sign>/<body>/`) on that robot; signs without one are retargeted, and a body
+/// with none plays every sign by retargeting.
 #[test]
-fn robots_play_their_shipped_policies_when_use_policies_is_on() {
+fn robots_play_their_policies_when_use_policies_is_on() {
     if !isolated() {
         return;
     }
     let dir = scratch("robot_policies");
+    // No robot policy ships (none beat retargeting through the servo's inverse: README), so
+    // a short training writes one for GR1T2's FATHER into the sign's folder (which, holding
+    // the sign, gets no copy of it).
+    let signs = dir.join("signs");
+    let father = signs.join("father");
+    std::fs::create_dir_all(&father).unwrap();
+    std::fs::copy(
+        root().join("policies/father/sign.toml"),
+        father.join("sign.toml"),
+    )
+    .unwrap();
+    let trained = father.join("gr1t2");
+    train_gr1t2_father(&trained);
     let config = dir.join("use_policies.yaml");
     std::fs::write(
         &config,
-        "signbot:\n  ros__parameters:\n    robot:\n      use_policies: true\n",
+        format!(
+            "signbot:\n  ros__parameters:\n    robot:\n      use_policies: true\n    \
+             perform:\n      signs_dir: {}\n",
+            s(&signs)
+        ),
     )
     .unwrap();
-    // GR1T2 has policies for FATHER and YES, none for SNOW, and G1 none at all (no run beat
-    // retargeting with the servo lead on every robot: README), so those play by
-    // retargeting in the same sentence.
     for (body, domain, signs, controllers) in [
         (
             "gr1t2",
             27,
             ["father", "yes", "snow"],
-            ["policy", "policy", "retarget"],
+            ["policy", "retarget", "retarget"],
         ),
         (
             "g1",

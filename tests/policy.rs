@@ -748,11 +748,13 @@ fn training_under_the_paper_profile_beats_its_starting_policy() {
 
 #[test]
 fn a_robots_policy_states_its_history_and_a_different_one_is_refused() {
-    // The shipped GR1T2 policy for FATHER observes three past policy periods.
+    // A GR1T2 policy for FATHER (a short training: no robot policy ships) observes three
+    // past policy periods.
     let model = Model::body("gr1t2").unwrap();
-    let good = root().join("policies/father/gr1t2");
+    let good = scratch("robot-policy").join("gr1t2");
+    train_gr1t2_father(&good);
     let text = std::fs::read_to_string(root().join("policies/father/sign.toml")).unwrap();
-    let policy = Policy::load(&good, &model, 240.0, &text).expect("the shipped policy loads");
+    let policy = Policy::load(&good, &model, 240.0, &text).expect("the trained policy loads");
     let c = policy.contract();
     let n = model.ndofs();
     assert_eq!(c.observation.history_steps, 3);

@@ -438,7 +438,19 @@ fn a_robot_in_rclpy(distro: &str, domain: u16) {
     let mut cmd = peer(&env, domain, &["robot", s(&joints)]);
     cmd.stderr(Stdio::piped());
     let (robot, out) = start_ready(cmd, domain, "the rclpy robot");
-    let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], None);
+    // This robot has no servo: it takes each command as its position. So it is retargeted
+    // as such (no lead, no servo inverse: those are for the described servo, README).
+    let config = dir.join("no-servo.yaml");
+    std::fs::write(
+        &config,
+        "signbot:\n  ros__parameters:\n    retarget: {servo_lead: false}\n",
+    )
+    .unwrap();
+    let node = Node::start(
+        domain,
+        &["--plant", "ros", "--body", "gr1t2"],
+        Some(&config),
+    );
     let r = node.perform_when_ready(&["father", "fs-HI"]);
     assert!(r.success, "{r:?}");
     let names: Vec<&str> = r.scores.iter().map(|s| s.sign.as_str()).collect();

@@ -88,14 +88,12 @@ fn every_shipped_policy_scores_what_its_contract_and_readme_say() {
         .map(|p| format!("{}/{}", p.body, p.sign))
         .collect();
     // The five signs, the two moving letters and the lexicon's 20 most frequent (18 besides
-    // YES and MOTHER) on signbot's body, and on GR1T2 the two a policy qualified for on the
-    // servo-lead targets (the other runs, and every G1 run, kept none): a policy deleted or
-    // added without its README row fails here.
+    // YES and MOTHER) on signbot's body; no robot's (on the targets through the servo's
+    // inverse no run kept a policy: README): a policy deleted or added without its README
+    // row fails here.
     assert_eq!(
         names,
         [
-            "gr1t2/father",
-            "gr1t2/yes",
             "signbot/above",
             "signbot/bathroom",
             "signbot/book",

@@ -45,6 +45,11 @@ pub struct RetargetConfig {
     /// ahead of the reference by the time its servo lags a moving target
     /// ([`crate::imitation::servo_leads`]). No effect on signbot's body.
     pub servo_lead: bool,
+    /// On a robot's body, with `servo_lead`, each joint's position target is also offset by
+    /// the torque the reference asks of it (its links' inertia and gravity, its rotor's
+    /// armature) over its servo's stiffness, so that the servo's own error supplies it
+    /// ([`crate::imitation::Retarget::for_body`]). No effect on signbot's body.
+    pub inverse_dynamics: bool,
 }
 
 impl RetargetConfig {
@@ -53,6 +58,7 @@ impl RetargetConfig {
     pub fn without_servo_lead() -> Self {
         RetargetConfig {
             servo_lead: false,
+            inverse_dynamics: false,
             ..RetargetConfig::default()
         }
     }
@@ -64,6 +70,7 @@ impl Default for RetargetConfig {
             targets: Targets::Interpolated,
             target_velocity: TargetVelocity::Reference,
             servo_lead: true,
+            inverse_dynamics: true,
         }
     }
 }

@@ -14,9 +14,10 @@ pub use crate::config::RewardConfig;
 use crate::config::{RetargetConfig, RewardTiming, TargetVelocity, Targets};
 pub use reward::{BodyState, ReferenceTable, Reward, StepReward, Terms};
 
+use crate::model::body::ServoSpec;
 use crate::model::Model;
 use crate::motion::Clip;
-use crate::sim::{Sim, SimError};
+use crate::sim::{Dynamics, Sim, SimError};
 use serde::Serialize;
 
 /// Errors during an evaluation.
@@ -175,7 +176,8 @@ pub trait Controller {
 /// The paper's "ideal retargeting": the PD targets are the reference pose and velocity at the
 /// time the step ends (by default; [`RetargetConfig`] also gives the authors' harness: the next
 /// keyframe's pose with zero velocity). On a robot's body, with `servo_lead`, each joint's
-/// position target is taken that joint's [`servo_leads`] ahead.
+/// position target is taken that joint's [`servo_leads`] ahead; with `inverse_dynamics` as
+/// well, it is the target that makes the robot's servo exert the torque the reference needs.
 #[derive(Clone, Debug, Default)]
 pub struct Retarget {
     /// Where the targets come from.
@@ -184,6 +186,74 @@ pub struct Retarget {
     ahead: Vec<(f64, Vec<f64>)>,
     /// Per joint, which of `ahead` its target is taken from (empty: none is).
     from: Vec<Option<usize>>,
+    /// The servo's inverse, on a robot's body with `inverse_dynamics` (it replaces the leads).
+    inverse: Option<ServoInverse>,
+}
+
+/// Half the window (s) over which the reference's acceleration is taken, as the difference
+/// of its velocity: one frame of a 60 fps clip, whose velocity is constant within a frame.
+const ACCELERATION_HALF_WINDOW_S: f64 = 1.0 / 60.0;
+
+/// The position target at which a robot's PD servo exerts the torque that keeps its joint
+/// on the reference. The servo's torque is `kp (u − q) − kd q̇`, less viscous friction `b q̇`;
+/// the joint needs `τ`, the links' inertia, velocity products and gravity and its rotor's
+/// armature along the reference. So `u = q + ((kd + b) q̇ + τ) / kp`, all at the time the
+/// command acts (its latency after it is sent). Without `τ` the servo sags under gravity and
+/// overshoots each stop by the torque it lacked; the damping term is [`servo_leads`]' lag.
+/// The target stays within the joint's limits: past them a robot's controller may refuse it,
+/// and the joint would only press on its stop.
+#[derive(Clone, Debug)]
+struct ServoInverse {
+    dynamics: Dynamics,
+    /// Each joint's stiffness (N·m/rad).
+    kp: Vec<f64>,
+    /// What resists each joint's velocity: the servo's damping (unless it is fed the target
+    /// velocity) and viscous friction (N·m·s/rad).
+    damping: Vec<f64>,
+    /// When the command acts, after it is sent (s).
+    latency: f64,
+    /// Each joint's limits (rad).
+    limits: Vec<(f64, f64)>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    before: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+impl ServoInverse {
+    fn new(model: &Model, servo: &ServoSpec) -> Self {
+        let n = model.ndofs();
+        ServoInverse {
+            dynamics: Dynamics::new(model, crate::config::SimConfig::default().gravity),
+            kp: (0..n).map(|d| model.pd(d).kp).collect(),
+            damping: (0..n).map(|d| velocity_damping(model, servo, d)).collect(),
+            latency: servo.command_latency_s,
+            limits: model.dofs().iter().map(|d| (d.lower, d.upper)).collect(),
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            before: vec![0.0; n],
+            tau: vec![0.0; n],
+        }
+    }
+
+    /// The targets of a command sent at `t` into `positions`.
+    fn targets(&mut self, reference: &dyn Reference, t: f64, positions: &mut [f64]) {
+        let (t, h) = (t + self.latency, ACCELERATION_HALF_WINDOW_S);
+        reference.pose_into(t, positions);
+        reference.velocity_into(t, &mut self.qd);
+        reference.velocity_into(t + h, &mut self.qdd);
+        reference.velocity_into(t - h, &mut self.before);
+        for (a, b) in self.qdd.iter_mut().zip(&self.before) {
+            *a = (*a - b) / (2.0 * h);
+        }
+        self.dynamics
+            .torques(positions, &self.qd, &self.qdd, &mut self.tau);
+        for (d, p) in positions.iter_mut().enumerate() {
+            let (lower, upper) = self.limits[d];
+            *p = (*p + (self.damping[d] * self.qd[d] + self.tau[d]) / self.kp[d])
+                .clamp(lower, upper);
+        }
+    }
 }
 
 impl Retarget {
@@ -193,14 +263,20 @@ impl Retarget {
             config: config.clone(),
             ahead: Vec::new(),
             from: Vec::new(),
+            inverse: None,
         }
     }
 
     /// Retargeting as `config` says on `model`: on a robot's body, with `config.servo_lead`,
-    /// each joint commanded ahead by its servo's lag.
+    /// each joint commanded ahead by its servo's lag, and with `config.inverse_dynamics`
+    /// through the servo's inverse.
     pub fn for_body(config: &RetargetConfig, model: &Model) -> Self {
         let mut r = Retarget::new(config);
         if !(config.servo_lead && config.targets == Targets::Interpolated) {
+            return r;
+        }
+        if let (true, Some(servo)) = (config.inverse_dynamics, model.servo()) {
+            r.inverse = Some(ServoInverse::new(model, servo));
             return r;
         }
         let leads = servo_leads(model);
@@ -222,6 +298,7 @@ impl Retarget {
         self.config.targets == Targets::Interpolated
             && self.config.target_velocity == TargetVelocity::Reference
             && self.ahead.is_empty()
+            && self.inverse.is_none()
     }
 }
 
@@ -230,23 +307,28 @@ impl Retarget {
 /// damps toward zero velocity (no velocity feed-forward, as ros2_control's forward position
 /// controller drives it) its damping and viscous friction over its stiffness,
 /// `(kd + b) / kp`, which is how far a PD servo trails a target moving at constant speed.
-/// Empty for a body without a servo (signbot's own). Inertia and gravity are left to the
-/// servo (and a policy).
+/// Empty for a body without a servo (signbot's own). Inertia and gravity are not in it;
+/// with `inverse_dynamics` [`Retarget::for_body`] answers all three through the servo's
+/// inverse instead.
 pub fn servo_leads(model: &Model) -> Vec<f64> {
     let Some(servo) = model.servo() else {
         return Vec::new();
     };
     (0..model.ndofs())
-        .map(|d| {
-            let pd = model.pd(d);
-            let damping = if servo.velocity_feedforward {
-                0.0
-            } else {
-                pd.kd
-            };
-            servo.command_latency_s + (damping + pd.viscous_friction) / pd.kp
-        })
+        .map(|d| servo.command_latency_s + velocity_damping(model, servo, d) / model.pd(d).kp)
         .collect()
+}
+
+/// What resists joint `d`'s velocity under the robot's servo (N·m·s/rad): its damping,
+/// unless the servo is fed the target velocity, and viscous friction.
+fn velocity_damping(model: &Model, servo: &ServoSpec, d: usize) -> f64 {
+    let pd = model.pd(d);
+    let damping = if servo.velocity_feedforward {
+        0.0
+    } else {
+        pd.kd
+    };
+    damping + pd.viscous_friction
 }
 
 impl Controller for Retarget {
@@ -278,6 +360,9 @@ impl Controller for Retarget {
             if let Some(k) = *from {
                 out.positions[d] = self.ahead[k].1[d];
             }
+        }
+        if let Some(inverse) = &mut self.inverse {
+            inverse.targets(reference, t_next, &mut out.positions);
         }
         Ok(())
     }

@@ -456,7 +456,7 @@ mod tests {
             },
         );
         let lexicon = Lexicon::load(Path::new("policies"), &model, 240.0, true);
-        let p = Performer::with_plant(
+        let mut p = Performer::with_plant(
             &model,
             Box::new(plant),
             Arc::new(lexicon),
@@ -464,6 +464,16 @@ mod tests {
             &PerformConfig::default(),
         )
         .unwrap();
+        // The fake robot takes each command as its position, so holds are checked on the
+        // commands themselves: through the servo's inverse a held pose is commanded its
+        // weight over kp above it (tests/bodies.rs), with the lead alone as itself.
+        let lead_only = crate::config::RetargetConfig {
+            inverse_dynamics: false,
+            ..Default::default()
+        };
+        p.set_controller(Box::new(crate::imitation::Retarget::for_body(
+            &lead_only, &model,
+        )));
         (p, robot)
     }
 

@@ -145,9 +145,26 @@ pub struct ActionSpec {
     /// Joint names in action order.
     pub joints: Vec<String>,
     /// The targets a residual action is added to (absent, as in contracts written before
-    /// `servo_lead`: ideal retargeting without it).
-    #[serde(default = "RetargetConfig::without_servo_lead")]
+    /// `servo_lead`: ideal retargeting without it; without `inverse_dynamics`, as written
+    /// before that: the lead alone).
+    #[serde(
+        default = "RetargetConfig::without_servo_lead",
+        deserialize_with = "base_as_trained"
+    )]
     pub base: RetargetConfig,
+}
+
+/// A contract's base as it was trained: one written before `inverse_dynamics` existed
+/// commanded through the servo lead alone, whatever today's default is.
+fn base_as_trained<'de, D: serde::Deserializer<'de>>(d: D) -> Result<RetargetConfig, D::Error> {
+    let mut base = serde_yaml::Value::deserialize(d)?;
+    if let serde_yaml::Value::Mapping(m) = &mut base {
+        let key = serde_yaml::Value::from("inverse_dynamics");
+        if !m.contains_key(&key) {
+            m.insert(key, false.into());
+        }
+    }
+    serde_yaml::from_value(base).map_err(serde::de::Error::custom)
 }
 
 /// Rates.
@@ -260,5 +277,34 @@ impl Contract {
             history: self.observation.history_steps,
             ..EnvConfig::default()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn action(base: &str) -> ActionSpec {
+        let text = format!("{{mode: residual, scale: 0.1, clip: 1.0, joints: [a]{base}}}");
+        serde_yaml::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn a_contract_keeps_the_base_it_was_trained_on() {
+        // No base: written before the servo lead, plain retargeting.
+        assert_eq!(action("").base, RetargetConfig::without_servo_lead());
+        // The lead but no inverse: written before the inverse, the lead alone.
+        let lead = action(", base: {servo_lead: true}").base;
+        assert!(lead.servo_lead && !lead.inverse_dynamics, "{lead:?}");
+        // Both stated: as stated.
+        let both = action(", base: {servo_lead: true, inverse_dynamics: true}").base;
+        assert_eq!(both, RetargetConfig::default());
+        // A misspelt field is still refused by name.
+        let e = serde_yaml::from_str::<ActionSpec>(
+            "{mode: residual, scale: 0.1, clip: 1.0, joints: [a], base: {servo_led: true}}",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("servo_led"), "{e}");
     }
 }

@@ -423,6 +423,33 @@ impl Articulated {
         }
     }
 
+    /// The joint torques (canonical order, into `tau`) that give the free body, under
+    /// gravity and with no servo, accelerations `qdd` at positions `q` and rates `qd`:
+    /// `M(q) q̈ + C(q, q̇) q̇ + g(q)` by recursive Newton–Euler on the engine's spatial
+    /// quantities. Rotor armature and friction are not in it (they are the servo's).
+    pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        self.forward_kinematics(q);
+        self.velocities(qd);
+        let nb = self.bodies.len();
+        // Outward: each body's acceleration; its force is what moves it so.
+        self.acc[0] = self.root_acc;
+        for b in 1..nb {
+            let body = &self.bodies[b];
+            let a = self.acc[body.parent] + self.vel_acc[b] + self.axis[b].scale(qdd[body.dof]);
+            self.acc[b] = a;
+            self.art_force[b] = self.rigid[b].apply(&a) + self.vel_force[b];
+        }
+        // Inward: a joint carries the forces of its whole subtree.
+        for b in (1..nb).rev() {
+            let f = self.art_force[b];
+            tau[self.bodies[b].dof] = self.axis[b].dot(&f);
+            let p = self.bodies[b].parent;
+            if p != 0 {
+                self.art_force[p] += f;
+            }
+        }
+    }
+
     /// Joint `k`'s drive in the current active set: the explicit torque and the implicit
     /// damping added to its inertia.
     #[inline]
@@ -917,6 +944,26 @@ mod tests {
             } else {
                 assert!(r.abs() < 1e-10, "joint {k}: residual {r}");
             }
+        }
+    }
+
+    #[test]
+    fn the_engines_inverse_dynamics_is_the_oracles() {
+        let n = 6;
+        let mut a = Articulated::new(chain(n), 9.81).with_law(Law::Robot);
+        let q: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.7).collect();
+        let qd: Vec<f64> = (0..n).map(|i| 1.1 - 0.35 * i as f64).collect();
+        let qdd: Vec<f64> = (0..n).map(|i| 0.8 * (i as f64).sin() + 0.2).collect();
+        let mut tau = vec![0.0; n];
+        a.inverse_dynamics(&q, &qd, &qdd, &mut tau);
+        let oracle = inverse_dynamics(&a, &qd, &qdd, 9.81);
+        for k in 0..n {
+            assert!(
+                (tau[k] - oracle[k]).abs() < 1e-9,
+                "joint {k}: {} vs {}",
+                tau[k],
+                oracle[k]
+            );
         }
     }
 

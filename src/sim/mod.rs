@@ -125,6 +125,57 @@ trait Solver: Send {
     fn corrupt(&mut self, qd: &mut [f64]);
 }
 
+/// The articulated engine's bodies for a plan.
+fn engine_bodies(bodies: &[plan::BodyPlan]) -> Vec<Body> {
+    bodies
+        .iter()
+        .map(|b| {
+            let (mass, com, inertia) =
+                b.mass
+                    .about_com()
+                    .unwrap_or((0.0, Vector3::zeros(), Matrix3::zeros()));
+            Body {
+                parent: b.parent,
+                dof: b.dof.unwrap_or(usize::MAX),
+                origin: b.origin,
+                axis: b.axis,
+                mass,
+                com,
+                inertia,
+            }
+        })
+        .collect()
+}
+
+/// A body's rigid dynamics, for feed-forward: the torques each joint needs to move the
+/// body along a given trajectory (its links as the simulator builds them, the root fixed).
+#[derive(Clone, Debug)]
+pub struct Dynamics {
+    engine: Articulated,
+    armature: Vec<f64>,
+}
+
+impl Dynamics {
+    /// `model`'s dynamics under gravity `gravity` (m/s², along −Z).
+    pub fn new(model: &Model, gravity: f64) -> Self {
+        let (bodies, _) = plan::plan(model);
+        Dynamics {
+            engine: Articulated::new(engine_bodies(&bodies), gravity),
+            armature: (0..model.ndofs()).map(|d| model.pd(d).armature).collect(),
+        }
+    }
+
+    /// Into `tau`, each joint's torque (N·m) for accelerations `qdd` at `q`, `qd` (the
+    /// model's DoF order): the links' inertia, velocity products and gravity, and each
+    /// rotor's armature. Friction is left out.
+    pub fn torques(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        self.engine.inverse_dynamics(q, qd, qdd, tau);
+        for ((t, a), x) in tau.iter_mut().zip(&self.armature).zip(qdd) {
+            *t += a * x;
+        }
+    }
+}
+
 /// The simulated signer.
 pub struct Sim {
     model: Arc<Model>,
@@ -189,25 +240,8 @@ impl Sim {
         };
         let physics: Box<dyn Solver> = match config.engine {
             Engine::Articulated => {
-                let bodies = bodies
-                    .iter()
-                    .map(|b| {
-                        let (mass, com, inertia) =
-                            b.mass
-                                .about_com()
-                                .unwrap_or((0.0, Vector3::zeros(), Matrix3::zeros()));
-                        Body {
-                            parent: b.parent,
-                            dof: b.dof.unwrap_or(usize::MAX),
-                            origin: b.origin,
-                            axis: b.axis,
-                            mass,
-                            com,
-                            inertia,
-                        }
-                    })
-                    .collect();
-                let engine = Articulated::new(bodies, config.gravity).with_pd(config.pd);
+                let engine =
+                    Articulated::new(engine_bodies(&bodies), config.gravity).with_pd(config.pd);
                 match robot {
                     Some(_) => Box::new(engine.with_law(articulated::Law::Robot)),
                     None => Box::new(engine),

@@ -103,6 +103,23 @@ pub fn signbot_ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).expect("utf-8 output")
 }
 
+/// Trains GR1T2's policy for FATHER briefly (8,192 samples, a few seconds) into `out`: a
+/// robot's policy for tests, since none ships.
+pub fn train_gr1t2_father(out: &Path) {
+    signbot_ok(&[
+        "--body",
+        "gr1t2",
+        "train",
+        "--sign",
+        "father",
+        "--timesteps",
+        "8192",
+        "--out",
+        s(out),
+        "--quiet",
+    ]);
+}
+
 /// A scratch directory under target/ for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let d = root().join("target/test-scratch").join(name);
