@@ -576,6 +576,65 @@ fn a_robot_commanded_through_its_servos_inverse_holds_its_arms_up_against_gravit
 }
 
 #[test]
+fn the_servo_inverse_asks_no_motor_for_more_than_its_torque_limit() {
+    // GR1T2's right wrist turned 1.6 rad in 0.25 s and back: faster than its servo (kp 10,
+    // 13 N·m) can follow. Where a target is inside the joint's limits, what it asks of the
+    // motor on the reference, kp (u − q) − kd q̇, stays within the motor's limit, and the
+    // limit is reached (the reference does ask for more).
+    use signbot::config::RetargetConfig;
+    use signbot::imitation::{Command, Controller, Retarget, State};
+    use signbot::motion::{Clip, LoopMode};
+    let model = Model::body("gr1t2").unwrap();
+    let yaw = model.dof("right_wrist_yaw_joint").unwrap();
+    let frames: Vec<Vec<f64>> = [-1.3, -2.9, -1.3]
+        .iter()
+        .map(|&q| {
+            let mut f = model.zero_pose();
+            f[yaw] = q;
+            f
+        })
+        .collect();
+    let joints = model.dofs().iter().map(|d| d.name.clone()).collect();
+    let clip = Clip::new("twist", 4.0, LoopMode::None, joints, frames, "test").unwrap();
+    let mut ctl = Retarget::for_body(&RetargetConfig::default(), &model);
+    let latency = model.servo().unwrap().command_latency_s;
+    let pd = model.pd(yaw);
+    let (d, n) = (&model.dofs()[yaw], model.ndofs());
+    let (mut cmd, mut q, mut qd) = (Command::zeros(n), vec![0.0; n], vec![0.0; n]);
+    let zeros = vec![0.0; n];
+    let mut most: f64 = 0.0;
+    for k in 0..120 {
+        let t = k as f64 / 240.0;
+        let state = State {
+            time: t,
+            dt: 1.0 / 240.0,
+            positions: &zeros,
+            velocities: &zeros,
+        };
+        ctl.command(&state, &clip, t + 1.0 / 240.0, &mut cmd)
+            .unwrap();
+        let u = cmd.positions[yaw];
+        if u <= d.lower || u >= d.upper {
+            continue;
+        }
+        clip.pose_into(t + 1.0 / 240.0 + latency, &mut q);
+        clip.velocity_into(t + 1.0 / 240.0 + latency, &mut qd);
+        let motor = pd.kp * (u - q[yaw]) - pd.kd * qd[yaw];
+        assert!(
+            motor.abs() <= pd.max_torque + 1e-9,
+            "t {t}: the motor is asked {motor} N·m, its limit {}",
+            pd.max_torque
+        );
+        most = most.max(motor.abs());
+    }
+    assert!(
+        (most - pd.max_torque).abs() < 1e-9,
+        "at most {most} of {} N·m",
+        pd.max_torque
+    );
+}
+
+#[test]
 fn sign_check_places_the_hand_on_each_robot_and_says_what_it_cannot_form() {
     for body in ["gr1t2", "g1"] {
         let v = signbot_json(&["sign", "check", "father", "--body", body, "--json"]);

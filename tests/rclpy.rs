@@ -437,7 +437,7 @@ fn a_robot_in_rclpy(distro: &str, domain: u16) {
     std::fs::write(&joints, serde_json::to_string(&model.dof_names()).unwrap()).unwrap();
     let mut cmd = peer(&env, domain, &["robot", s(&joints)]);
     cmd.stderr(Stdio::piped());
-    let (robot, out) = start_ready(cmd, domain, "the rclpy robot");
+    let robot = start_peer(cmd, domain, "the rclpy robot");
     // This robot has no servo: it takes each command as its position. So it is retargeted
     // as such (no lead, no servo inverse: those are for the described servo, README).
     let config = dir.join("no-servo.yaml");
@@ -465,7 +465,7 @@ fn a_robot_in_rclpy(distro: &str, domain: u16) {
         );
     }
     drop(node);
-    let seen = stop_peer(robot, out, libc::SIGUSR1, "the rclpy robot");
+    let seen = robot.stop(libc::SIGUSR1, "the rclpy robot");
     assert_eq!(seen["bad_length"], 0, "{seen}");
     // Every tick's command reached it (at 240 Hz over the 4+ s performed), and none of the
     // trajectory controller's (robot.command is forward by default).
@@ -504,11 +504,11 @@ fn a_mujoco_robot(body: &str, domain: u16) {
         .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
         .env_remove("LD_LIBRARY_PATH")
         .stderr(Stdio::piped());
-    let (robot, out) = start_ready(cmd, domain, "the MuJoCo robot");
+    let robot = start_peer(cmd, domain, "the MuJoCo robot");
     let node = Node::start(domain, &["--plant", "ros", "--body", body], None);
     let r = node.perform_when_ready(&["father"]);
     drop(node);
-    let seen = stop_peer(robot, out, libc::SIGTERM, "the MuJoCo robot");
+    let seen = robot.stop(libc::SIGTERM, "the MuJoCo robot");
     eprintln!("{body}: {r:?}\n{seen}");
     assert!(r.success, "{r:?}");
     // Scored on MuJoCo's joints, which sag under gravity and lag their servos: 0.89 (GR1T2)

@@ -195,21 +195,28 @@ pub struct Retarget {
 const ACCELERATION_HALF_WINDOW_S: f64 = 1.0 / 60.0;
 
 /// The position target at which a robot's PD servo exerts the torque that keeps its joint
-/// on the reference. The servo's torque is `kp (u − q) − kd q̇`, less viscous friction `b q̇`;
-/// the joint needs `τ`, the links' inertia, velocity products and gravity and its rotor's
-/// armature along the reference. So `u = q + ((kd + b) q̇ + τ) / kp`, all at the time the
-/// command acts (its latency after it is sent). Without `τ` the servo sags under gravity and
-/// overshoots each stop by the torque it lacked; the damping term is [`servo_leads`]' lag.
-/// The target stays within the joint's limits: past them a robot's controller may refuse it,
-/// and the joint would only press on its stop.
+/// on the reference. The motor's torque is `kp (u − q) − kd q̇`; the joint needs `τ`, the
+/// links' inertia, velocity products and gravity and its rotor's armature along the
+/// reference, and `b q̇` more against viscous friction. So `u = q + (kd q̇ + τ + b q̇) / kp`,
+/// all at the time the command acts (its latency after it is sent). Without `τ` the servo
+/// sags under gravity and overshoots each stop by the torque it lacked; the damping terms
+/// are [`servo_leads`]' lag. The motor is asked for no more than its torque limit (a
+/// reference faster than the joint can follow would otherwise have it brake, where the
+/// reference does, while it is still behind), and the target stays within the joint's
+/// limits: past them a robot's controller may refuse it, and the joint would only press on
+/// its stop.
 #[derive(Clone, Debug)]
 struct ServoInverse {
     dynamics: Dynamics,
     /// Each joint's stiffness (N·m/rad).
     kp: Vec<f64>,
-    /// What resists each joint's velocity: the servo's damping (unless it is fed the target
-    /// velocity) and viscous friction (N·m·s/rad).
+    /// Each servo's damping toward zero velocity (N·m·s/rad; none if it is fed the target
+    /// velocity).
     damping: Vec<f64>,
+    /// Each joint's viscous friction (N·m·s/rad).
+    viscous: Vec<f64>,
+    /// Each motor's torque limit (N·m).
+    max_torque: Vec<f64>,
     /// When the command acts, after it is sent (s).
     latency: f64,
     /// Each joint's limits (rad).
@@ -226,7 +233,9 @@ impl ServoInverse {
         ServoInverse {
             dynamics: Dynamics::new(model, crate::config::SimConfig::default().gravity),
             kp: (0..n).map(|d| model.pd(d).kp).collect(),
-            damping: (0..n).map(|d| velocity_damping(model, servo, d)).collect(),
+            damping: (0..n).map(|d| servo_damping(model, servo, d)).collect(),
+            viscous: (0..n).map(|d| model.pd(d).viscous_friction).collect(),
+            max_torque: (0..n).map(|d| model.pd(d).max_torque).collect(),
             latency: servo.command_latency_s,
             limits: model.dofs().iter().map(|d| (d.lower, d.upper)).collect(),
             qd: vec![0.0; n],
@@ -250,8 +259,9 @@ impl ServoInverse {
             .torques(positions, &self.qd, &self.qdd, &mut self.tau);
         for (d, p) in positions.iter_mut().enumerate() {
             let (lower, upper) = self.limits[d];
-            *p = (*p + (self.damping[d] * self.qd[d] + self.tau[d]) / self.kp[d])
-                .clamp(lower, upper);
+            let max = self.max_torque[d];
+            let motor = (self.tau[d] + self.viscous[d] * self.qd[d]).clamp(-max, max);
+            *p = (*p + (self.damping[d] * self.qd[d] + motor) / self.kp[d]).clamp(lower, upper);
         }
     }
 }
@@ -315,20 +325,21 @@ pub fn servo_leads(model: &Model) -> Vec<f64> {
         return Vec::new();
     };
     (0..model.ndofs())
-        .map(|d| servo.command_latency_s + velocity_damping(model, servo, d) / model.pd(d).kp)
+        .map(|d| {
+            let pd = model.pd(d);
+            servo.command_latency_s + (servo_damping(model, servo, d) + pd.viscous_friction) / pd.kp
+        })
         .collect()
 }
 
-/// What resists joint `d`'s velocity under the robot's servo (N·m·s/rad): its damping,
-/// unless the servo is fed the target velocity, and viscous friction.
-fn velocity_damping(model: &Model, servo: &ServoSpec, d: usize) -> f64 {
-    let pd = model.pd(d);
-    let damping = if servo.velocity_feedforward {
+/// Joint `d`'s servo damping toward zero velocity (N·m·s/rad): its kd, unless the servo is
+/// fed the target velocity.
+fn servo_damping(model: &Model, servo: &ServoSpec, d: usize) -> f64 {
+    if servo.velocity_feedforward {
         0.0
     } else {
-        pd.kd
-    };
-    damping + pd.viscous_friction
+        model.pd(d).kd
+    }
 }
 
 impl Controller for Retarget {

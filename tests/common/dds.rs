@@ -112,28 +112,51 @@ impl Node {
     }
 }
 
-/// Stops a peer started by [`start_ready`] with `signal`, and parses the JSON line it printed
-/// last; it must exit cleanly (`what` names it in failures).
-pub fn stop_peer(
-    mut child: Child,
-    mut out: BufReader<std::process::ChildStdout>,
-    signal: i32,
-    what: &str,
-) -> serde_json::Value {
-    // SAFETY: kill(2) on our own child's pid.
-    unsafe {
-        libc::kill(child.id() as i32, signal);
+/// A peer process started by [`start_peer`]: stopped by [`Peer::stop`], and killed on drop
+/// if its test fails first, so that no peer outlives its test.
+pub struct Peer {
+    child: Option<Child>,
+    out: Option<BufReader<std::process::ChildStdout>>,
+}
+
+/// [`start_ready`], the process kept in a [`Peer`].
+pub fn start_peer(cmd: Command, domain: u16, what: &str) -> Peer {
+    let (child, out) = start_ready(cmd, domain, what);
+    Peer {
+        child: Some(child),
+        out: Some(out),
     }
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
-    let status = child.wait().unwrap();
-    let mut err = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+}
+
+impl Peer {
+    /// Sends `signal`, waits for the peer to exit successfully and returns the JSON object
+    /// of its last stdout line (its summary).
+    pub fn stop(mut self, signal: i32, what: &str) -> serde_json::Value {
+        let (mut child, mut out) = (self.child.take().unwrap(), self.out.take().unwrap());
+        // SAFETY: kill(2) on our own child's pid.
+        unsafe {
+            libc::kill(child.id() as i32, signal);
+        }
+        let mut rest = String::new();
+        std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+        let status = child.wait().unwrap();
+        let mut err = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            let _ = std::io::Read::read_to_string(&mut e, &mut err);
+        }
+        assert!(status.success(), "{what}: {err}");
+        let last = rest.trim().lines().last().unwrap_or("");
+        serde_json::from_str(last).unwrap_or_else(|e| panic!("{what}: {e}: {rest}"))
     }
-    assert!(status.success(), "{what}: {err}");
-    let last = rest.trim().lines().last().unwrap_or("");
-    serde_json::from_str(last).unwrap_or_else(|e| panic!("{what}: {e}: {rest}"))
+}
+
+impl Drop for Peer {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
 }
 
 impl Drop for Node {
