@@ -354,10 +354,14 @@ impl Controller for Retarget {
         t_next: f64,
         out: &mut Command,
     ) -> Result<(), ControlError> {
-        match self.config.targets {
-            Targets::Interpolated => reference.pose_into(t_next, &mut out.positions),
+        match (&mut self.inverse, self.config.targets) {
+            // The servo's inverse writes every target itself.
+            (Some(inverse), _) => inverse.targets(reference, t_next, &mut out.positions),
+            (None, Targets::Interpolated) => reference.pose_into(t_next, &mut out.positions),
             // The keyframe after the step's start, as the authors' harness picks it.
-            Targets::NextKeyframe => reference.next_keyframe_into(state.time, &mut out.positions),
+            (None, Targets::NextKeyframe) => {
+                reference.next_keyframe_into(state.time, &mut out.positions)
+            }
         }
         match self.config.target_velocity {
             TargetVelocity::Reference => reference.velocity_into(t_next, &mut out.velocities),
@@ -371,9 +375,6 @@ impl Controller for Retarget {
             if let Some(k) = *from {
                 out.positions[d] = self.ahead[k].1[d];
             }
-        }
-        if let Some(inverse) = &mut self.inverse {
-            inverse.targets(reference, t_next, &mut out.positions);
         }
         Ok(())
     }

@@ -232,7 +232,8 @@ pub fn serve(
         Performer::new(model, &config.sim, &config.reward, &config.perform)?
     };
     performer.set_measure_latency(true);
-    // Retargeting as the parameters say (`retarget.servo_lead` on a robot's body).
+    // Retargeting as the parameters say (`retarget.servo_lead` and `inverse_dynamics` on a
+    // robot's body).
     performer.set_controller(Box::new(Retarget::for_body(&config.retarget, model)));
     report_lexicon(&performer);
     let dt = performer.dt();
