@@ -16,6 +16,8 @@ It prints a Markdown table (or one JSON object): per cell retargeting / policy, 
 robot the share of its 1 kHz steps that started more than a step late (Python's loop on a
 machine that also runs the node: 8-16% here when idle, and twice the same scores within 0.01).
 
+`--identify` first runs `signbot identify` on each robot and retargets through the fitted servo.
+
 `--robots yours` starts no robot: it measures the robot already running under ros2_control on
 this ROS domain (`--domain`, its joint_state_broadcaster and forward position controller on
 the default topics), the check to run on your own robot before switching `robot.use_policies`
@@ -37,14 +39,21 @@ SIGNS = ["above", "snow", "father", "mother", "yes", "J-O-H-N"]
 ROBOTS = ["stiff", "nominal", "soft", "lag"]
 
 
-def start(cmd, what, env):
-    """Starts `cmd` and waits for its `ready` line."""
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+def start(cmd, what, env, log):
+    """Starts `cmd`, its log lines going to the file `log` (a pipe nobody reads would stall
+    it once full), and waits for its `ready` line."""
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=open(log, "w"), text=True, env=env, cwd=ROOT)
+    p.log = log
     line = p.stdout.readline()
     if "ready" not in line:
         p.kill()
-        raise SystemExit(f"{what} did not start: {line}{p.stderr.read()}")
+        raise SystemExit(f"{what} did not start: {line}{tail(log)}")
     return p
+
+
+def tail(log):
+    """The end of a log file."""
+    return Path(log).read_text(errors="replace")[-2000:]
 
 
 def stop(p):
@@ -81,6 +90,16 @@ def cell(answer):
             "controllers": sorted({s["controller"] for s in scores})}
 
 
+def describe_servo(servo):
+    """An identified servo in a few words."""
+    if servo is None:
+        return "as described"
+    trip = f"{1e3 * servo['latency_s']:.1f} ms round trip"
+    if servo.get("kinematic_lag_s") is not None:
+        return f"lag {1e3 * servo['kinematic_lag_s']:.1f} ms, {trip}"
+    return f"gain x{servo['gain']:.2f}, {trip}"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bodies", default="gr1t2,g1")
@@ -93,16 +112,24 @@ def main():
                     help="retarget without commanding each joint ahead by its servo's lag (retarget.servo_lead: false)")
     ap.add_argument("--no-inverse-dynamics", action="store_true",
                     help="retarget with the servo lead alone, not through the servo's inverse (retarget.inverse_dynamics: false)")
+    ap.add_argument("--identify", action="store_true",
+                    help="before each robot's runs, identify its servo (`signbot identify`) and retarget through the fit (retarget.servo)")
     args = ap.parse_args()
     env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain))
     signs = args.signs.split(",")
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for use in (False, True):
-            Path(tmp, f"policies-{use}.yaml").write_text(
-                f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n"
-                f"    retarget:\n      servo_lead: {str(not args.no_servo_lead).lower()}\n"
-                f"      inverse_dynamics: {str(not args.no_inverse_dynamics).lower()}\n")
+        def write_configs(servo=None):
+            """The node's parameters files, with use_policies off and on; `servo` is an
+            identified servo (`retarget.servo`), or the description's."""
+            fit = "" if servo is None else "      servo: " + json.dumps(servo) + "\n"
+            for use in (False, True):
+                Path(tmp, f"policies-{use}.yaml").write_text(
+                    f"signbot:\n  ros__parameters:\n    robot:\n      use_policies: {str(use).lower()}\n"
+                    f"    retarget:\n      servo_lead: {str(not args.no_servo_lead).lower()}\n"
+                    f"      inverse_dynamics: {str(not args.no_inverse_dynamics).lower()}\n" + fit)
+
+        write_configs()
         for body in args.bodies.split(","):
             for robot in args.robots.split(","):
                 if robot == "yours":
@@ -112,15 +139,26 @@ def main():
                 else:
                     cmd = [sys.executable, str(ROOT / "benches/mujoco_robot.py"), "--body", body, "--profile", robot,
                            "--signbot", args.signbot]
-                r = start(cmd, f"the {robot} {body}", env) if cmd else None
+                r = start(cmd, f"the {robot} {body}", env, Path(tmp, "robot.log")) if cmd else None
                 try:
+                    if args.identify:
+                        out = subprocess.run([args.signbot, "--body", body, "identify", "--json"], capture_output=True,
+                                             text=True, env=env, cwd=ROOT)
+                        if out.returncode != 0:
+                            raise SystemExit(f"identifying the {robot} {body} failed: {out.stderr[-2000:]}")
+                        seen = json.loads(out.stdout)
+                        results[f"{body}/{robot}/identified"] = seen["servo"]
+                        print(f"{body}/{robot}/identified", seen["servo"], seen["fit"]["rms_rad"], file=sys.stderr)
+                        write_configs(seen["servo"])
                     for use in (False, True):
                         node = start([args.signbot, "--body", body, "--config", str(Path(tmp, f"policies-{use}.yaml")),
-                                      "serve", "--plant", "ros"], "the node", env)
+                                      "serve", "--plant", "ros"], "the node", env, Path(tmp, "node.log"))
                         try:
                             for sign in signs:
                                 key = f"{body}/{robot}/{sign}/{'policy' if use else 'retarget'}"
                                 results[key] = cell(perform(args.signbot, body, sign, env))
+                                if r and r.poll() is not None:
+                                    raise SystemExit(f"the {robot} {body} exited ({r.returncode}): {tail(r.log)}")
                                 print(key, results[key], file=sys.stderr)
                         finally:
                             stop(node)
@@ -133,8 +171,9 @@ def main():
     if args.json:
         print(json.dumps(results))
         return
-    print("| body | robot | " + " | ".join(signs) + " | robot steps late |")
-    print("|---|---|" + "---|" * (len(signs) + 1))
+    extra = " identified servo |" if args.identify else ""
+    print("| body | robot | " + " | ".join(signs) + " | robot steps late |" + extra)
+    print("|---|---|" + "---|" * (len(signs) + 1 + bool(extra)))
     for body in args.bodies.split(","):
         for robot in args.robots.split(","):
             row = []
@@ -148,6 +187,8 @@ def main():
                     row.append(f"{a['mean_reward']:.3f} / {b['mean_reward']:.3f}")
             late = results.get(f"{body}/{robot}/late_steps")
             row.append("" if late is None else f"{100 * late:.1f}%")
+            if args.identify:
+                row.append(describe_servo(results[f"{body}/{robot}/identified"]))
             print(f"| {body} | {robot} | " + " | ".join(row) + " |")
 
 

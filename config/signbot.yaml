@@ -29,6 +29,7 @@ signbot:
       target_velocity: reference   # reference (its velocity then) or zero
       servo_lead: true             # on a robot's body: each joint commanded ahead by its servo's lag, latency + (kd + viscous) / kp
       inverse_dynamics: true       # with servo_lead: through the servo's inverse instead, q + ((kd + viscous) q' + torque) / kp, the torque its links and rotor need (inertia, gravity)
+      # servo: {gain: 1.0, latency_s: 0.025}   # the robot's servo as `signbot identify` measured it (or {kinematic_lag_s: 0.02, latency_s: 0.0}); unset: the body description's
     # Performing signs: blends into, between and out of signs, and request limits.
     perform:
       signs_dir: policies          # one folder per sign; the five built-in signs otherwise

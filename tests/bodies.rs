@@ -710,3 +710,49 @@ fn sign_check_places_the_hand_on_each_robot_and_says_what_it_cannot_form() {
         "{err}"
     );
 }
+
+/// Retargeting through an identified servo: on a GR1T2 three times as stiff as described,
+/// with a 15 ms round trip (signbot's simulation, varied as `sim::identify` replays a fit),
+/// commanding through that servo's inverse follows YES closer than through the
+/// description's, which asks the stiff servo for three times the offset it needs (1784.0
+/// through the description, 1982.0 through the fit, of 2000).
+#[test]
+fn retargeting_through_an_identified_servo_follows_a_robot_unlike_its_description() {
+    use signbot::config::{IdentifiedServo, RetargetConfig, RewardConfig, SimConfig};
+    use signbot::imitation::{evaluate, Retarget, Reward};
+    use signbot::sim::{identify, Sim};
+    use std::sync::Arc;
+    let model = Arc::new(Model::body("gr1t2").unwrap());
+    let (clip, _) =
+        signbot::motion::library::clip(&root().join("policies"), "yes", &model).unwrap();
+    let stiff = IdentifiedServo {
+        gain: 3.0,
+        kinematic_lag_s: None,
+        latency_s: 0.015,
+    };
+    let config = SimConfig::default();
+    let reward = Reward::new(&model, &RewardConfig::default()).unwrap();
+    let score = |servo: Option<IdentifiedServo>| {
+        let mut sim = Sim::new(&model, &config).unwrap();
+        sim.vary(&identify::variation(
+            model.ndofs(),
+            config.physics_hz,
+            &stiff,
+        ))
+        .unwrap();
+        let retarget = RetargetConfig {
+            servo,
+            ..RetargetConfig::default()
+        };
+        let mut controller = Retarget::for_body(&retarget, &model);
+        evaluate(&mut sim, &clip, &mut controller, &reward, 2000)
+            .unwrap()
+            .score
+    };
+    let (described, fitted) = (score(None), score(Some(stiff.clone())));
+    eprintln!("YES on a stiff GR1T2: {described:.1} described, {fitted:.1} fitted");
+    assert!(
+        fitted > described + 50.0 && fitted > 1900.0,
+        "YES on a stiff GR1T2: {described:.1} through the description, {fitted:.1} through the fit"
+    );
+}

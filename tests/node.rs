@@ -775,6 +775,46 @@ fn robots_play_their_policies_when_use_policies_is_on() {
     }
 }
 
+/// `signbot identify` on the mock GR1T2, whose joints follow their commands through a 20 ms
+/// lag and not the description's servo: it finds a kinematic robot with that lag, writes a
+/// parameters file the node loads, and retargeting through the fitted servo plays YES on the
+/// robot far closer than through the description's (0.288 -> 0.996 in README's matrix).
+#[test]
+fn identifying_the_mock_robot_finds_its_lag_and_retargeting_through_it_plays_closer() {
+    if !isolated() {
+        return;
+    }
+    let domain = 47;
+    let _robot = MockRobot::start(domain, &["--lag", "0.02"]);
+    let fit = scratch("identify").join("fit.yaml");
+    let out = Command::new(env!("CARGO_BIN_EXE_signbot"))
+        .args(["--body", "gr1t2", "identify", "--signs", "yes", "--json"])
+        .arg("--out")
+        .arg(&fit)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let seen: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let lag = seen["servo"]["kinematic_lag_s"].as_f64().unwrap_or(-1.0);
+    assert!((0.016..0.024).contains(&lag), "{seen}");
+    let config = std::fs::read_to_string(&fit).unwrap();
+    assert!(config.contains("kinematic_lag_s:"), "{config}");
+    let mut played = Vec::new();
+    for config in [None, Some(fit.as_path())] {
+        let node = Node::start(domain, &["--plant", "ros", "--body", "gr1t2"], config);
+        let r = node.perform_when_ready(&["yes"]);
+        assert!(r.success, "{r:?}");
+        played.push(r.scores[0].mean_reward);
+    }
+    assert!(
+        played[1] > 0.95 && played[1] > played[0] + 0.1,
+        "{played:?}"
+    );
+}
+
 #[test]
 fn a_short_soak_answers_every_request_and_records_every_tick() {
     if !isolated() {

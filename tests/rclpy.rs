@@ -488,23 +488,9 @@ fn a_robot_in_rclpy_kilted_performs_under_the_node() {
 /// and latencies, `/joint_states` at the servo's state rate) under `serve --plant ros`, over
 /// rclpy.
 fn a_mujoco_robot(body: &str, domain: u16) {
-    if !isolated() {
-        return;
-    }
-    let Some(env) = ros2_env("jazzy") else {
+    let Some(robot) = start_mujoco_robot(body, "nominal", domain) else {
         return;
     };
-    let python = env.join("bin/python");
-    if !have_python_modules(s(&python), "mujoco", "mujoco (PyPI)") {
-        return;
-    }
-    let mut cmd = Command::new(&python);
-    cmd.arg(root().join("benches/mujoco_robot.py"))
-        .args(["--body", body, "--signbot", env!("CARGO_BIN_EXE_signbot")])
-        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
-        .env_remove("LD_LIBRARY_PATH")
-        .stderr(Stdio::piped());
-    let robot = start_peer(cmd, domain, "the MuJoCo robot");
     let node = Node::start(domain, &["--plant", "ros", "--body", body], None);
     let r = node.perform_when_ready(&["father"]);
     drop(node);
@@ -524,6 +510,55 @@ fn a_mujoco_robot(body: &str, domain: u16) {
     // Commands flow at the node's tick rate (853 and 995 seen over the 3.5–4 s performed
     // with that load); 480 is two seconds' worth.
     assert!(seen["commands"].as_u64().unwrap() > 240 * 2, "{seen}");
+}
+
+/// `benches/mujoco_robot.py` for `body` with servo `profile` on `domain`; `None` where the
+/// test cannot run here (no network namespace, no Jazzy venv with MuJoCo).
+fn start_mujoco_robot(body: &str, profile: &str, domain: u16) -> Option<Peer> {
+    if !isolated() {
+        return None;
+    }
+    let python = ros2_env("jazzy")?.join("bin/python");
+    if !have_python_modules(s(&python), "mujoco", "mujoco (PyPI)") {
+        return None;
+    }
+    let mut cmd = Command::new(&python);
+    cmd.arg(root().join("benches/mujoco_robot.py"))
+        .args(["--body", body, "--profile", profile])
+        .args(["--signbot", env!("CARGO_BIN_EXE_signbot")])
+        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+        .env_remove("LD_LIBRARY_PATH")
+        .stderr(Stdio::piped());
+    Some(start_peer(cmd, domain, "the MuJoCo robot"))
+}
+
+/// `signbot identify` on the stiff MuJoCo GR1T2 (3× the description's gains, MuJoCo's own
+/// servo and physics): it finds a PD servo about three times as stiff as described (2.89 and
+/// 2.95 in README's two matrix runs) that predicts the robot better than the description.
+#[test]
+fn identifying_a_stiff_mujoco_gr1t2_finds_it_stiffer() {
+    let Some(robot) = start_mujoco_robot("gr1t2", "stiff", 36) else {
+        return;
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_signbot"))
+        .args(["--body", "gr1t2", "identify", "--signs", "father", "--json"])
+        .env("ROS_DOMAIN_ID", "36")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let seen = robot.stop(libc::SIGTERM, "the MuJoCo robot");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}\n{seen}");
+    let fit: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let servo = &fit["servo"];
+    assert!(servo["kinematic_lag_s"].is_null(), "{fit}");
+    let gain = servo["gain"].as_f64().unwrap();
+    assert!((2.0..4.5).contains(&gain), "{fit}");
+    let (rms, described) = (&fit["fit"]["rms_rad"], &fit["fit"]["described_rms_rad"]);
+    assert!(
+        rms.as_f64().unwrap() < described.as_f64().unwrap() / 2.0,
+        "{fit}"
+    );
 }
 
 #[test]

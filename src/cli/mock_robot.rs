@@ -67,9 +67,10 @@ impl MockRobotArgs {
         );
         let stats = ros::run_mock_robot(&ctx.model, &opts, &mut SystemClock::default(), &shutdown)?;
         tracing::info!(
-            "mock robot done: {} ticks, {} joint states, {} commands, {} refused",
+            "mock robot done: {} ticks, {} joint states ({} not published), {} commands, {} refused",
             stats.ticks,
             stats.published,
+            stats.dropped,
             stats.commands,
             stats.refused
         );

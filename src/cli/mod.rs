@@ -7,6 +7,7 @@ mod bench;
 mod call;
 mod echo;
 mod evaluate;
+mod identify;
 mod import;
 mod mock_robot;
 mod model;
@@ -64,6 +65,9 @@ enum Command {
     Call(call::CallArgs),
     /// Print messages of a topic of the node as JSON lines.
     Echo(echo::EchoArgs),
+    /// Identify a robot's servo: play signs on it over ROS 2 by plain retargeting, fit the
+    /// simulation to what it did, and write the config that retargets through the fit.
+    Identify(identify::IdentifyArgs),
     /// A stand-in robot under ros2_control: takes commands, publishes /joint_states.
     MockRobot(mock_robot::MockRobotArgs),
     /// Measure speed: physics, PPO training, policy inference (tract) and the closed loop.
@@ -100,6 +104,7 @@ impl Cli {
             Command::Serve(c) => c.run(&ctx),
             Command::Call(c) => c.run(&ctx),
             Command::Echo(c) => c.run(&ctx),
+            Command::Identify(c) => c.run(&ctx),
             Command::MockRobot(c) => c.run(&ctx),
             Command::Bench(c) => c.run(&ctx),
             Command::Soak(c) => c.run(&ctx),

@@ -22,7 +22,7 @@ mod train;
 
 pub use node::{Mapping, NodeConfig};
 pub use perform::PerformConfig;
-pub use retarget::{RetargetConfig, TargetVelocity, Targets};
+pub use retarget::{IdentifiedServo, RetargetConfig, TargetVelocity, Targets};
 pub use reward::{EndEffectorPoint, ReferenceVelocity, RewardConfig, RewardTiming, Seam};
 pub use robot::{CommandOutput, RobotConfig};
 pub use sim::{Engine, PdScheme, SimConfig};
@@ -152,6 +152,7 @@ impl Config {
         self.perform.validate()?;
         self.node.validate()?;
         self.robot.validate()?;
+        self.retarget.validate("retarget")?;
         self.train.validate()
     }
 
@@ -203,6 +204,35 @@ mod tests {
     fn round_trips_through_yaml() {
         let c = Config::default();
         assert_eq!(Config::from_yaml(&c.to_yaml(), "x").unwrap(), c);
+    }
+
+    #[test]
+    fn an_identified_servo_round_trips_and_its_bad_values_are_named() {
+        let fit = "signbot:\n  ros__parameters:\n    retarget:\n      servo: ";
+        let c = Config::from_yaml(
+            &format!("{fit}{{kinematic_lag_s: 0.02, latency_s: 0.01}}\n"),
+            "f",
+        )
+        .unwrap();
+        let servo = c.retarget.servo.clone().unwrap();
+        assert_eq!((servo.gain, servo.kinematic_lag_s), (1.0, Some(0.02)));
+        assert_eq!(Config::from_yaml(&c.to_yaml(), "again").unwrap(), c);
+        for (value, expected) in [
+            (
+                "{gain: -2, latency_s: 0}",
+                "f: retarget.servo.gain must be a positive factor, got -2",
+            ),
+            (
+                "{latency_s: 2}",
+                "f: retarget.servo.latency_s must be within 0 and 1 s, got 2",
+            ),
+            ("{gian: 2, latency_s: 0}", "unknown field `gian`"),
+        ] {
+            let e = Config::from_yaml(&format!("{fit}{value}\n"), "f")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(expected), "{value}: {e}");
+        }
     }
 
     #[test]

@@ -281,6 +281,7 @@ impl EnvConfig {
             "train.env.action_scale",
             || format!("must be positive, got {}", self.action_scale),
         )?;
+        self.base.validate("train.env.base")?;
         require(self.episode_steps >= 1, "train.env.episode_steps", || {
             "must be at least 1".into()
         })?;

@@ -841,6 +841,7 @@ mod tests {
             target_velocity: TargetVelocity::Zero,
             servo_lead: false,
             inverse_dynamics: false,
+            servo: None,
         };
         // At 240 Hz and the wave's frame rate, one keyframe target per 240/fps steps.
         let per_frame = (240.0 / clip.fps).round() as usize;

@@ -11,7 +11,7 @@ pub mod phonology;
 pub mod reward;
 
 pub use crate::config::RewardConfig;
-use crate::config::{RetargetConfig, RewardTiming, TargetVelocity, Targets};
+use crate::config::{IdentifiedServo, RetargetConfig, RewardTiming, TargetVelocity, Targets};
 pub use reward::{BodyState, ReferenceTable, Reward, StepReward, Terms};
 
 use crate::model::body::ServoSpec;
@@ -205,9 +205,16 @@ const ACCELERATION_HALF_WINDOW_S: f64 = 1.0 / 60.0;
 /// reference does, while it is still behind), and the target stays within the joint's
 /// limits: past them a robot's controller may refuse it, and the joint would only press on
 /// its stop.
+///
+/// An identified servo ([`IdentifiedServo`]) replaces the description's: its gain scales kp
+/// and kd, its latency is the command's; and a robot measured to follow its commands through
+/// a first-order lag `T` whatever the load gets `u = q + T q̇`, which that lag turns back
+/// into `q`.
 #[derive(Clone, Debug)]
 struct ServoInverse {
     dynamics: Dynamics,
+    /// The kinematic lag (s) of a robot identified as one; `None`: the servo's dynamics.
+    kinematic_lag: Option<f64>,
     /// Each joint's stiffness (N·m/rad).
     kp: Vec<f64>,
     /// Each servo's damping toward zero velocity (N·m·s/rad; none if it is fed the target
@@ -228,15 +235,19 @@ struct ServoInverse {
 }
 
 impl ServoInverse {
-    fn new(model: &Model, servo: &ServoSpec) -> Self {
+    fn new(model: &Model, servo: &ServoSpec, identified: Option<&IdentifiedServo>) -> Self {
         let n = model.ndofs();
+        let gain = identified.map_or(1.0, |i| i.gain);
         ServoInverse {
             dynamics: Dynamics::new(model, crate::config::SimConfig::default().gravity),
-            kp: (0..n).map(|d| model.pd(d).kp).collect(),
-            damping: (0..n).map(|d| servo_damping(model, servo, d)).collect(),
+            kinematic_lag: identified.and_then(|i| i.kinematic_lag_s),
+            kp: (0..n).map(|d| gain * model.pd(d).kp).collect(),
+            damping: (0..n)
+                .map(|d| gain * servo_damping(model, servo, d))
+                .collect(),
             viscous: (0..n).map(|d| model.pd(d).viscous_friction).collect(),
             max_torque: (0..n).map(|d| model.pd(d).max_torque).collect(),
-            latency: servo.command_latency_s,
+            latency: identified.map_or(servo.command_latency_s, |i| i.latency_s),
             limits: model.dofs().iter().map(|d| (d.lower, d.upper)).collect(),
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
@@ -250,6 +261,13 @@ impl ServoInverse {
         let (t, h) = (t + self.latency, ACCELERATION_HALF_WINDOW_S);
         reference.pose_into(t, positions);
         reference.velocity_into(t, &mut self.qd);
+        if let Some(lag) = self.kinematic_lag {
+            for (d, p) in positions.iter_mut().enumerate() {
+                let (lower, upper) = self.limits[d];
+                *p = (*p + lag * self.qd[d]).clamp(lower, upper);
+            }
+            return;
+        }
         reference.velocity_into(t + h, &mut self.qdd);
         reference.velocity_into(t - h, &mut self.before);
         for (a, b) in self.qdd.iter_mut().zip(&self.before) {
@@ -286,7 +304,7 @@ impl Retarget {
             return r;
         }
         if let (true, Some(servo)) = (config.inverse_dynamics, model.servo()) {
-            r.inverse = Some(ServoInverse::new(model, servo));
+            r.inverse = Some(ServoInverse::new(model, servo, config.servo.as_ref()));
             return r;
         }
         let leads = servo_leads(model);

@@ -516,6 +516,42 @@ mod tests {
     }
 
     #[test]
+    fn a_script_asks_once_the_robot_reports_and_gives_up_after_its_patience() {
+        use crate::perform::run::{Inbox, Script};
+        let father = Request {
+            signs: vec!["father".into()],
+            speed: 1.0,
+        };
+        let (mut p, fake) = robot();
+        let mut script = Script::when_ready(father.clone(), 100, 0);
+        let step = |p: &mut Performer, script: &mut Script| {
+            script.before_tick(p, 0).unwrap();
+            let r = p.tick().unwrap();
+            script.after_tick(&r, &p.take_finished()).unwrap();
+            r
+        };
+        for _ in 0..20 {
+            assert!(step(&mut p, &mut script).request.is_none());
+        }
+        assert!(script.refused().is_none());
+        fake.lock().unwrap().reporting = true;
+        let asked = (0..3).find(|_| step(&mut p, &mut script).request.is_some());
+        assert!(
+            asked.is_some(),
+            "the request starts within a tick of the first state"
+        );
+
+        let (mut p, _silent) = robot();
+        let mut script = Script::when_ready(father, 10, 0);
+        for _ in 0..12 {
+            step(&mut p, &mut script);
+        }
+        let e = script.refused().expect("refused after its patience");
+        assert!(e.to_string().contains("no joint state"), "{e}");
+        assert!(script.done());
+    }
+
+    #[test]
     fn performs_from_the_measured_pose_within_the_acceleration_limit() {
         let (mut p, robot) = robot();
         robot.lock().unwrap().reporting = true;

@@ -190,6 +190,8 @@ pub fn run(
 #[derive(Clone, Debug)]
 pub struct Script {
     request: Option<(u64, Request)>,
+    /// Ticks the request may wait for the plant to be ready (`None`: it is asked at once).
+    patience: Option<u64>,
     tail: u64,
     ended_at: Option<u64>,
     ticks: u64,
@@ -202,11 +204,22 @@ impl Script {
     pub fn new(at: u64, request: Request, tail: u64) -> Self {
         Script {
             request: Some((at, request)),
+            patience: None,
             tail,
             ended_at: None,
             ticks: 0,
             outcome: None,
             refused: None,
+        }
+    }
+
+    /// `request` as soon as the plant is ready (a robot whose joint states have come in),
+    /// waiting at most `patience` ticks (then it is refused with the plant's reason), then
+    /// `tail` ticks after it ends.
+    pub fn when_ready(request: Request, patience: u64, tail: u64) -> Self {
+        Script {
+            patience: Some(patience),
+            ..Script::new(0, request, tail)
         }
     }
 
@@ -224,7 +237,9 @@ impl Script {
 impl Inbox for Script {
     fn before_tick(&mut self, performer: &mut Performer, _stamp: u64) -> Result<(), PartError> {
         if let Some((at, req)) = &self.request {
-            if performer.ticks() >= *at {
+            let waiting = performer.plant().not_ready().is_some()
+                && self.patience.is_some_and(|p| performer.ticks() < at + p);
+            if performer.ticks() >= *at && !waiting {
                 if let Err(e) = performer.request(req) {
                     self.refused = Some(e);
                     self.ended_at = Some(performer.ticks());

@@ -4,7 +4,7 @@
 //! the joint states, as a dead hardware interface would, for testing the node's watchdog.
 
 use super::client::spinning_node;
-use super::{publisher, ros, subscribe, RosError};
+use super::{publisher, subscribe, RosError};
 use crate::interfaces::{Float64MultiArray, Header, JointState, JointTrajectory, Time};
 use crate::model::Model;
 use crate::perform::clock::{tick_ns, Clock};
@@ -168,6 +168,9 @@ pub struct MockStats {
     pub commands: u64,
     /// Commands refused (wrong length, unknown joint, not a number).
     pub refused: u64,
+    /// Joint states that could not go out (a reliable reader that stopped acknowledging,
+    /// such as a node killed mid-run, until its participant's lease ends).
+    pub dropped: u64,
 }
 
 /// Applies every message waiting on `sub`, counting those taken and refused.
@@ -236,10 +239,17 @@ pub fn run_mock_robot(
             }
         } else {
             let stamp = clock.epoch_ns() + tick_ns(stats.ticks, opts.rate_hz);
-            states
-                .publish(joints.joint_state(stamp))
-                .map_err(ros("publishing joint states"))?;
-            stats.published += 1;
+            // A robot keeps reporting to the readers that listen: one stalled reader costs
+            // its states, not the robot.
+            match states.publish(joints.joint_state(stamp)) {
+                Ok(()) => stats.published += 1,
+                Err(e) => {
+                    if stats.dropped == 0 {
+                        tracing::warn!("a joint state could not be published: {e:?}");
+                    }
+                    stats.dropped += 1;
+                }
+            }
         }
         clock.sleep_until(start + tick_ns(stats.ticks, opts.rate_hz));
     }

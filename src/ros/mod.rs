@@ -24,6 +24,7 @@
 
 mod client;
 mod env;
+mod identify;
 mod inbox;
 mod mock_robot;
 mod params;
@@ -37,6 +38,7 @@ pub use client::{
     LoopSample, NodeClient,
 };
 pub use env::{participant, DdsEnv};
+pub use identify::{identify_run, Recorded};
 pub use mock_robot::{run_mock_robot, MockJoints, MockOptions, MockStats};
 pub use params::FastSwitch;
 pub use robot_link::DdsRobotLink;

@@ -25,6 +25,7 @@
 //! [`Variation`] changes all of these, and the link masses, between episodes.
 
 mod articulated;
+pub mod identify;
 mod plan;
 mod rapier;
 mod robot;

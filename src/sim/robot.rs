@@ -30,6 +30,8 @@ pub struct Variation {
     pub command_latency_s: Option<f64>,
     /// Joint-state latency (s); the description's when `None`.
     pub state_latency_s: Option<f64>,
+    /// Joint states per second (Hz); the description's when `None`.
+    pub state_rate_hz: Option<f64>,
     /// A kinematic robot: each joint follows the command its servo acts on through a
     /// first-order lag of this time constant (s; 0 at once), whatever the load, as a stiff
     /// position-controlled robot (and the mock robot) does. `None` simulates the dynamics.
@@ -48,6 +50,7 @@ impl Variation {
             com: vec![[0.0; 3]; n],
             command_latency_s: None,
             state_latency_s: None,
+            state_rate_hz: None,
             kinematic_lag_s: None,
         }
     }
@@ -87,6 +90,12 @@ impl Variation {
                 return Err(bad(field, format!("must be a positive factor, got {v}")));
             }
         }
+        if let Some(r) = self.state_rate_hz.filter(|r| !(r.is_finite() && *r > 0.0)) {
+            return Err(bad(
+                "variation.state_rate_hz",
+                format!("must be a positive rate, got {r}"),
+            ));
+        }
         if let Some(c) = self.com.iter().flatten().find(|c| !c.is_finite()) {
             return Err(bad("variation.com", format!("must be finite, got {c}")));
         }
@@ -117,6 +126,7 @@ pub(super) struct RobotServo {
     /// Whether the servo tracks the commanded velocity.
     pub feedforward: bool,
     nominal_latency: (f64, f64),
+    nominal_state_period: f64,
     command_latency: f64,
     state_latency: f64,
     state_period: f64,
@@ -139,16 +149,20 @@ impl RobotServo {
             command_latency: spec.command_latency_s,
             state_latency: spec.state_latency_s,
             state_period: 1.0 / spec.state_rate_hz,
+            nominal_state_period: 1.0 / spec.state_rate_hz,
             pending: VecDeque::new(),
             past: VecDeque::new(),
             measured: 0,
         }
     }
 
-    /// Takes the latencies of `v`, or the description's where it has none.
+    /// Takes the latencies and state rate of `v`, or the description's where it has none.
     pub fn set_latencies(&mut self, v: &Variation) {
         self.command_latency = v.command_latency_s.unwrap_or(self.nominal_latency.0);
         self.state_latency = v.state_latency_s.unwrap_or(self.nominal_latency.1);
+        self.state_period = v
+            .state_rate_hz
+            .map_or(self.nominal_state_period, |r| 1.0 / r);
     }
 
     /// A command given at time `now`: acted on once its latency has passed.
