@@ -97,7 +97,8 @@ def describe_servo(servo):
     trip = f"{1e3 * servo['latency_s']:.1f} ms round trip"
     if servo.get("kinematic_lag_s") is not None:
         return f"lag {1e3 * servo['kinematic_lag_s']:.1f} ms, {trip}"
-    return f"gain x{servo['gain']:.2f}, {trip}"
+    classes = "".join(f", {c} x{f:.2f}" for c, f in sorted(servo.get("classes", {}).items()))
+    return f"gain x{servo['gain']:.2f}{classes}, {trip}"
 
 
 def main():

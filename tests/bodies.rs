@@ -727,19 +727,15 @@ fn retargeting_through_an_identified_servo_follows_a_robot_unlike_its_descriptio
         signbot::motion::library::clip(&root().join("policies"), "yes", &model).unwrap();
     let stiff = IdentifiedServo {
         gain: 3.0,
-        kinematic_lag_s: None,
         latency_s: 0.015,
+        ..IdentifiedServo::default()
     };
     let config = SimConfig::default();
     let reward = Reward::new(&model, &RewardConfig::default()).unwrap();
     let score = |servo: Option<IdentifiedServo>| {
         let mut sim = Sim::new(&model, &config).unwrap();
-        sim.vary(&identify::variation(
-            model.ndofs(),
-            config.physics_hz,
-            &stiff,
-        ))
-        .unwrap();
+        sim.vary(&identify::variation(&model, config.physics_hz, &stiff))
+            .unwrap();
         let retarget = RetargetConfig {
             servo,
             ..RetargetConfig::default()
@@ -754,5 +750,27 @@ fn retargeting_through_an_identified_servo_follows_a_robot_unlike_its_descriptio
     assert!(
         fitted > described + 50.0 && fitted > 1900.0,
         "YES on a stiff GR1T2: {described:.1} through the description, {fitted:.1} through the fit"
+    );
+}
+
+#[test]
+fn an_identified_servo_naming_a_class_the_body_lacks_is_refused() {
+    use signbot::config::{IdentifiedServo, RetargetConfig};
+    use signbot::imitation::Retarget;
+    let model = Model::body("gr1t2").unwrap();
+    let with = |class: &str| RetargetConfig {
+        servo: Some(IdentifiedServo {
+            classes: [(class.to_string(), 0.5)].into(),
+            ..IdentifiedServo::default()
+        }),
+        ..RetargetConfig::default()
+    };
+    Retarget::check_body(&with("wrist"), &model).unwrap();
+    let e = Retarget::check_body(&with("wirst"), &model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("retarget.servo.classes.wirst") && e.contains("has no class `wirst`"),
+        "{e}"
     );
 }

@@ -533,8 +533,8 @@ fn start_mujoco_robot(body: &str, profile: &str, domain: u16) -> Option<Peer> {
 }
 
 /// `signbot identify` on the stiff MuJoCo GR1T2 (3× the description's gains, MuJoCo's own
-/// servo and physics): it finds a PD servo about three times as stiff as described (2.89 and
-/// 2.95 in README's two matrix runs) that predicts the robot better than the description.
+/// servo and physics): it finds a PD servo about three times as stiff as described (2.89 to
+/// 3.08 in the matrix runs behind README) that predicts the robot better than the description.
 #[test]
 fn identifying_a_stiff_mujoco_gr1t2_finds_it_stiffer() {
     let Some(robot) = start_mujoco_robot("gr1t2", "stiff", 36) else {

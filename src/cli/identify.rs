@@ -20,8 +20,9 @@ pub struct IdentifyArgs {
     /// motion the fit learns the servo from. The robot moves: clear its workspace first.
     #[arg(long, default_value = "above father yes")]
     signs: String,
-    /// Write the config with the fitted servo (`retarget.servo`) to this parameters file,
-    /// for `signbot serve --plant ros --config FILE`.
+    /// Write the config with the fitted servo (`retarget.servo`, and `train.env.base.servo`
+    /// for policies trained on it) to this parameters file, for
+    /// `signbot serve --plant ros --config FILE`.
     #[arg(long, short)]
     out: Option<PathBuf>,
     /// Seconds to wait for the robot's joint states.
@@ -85,7 +86,9 @@ impl IdentifyArgs {
         let plain = outcome.score() / steps.max(1) as f64;
         if let Some(path) = &self.out {
             let mut config = ctx.config.clone();
-            config.retarget.servo = (!fit.keeps_description()).then(|| fit.servo.clone());
+            // Playback through the fit, and a policy trained with this config on top of it.
+            config.retarget.servo = Some(fit.servo.clone());
+            config.train.env.base.servo = Some(fit.servo.clone());
             let text = format!(
                 "# `signbot --body {} identify`: the robot's servo fitted to {} ticks of {} \
                  (replay error {:.4} rad, the description's {:.4} rad).\n{}",
@@ -101,8 +104,8 @@ impl IdentifyArgs {
         if self.json {
             let out = serde_json::json!({
                 "body": ctx.model.name,
-                // What the written config's `retarget.servo` is (null: the description's).
-                "servo": (!fit.keeps_description()).then_some(&fit.servo),
+                // What the written config's `retarget.servo` is.
+                "servo": &fit.servo,
                 "ticks": trace.commands.len(),
                 "plain_mean_reward": plain,
                 "fit": fit,
@@ -112,7 +115,10 @@ impl IdentifyArgs {
         }
         print_summary(&ctx.model.name, trace.commands.len(), plain, &fit);
         if fit.keeps_description() {
-            println!("  the body description predicts this robot best: its servo stands");
+            // Its gains agree with the fit's; the fit's round trip is still the lead to use.
+            println!(
+                "  the body description predicts this robot as well (it models the joint states' rate); the fit's round trip is the lead"
+            );
         }
         if let Some(path) = &self.out {
             println!(
@@ -134,10 +140,22 @@ fn describe(s: &signbot::config::IdentifiedServo) -> String {
             "kinematic, lag {:.1} ms, round trip {latency:.1} ms",
             1e3 * lag
         ),
-        None => format!(
-            "the described PD × {:.2} gain, round trip {latency:.1} ms",
-            s.gain
-        ),
+        None => {
+            let classes: Vec<String> = s
+                .classes
+                .iter()
+                .map(|(class, f)| format!("{class} × {f:.2}"))
+                .collect();
+            let classes = if classes.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", classes.join(", "))
+            };
+            format!(
+                "the described PD × {:.2} gain{classes}, round trip {latency:.1} ms",
+                s.gain
+            )
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! How ideal retargeting (the baseline every policy is compared against) makes its PD targets.
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Where the PD position targets come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -67,6 +68,11 @@ pub struct IdentifiedServo {
     /// Factor on every joint's kp and kd (1: as described). Ignored with `kinematic_lag_s`.
     #[serde(default = "one")]
     pub gain: f64,
+    /// A further factor on the kp and kd of the joints of an actuator class, by the class's
+    /// name (`wrist`, `shoulder`, ...): a robot whose motors differ from the description by
+    /// class. Absent classes: 1.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub classes: BTreeMap<String, f64>,
     /// When set, the joints follow their commands through a first-order lag of this time
     /// constant (s), and the servo has no dynamics of its own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -82,7 +88,24 @@ fn one() -> f64 {
     1.0
 }
 
+impl Default for IdentifiedServo {
+    /// The description's PD, commands acting at once.
+    fn default() -> Self {
+        IdentifiedServo {
+            gain: 1.0,
+            classes: BTreeMap::new(),
+            kinematic_lag_s: None,
+            latency_s: 0.0,
+        }
+    }
+}
+
 impl IdentifiedServo {
+    /// The factor on the kp and kd of a joint of class `class` (its configuration name).
+    pub fn factor(&self, class: &str) -> f64 {
+        self.gain * self.classes.get(class).copied().unwrap_or(1.0)
+    }
+
     /// Checks the ranges: a positive finite gain, the lag and latency within 0 and 1 s;
     /// errors name the field under `f` (e.g. `retarget.servo`).
     pub fn validate(&self, f: &str) -> Result<(), super::Invalid> {
@@ -90,6 +113,16 @@ impl IdentifiedServo {
             return Err(super::Invalid::new(
                 format!("{f}.gain"),
                 format!("must be a positive factor, got {}", self.gain),
+            ));
+        }
+        if let Some((class, g)) = self
+            .classes
+            .iter()
+            .find(|(_, g)| !(g.is_finite() && **g > 0.0))
+        {
+            return Err(super::Invalid::new(
+                format!("{f}.classes.{class}"),
+                format!("must be a positive factor, got {g}"),
             ));
         }
         for (key, v) in [

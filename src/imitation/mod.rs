@@ -206,8 +206,8 @@ const ACCELERATION_HALF_WINDOW_S: f64 = 1.0 / 60.0;
 /// limits: past them a robot's controller may refuse it, and the joint would only press on
 /// its stop.
 ///
-/// An identified servo ([`IdentifiedServo`]) replaces the description's: its gain scales kp
-/// and kd, its latency is the command's; and a robot measured to follow its commands through
+/// An identified servo ([`IdentifiedServo`]) replaces the description's: its gains scale kp
+/// and kd (overall and per class), its round trip is the command's latency; and a robot measured to follow its commands through
 /// a first-order lag `T` whatever the load gets `u = q + T q̇`, which that lag turns back
 /// into `q`.
 #[derive(Clone, Debug)]
@@ -237,13 +237,13 @@ struct ServoInverse {
 impl ServoInverse {
     fn new(model: &Model, servo: &ServoSpec, identified: Option<&IdentifiedServo>) -> Self {
         let n = model.ndofs();
-        let gain = identified.map_or(1.0, |i| i.gain);
+        let gain = |d: usize| identified.map_or(1.0, |i| i.factor(model.dofs()[d].class.key()));
         ServoInverse {
             dynamics: Dynamics::new(model, crate::config::SimConfig::default().gravity),
             kinematic_lag: identified.and_then(|i| i.kinematic_lag_s),
-            kp: (0..n).map(|d| gain * model.pd(d).kp).collect(),
+            kp: (0..n).map(|d| gain(d) * model.pd(d).kp).collect(),
             damping: (0..n)
-                .map(|d| gain * servo_damping(model, servo, d))
+                .map(|d| gain(d) * servo_damping(model, servo, d))
                 .collect(),
             viscous: (0..n).map(|d| model.pd(d).viscous_friction).collect(),
             max_torque: (0..n).map(|d| model.pd(d).max_torque).collect(),
@@ -318,6 +318,29 @@ impl Retarget {
         let n = model.ndofs();
         r.ahead = distinct.into_iter().map(|l| (l, vec![0.0; n])).collect();
         r
+    }
+
+    /// Checks `config` against `model`: an identified servo may only name classes the body
+    /// has (a misspelt class would otherwise change nothing, silently).
+    pub fn check_body(
+        config: &RetargetConfig,
+        model: &Model,
+    ) -> Result<(), crate::config::Invalid> {
+        let Some(servo) = &config.servo else {
+            return Ok(());
+        };
+        let known: Vec<&str> = model.gains().keys().map(|c| c.key()).collect();
+        match servo.classes.keys().find(|c| !known.contains(&c.as_str())) {
+            Some(c) => Err(crate::config::Invalid::new(
+                format!("retarget.servo.classes.{c}"),
+                format!(
+                    "the body `{}` has no class `{c}` (it has {})",
+                    model.name,
+                    known.join(", ")
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// Whether the position targets are the reference itself at the step's end (signbot's

@@ -221,6 +221,7 @@ pub fn serve(
     shutdown: Arc<AtomicBool>,
 ) -> Result<(), RosError> {
     config.node.validate()?;
+    Retarget::check_body(&config.retarget, model)?;
     let mut env = DdsEnv::from_env().map_err(RosError::Env)?;
     if let Some(d) = opts.domain_id {
         env.domain_id = d;

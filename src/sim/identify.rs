@@ -80,8 +80,10 @@ pub struct Identified {
 }
 
 impl Identified {
-    /// True when the body description predicts the robot at least as well as the fit: its
-    /// servo then stands (`retarget.servo` stays unset).
+    /// True when the body description predicts the robot at least as well as the fit (it
+    /// models the joint states' latency and rate apart, the fit their round trip only): the
+    /// robot is as described. The fit is still what the inverse needs, since the node
+    /// scores the reported state and the fit's round trip includes the state's latency.
     pub fn keeps_description(&self) -> bool {
         self.described_rms_rad <= self.rms_rad
     }
@@ -113,7 +115,7 @@ pub fn replay_errors(
     let n = model.ndofs();
     let mut sim = Sim::new(model, config)?;
     if let Some(s) = servo {
-        sim.vary(&variation(n, config.physics_hz, s))?;
+        sim.vary(&variation(model, config.physics_hz, s))?;
     }
     // The servo starts out acting on the first command (a robot holding its pose has been
     // sent that pose), from the measured start.
@@ -137,10 +139,11 @@ pub fn replay_errors(
 /// The variation of the description that `servo` is, replayed at `physics_hz`: its gains,
 /// its kinematic lag, and its whole round trip as the command's latency, with joint states
 /// reported fresh every step (as the node sees them at each tick).
-pub fn variation(n: usize, physics_hz: f64, servo: &IdentifiedServo) -> Variation {
-    let mut v = Variation::none(n);
-    v.kp = vec![servo.gain; n];
-    v.kd = vec![servo.gain; n];
+pub fn variation(model: &Model, physics_hz: f64, servo: &IdentifiedServo) -> Variation {
+    let mut v = Variation::none(model.ndofs());
+    for (d, dof) in model.dofs().iter().enumerate() {
+        (v.kp[d], v.kd[d]) = (servo.factor(dof.class.key()), servo.factor(dof.class.key()));
+    }
     v.command_latency_s = Some(servo.latency_s);
     v.state_latency_s = Some(0.0);
     v.state_rate_hz = Some(physics_hz);
@@ -167,6 +170,7 @@ impl Point {
             },
             kinematic_lag_s: self.kinematic.then_some(self.shape),
             latency_s: self.latency,
+            ..IdentifiedServo::default()
         }
     }
 
@@ -233,7 +237,16 @@ pub fn identify(
     }
     best.sort_by(|a, b| a.1.total_cmp(&b.1));
     let (fit, other) = (best[0], best[1]);
-    let mut worst: Vec<(String, f64)> = replay_errors(model, config, trace, Some(&fit.0.servo()))?
+    let (servo, rms_rad) = if fit.0.kinematic {
+        (fit.0.servo(), fit.1)
+    } else {
+        let replay = |s: &[IdentifiedServo]| {
+            replays.fetch_add(s.len(), std::sync::atomic::Ordering::Relaxed);
+            in_parallel(s, |s| replay_errors(model, config, trace, Some(s)))
+        };
+        by_class(model, trace, fit.0.servo(), &replay)?
+    };
+    let mut worst: Vec<(String, f64)> = replay_errors(model, config, trace, Some(&servo))?
         .into_iter()
         .zip(model.dofs())
         .map(|(e, d)| (d.name.clone(), e.sqrt()))
@@ -241,8 +254,8 @@ pub fn identify(
     worst.sort_by(|a, b| b.1.total_cmp(&a.1));
     worst.truncate(5);
     Ok(Identified {
-        servo: fit.0.servo(),
-        rms_rad: fit.1,
+        servo,
+        rms_rad,
         described_rms_rad,
         other_kind: (other.0.servo(), other.1),
         worst_joints: worst,
@@ -282,17 +295,89 @@ fn refine(start: Point, error: f64, errors: &Replays) -> Result<(Point, f64), Id
     Ok((at, e))
 }
 
-/// `f` of every point, on every core.
-fn in_parallel(
-    points: &[Point],
-    f: impl Fn(Point) -> Result<f64, IdentifyError> + Sync,
-) -> Result<Vec<f64>, IdentifyError> {
+/// Each joint's replay error for each of a set of servos.
+type ClassReplays<'a> = dyn Fn(&[IdentifiedServo]) -> Result<Vec<Vec<f64>>, IdentifyError> + 'a;
+
+/// Refines a scaled PD servo class by class: each round tries every moving class's factor a
+/// step up and down at once (the classes barely interact, and each is judged by its own
+/// joints' error), keeps each class's better move, and halves the step when no class moved
+/// or the moves together made the whole worse. Returns the servo and its error (rad).
+fn by_class(
+    model: &Model,
+    trace: &Trace,
+    start: IdentifiedServo,
+    replay: &ClassReplays,
+) -> Result<(IdentifiedServo, f64), IdentifyError> {
+    // The classes whose joints the run moved (commanded over more than a milliradian).
+    let moved = |d: usize| {
+        let (lo, hi) = trace
+            .commands
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), c| {
+                (lo.min(c[d]), hi.max(c[d]))
+            });
+        hi - lo > 1e-3
+    };
+    let mut classes: Vec<(&'static str, Vec<usize>)> = Vec::new();
+    for (d, dof) in model.dofs().iter().enumerate().filter(|(d, _)| moved(*d)) {
+        match classes.iter_mut().find(|(k, _)| *k == dof.class.key()) {
+            Some((_, joints)) => joints.push(d),
+            None => classes.push((dof.class.key(), vec![d])),
+        }
+    }
+    let class_error =
+        |errors: &[f64], joints: &[usize]| joints.iter().map(|&d| errors[d]).sum::<f64>();
+    let total = |errors: &[f64]| (errors.iter().sum::<f64>() / errors.len() as f64).sqrt();
+    let with = |servo: &IdentifiedServo, class: &str, log2: f64| {
+        let mut s = servo.clone();
+        let f = s.classes.get(class).copied().unwrap_or(1.0) * log2.exp2();
+        s.classes.insert(class.to_string(), f);
+        s
+    };
+    let mut servo = start;
+    let mut errors = replay(std::slice::from_ref(&servo))?.remove(0);
+    let mut step = 0.5;
+    while step > 0.05 {
+        let candidates: Vec<IdentifiedServo> = classes
+            .iter()
+            .flat_map(|(class, _)| [with(&servo, class, step), with(&servo, class, -step)])
+            .collect();
+        let tried = replay(&candidates)?;
+        let mut next = servo.clone();
+        for (c, (class, joints)) in classes.iter().enumerate() {
+            let now = class_error(&errors, joints);
+            let (up, down) = (
+                class_error(&tried[2 * c], joints),
+                class_error(&tried[2 * c + 1], joints),
+            );
+            if up < now && up <= down {
+                next = with(&next, class, step);
+            } else if down < now {
+                next = with(&next, class, -step);
+            }
+        }
+        let moved_errors = (next != servo).then(|| replay(std::slice::from_ref(&next)));
+        match moved_errors.transpose()? {
+            Some(mut e) if total(&e[0]) < total(&errors) => (servo, errors) = (next, e.remove(0)),
+            _ => step /= 2.0,
+        }
+    }
+    // Factors within a sixteenth of an octave of 1 say nothing.
+    servo.classes.retain(|_, f| f.log2().abs() > 1.0 / 16.0);
+    Ok((servo, total(&errors)))
+}
+
+/// `f` of every item, on every core.
+fn in_parallel<P: Sync, T: Send>(
+    points: &[P],
+    f: impl Fn(&P) -> Result<T, IdentifyError> + Sync,
+) -> Result<Vec<T>, IdentifyError> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let chunk = points.len().div_ceil(cores).max(1);
     std::thread::scope(|s| {
         let handles: Vec<_> = points
             .chunks(chunk)
-            .map(|part| s.spawn(|| part.iter().map(|p| f(*p)).collect::<Result<Vec<_>, _>>()))
+            .map(|part| s.spawn(|| part.iter().map(&f).collect::<Result<Vec<_>, _>>()))
             .collect();
         let mut out = Vec::with_capacity(points.len());
         for h in handles {
@@ -351,7 +436,7 @@ mod tests {
         let mut sim = Sim::new(model, &config).unwrap();
         if let Some(s) = truth {
             // The round trip split between the command (2 ms) and the joint state.
-            let mut v = variation(n, config.physics_hz, s);
+            let mut v = variation(model, config.physics_hz, s);
             let command = s.latency_s.min(0.002);
             v.command_latency_s = Some(command);
             v.state_latency_s = Some(s.latency_s - command);
@@ -389,12 +474,15 @@ mod tests {
         let config = SimConfig::default();
         let stiff = IdentifiedServo {
             gain: 3.0,
-            kinematic_lag_s: None,
             latency_s: 0.007,
+            ..IdentifiedServo::default()
         };
         let fit = identify(&model, &config, &trace_of(&model, Some(&stiff), 480)).unwrap();
         assert!(fit.servo.kinematic_lag_s.is_none(), "{fit:?}");
-        assert!((fit.servo.gain / 3.0).log2().abs() < 0.15, "{fit:?}");
+        for class in ["shoulder", "elbow", "wrist", "finger"] {
+            let found = fit.servo.factor(class);
+            assert!((found / 3.0).log2().abs() < 0.15, "{class}: {fit:?}");
+        }
         // 2 ms to the servo, 5 ms back, and a state sampled at the last step before that:
         // up to one step (4.2 ms) older.
         assert!((0.006..0.0125).contains(&fit.servo.latency_s), "{fit:?}");
@@ -402,9 +490,8 @@ mod tests {
         assert!(!fit.keeps_description());
 
         let lag = IdentifiedServo {
-            gain: 1.0,
             kinematic_lag_s: Some(0.02),
-            latency_s: 0.0,
+            ..IdentifiedServo::default()
         };
         let fit = identify(&model, &config, &trace_of(&model, Some(&lag), 480)).unwrap();
         let found = fit.servo.kinematic_lag_s.expect("a kinematic robot");
@@ -413,11 +500,38 @@ mod tests {
     }
 
     #[test]
+    fn motors_that_differ_from_the_description_by_class_are_found_by_class() {
+        let model = gr1t2();
+        let truth = IdentifiedServo {
+            classes: [("wrist", 0.5), ("shoulder", 2.0)]
+                .map(|(c, f)| (c.to_string(), f))
+                .into(),
+            latency_s: 0.007,
+            ..IdentifiedServo::default()
+        };
+        let fit = identify(
+            &model,
+            &SimConfig::default(),
+            &trace_of(&model, Some(&truth), 480),
+        )
+        .unwrap();
+        for class in ["wrist", "shoulder", "elbow", "forearm", "finger"] {
+            let (found, wanted) = (fit.servo.factor(class), truth.factor(class));
+            assert!((found / wanted).log2().abs() < 0.2, "{class}: {fit:?}");
+        }
+    }
+
+    #[test]
     fn the_described_robot_is_found_as_described() {
         let model = gr1t2();
         let fit = identify(&model, &SimConfig::default(), &trace_of(&model, None, 480)).unwrap();
         assert!(fit.servo.kinematic_lag_s.is_none(), "{fit:?}");
-        assert!(fit.servo.gain.log2().abs() < 0.15, "{fit:?}");
+        for class in ["shoulder", "elbow", "wrist", "finger"] {
+            assert!(
+                fit.servo.factor(class).log2().abs() < 0.15,
+                "{class}: {fit:?}"
+            );
+        }
         // 10 ms each way, and joint states at 100 Hz: half a period older on average.
         assert!((0.018..0.03).contains(&fit.servo.latency_s), "{fit:?}");
         // The description is this robot exactly; the fit, without its 100 Hz states, not.
