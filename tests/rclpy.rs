@@ -488,6 +488,7 @@ fn a_robot_in_rclpy_kilted_performs_under_the_node() {
 /// and latencies, `/joint_states` at the servo's state rate) under `serve --plant ros`, over
 /// rclpy.
 fn a_mujoco_robot(body: &str, domain: u16) {
+    let _alone = MUJOCO.lock().unwrap_or_else(|e| e.into_inner());
     let Some(robot) = start_mujoco_robot(body, "nominal", domain) else {
         return;
     };
@@ -511,6 +512,11 @@ fn a_mujoco_robot(body: &str, domain: u16) {
     // with that load); 480 is two seconds' worth.
     assert!(seen["commands"].as_u64().unwrap() > 240 * 2, "{seen}");
 }
+
+/// Held while a MuJoCo robot runs: each steps in real time at 1 kHz in Python, and two at
+/// once beside the node on two cores fell behind (63% of one's steps late, its joint states
+/// stalled past the node's 0.1 s watchdog).
+static MUJOCO: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// `benches/mujoco_robot.py` for `body` with servo `profile` on `domain`; `None` where the
 /// test cannot run here (no network namespace, no Jazzy venv with MuJoCo).
@@ -537,6 +543,7 @@ fn start_mujoco_robot(body: &str, profile: &str, domain: u16) -> Option<Peer> {
 /// 3.08 in the matrix runs behind README) that predicts the robot better than the description.
 #[test]
 fn identifying_a_stiff_mujoco_gr1t2_finds_it_stiffer() {
+    let _alone = MUJOCO.lock().unwrap_or_else(|e| e.into_inner());
     let Some(robot) = start_mujoco_robot("gr1t2", "stiff", 36) else {
         return;
     };
